@@ -1,0 +1,37 @@
+# core: conventions, units, I/O, geometry (Eigen only; no Simbody, no OpenCV).
+file(GLOB STRABO_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp")
+add_library(strabo_core STATIC ${STRABO_CORE_SOURCES})
+add_library(strabo::core ALIAS strabo_core)
+target_include_directories(strabo_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(strabo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+# The CLI: sources here plus those strain/ and reconstruction/ add with target_sources.
+add_executable(strabo cli/main.cpp cli/common.cpp)
+target_sources(strabo PRIVATE cli/model_args.cpp)
+set_target_properties(strabo PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
+target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
+
+# model: the orbit as plain data; URDF façade (urdfdom + TinyXML for the extension).
+add_library(strabo_model STATIC model/model.cpp model/urdf.cpp)
+add_library(strabo::model ALIAS strabo_model)
+target_link_libraries(strabo_model PUBLIC strabo_core PRIVATE urdfdom::urdfdom_model PkgConfig::TINYXML)
+
+# plant: mechanics kernel (Eigen) + the Simbody system (Simbody stays in plant.cpp).
+add_library(strabo_plant STATIC plant/muscle_law.cpp plant/sphere_wrap.cpp plant/mechanics.cpp
+  plant/equilibrium.cpp plant/plant.cpp)
+add_library(strabo::plant ALIAS strabo_plant)
+target_link_libraries(strabo_plant PUBLIC strabo_model PRIVATE ${Simbody_LIBRARIES})
+target_include_directories(strabo_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+
+# control: inverse problems (Ipopt).
+add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp)
+add_library(strabo::control ALIAS strabo_control)
+target_link_libraries(strabo_control PUBLIC strabo_plant PRIVATE PkgConfig::IPOPT)
+
+# results: one writer per result block (JSON/CSV field names and units live here).
+add_library(strabo_results STATIC results/results.cpp)
+target_link_libraries(strabo_results PUBLIC strabo_plant)
+
+file(GLOB STRABO_CLI_COMMANDS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp")
+target_sources(strabo PRIVATE ${STRABO_CLI_COMMANDS})
+target_link_libraries(strabo PRIVATE strabo_control strabo_results)

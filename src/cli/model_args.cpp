@@ -1,0 +1,68 @@
+#include "cli/model_args.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "model/urdf.hpp"
+
+namespace strabo::cli {
+
+void addModelArgs(CLI::App& app, ModelArgs& a) {
+  app.add_option("MODEL", a.path, "model file (URDF with a <strabo> extension)")->required();
+  app.add_option("--eye", a.eye, "right|left: the left eye is the model's mirror image")
+      ->default_val("right");
+  app.add_flag("--strict", a.strict, "unknown model elements are errors, not warnings");
+  app.add_option("--log-level", a.log_level, "error|warning|info|debug")->default_val("warning");
+}
+
+Model loadModel(const ModelArgs& a) {
+  setLogLevel(parseLogLevel(a.log_level));
+  ReadOptions opt;
+  opt.strict = a.strict;
+  const EyeSide eye = parseEyeSide(a.eye);
+  return modelForEye(readModel(a.path, opt), eye);
+}
+
+std::vector<double> parseInnervation(const Model& model, const std::string& spec,
+                                     std::vector<double> a) {
+  if (spec.empty()) return a;
+  const auto strands = model.strandNames();
+  std::stringstream ss(spec);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 >= item.size())
+      throw Error("--innervation: '" + item + "' must be NAME=value, NAME=+delta or NAME=-delta");
+    const std::string name = item.substr(0, eq);
+    const std::string val = item.substr(eq + 1);
+    const bool relative = val[0] == '+' || val[0] == '-';
+    char* end = nullptr;
+    const double x = std::strtod(val.c_str(), &end);
+    if (*end != '\0' || !std::isfinite(x))
+      throw Error("--innervation: '" + val + "' in '" + item + "' is not a number");
+    bool matched = false;
+    for (std::size_t i = 0; i < strands.size(); ++i) {
+      const bool muscle_match = strands[i] == name || strands[i].rfind(name + "_", 0) == 0;
+      if (!muscle_match) continue;
+      matched = true;
+      a[i] = relative ? a[i] + x : x;
+      if (!(a[i] >= 0.0 && a[i] <= 1.0)) {
+        std::ostringstream os;
+        os << "--innervation: " << strands[i] << " would be " << a[i]
+           << "; innervations must lie in [0, 1]";
+        throw Error(os.str());
+      }
+    }
+    if (!matched) {
+      std::string list;
+      for (const auto& s : strands) list += " " + s;
+      throw Error("--innervation: unknown muscle or strand '" + name + "' (known:" + list + ")");
+    }
+  }
+  return a;
+}
+
+}  // namespace strabo::cli

@@ -1,0 +1,32 @@
+// Options every model-taking command shares: MODEL, --eye, --strict, --log-level; and the
+// --innervation syntax.
+#pragma once
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "model/model.hpp"
+
+namespace strabo::cli {
+
+struct ModelArgs {
+  std::string path;
+  std::string eye = "right";
+  bool strict = false;
+  std::string log_level = "warning";
+};
+
+void addModelArgs(CLI::App& app, ModelArgs& args);
+
+/// Applies --log-level, reads the model (strict if asked) and returns it for --eye
+/// (mirrored if the file describes the other eye). @throws Error.
+Model loadModel(const ModelArgs& args);
+
+/// "LR=0.2,MR=+0.05,SO_=-0.01,LR_GL=0.3": `=x` sets, `=+x`/`=-x` offsets from `base`; a muscle
+/// name applies to all its strands. Unnamed strands keep `base`. Results must lie in [0, 1].
+/// @throws Error naming the bad entry.
+std::vector<double> parseInnervation(const Model& model, const std::string& spec,
+                                     std::vector<double> base);
+
+}  // namespace strabo::cli

@@ -1,0 +1,83 @@
+#include "core/csv.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/io.hpp"
+
+namespace strabo {
+
+namespace {
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+std::vector<std::string> splitComma(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(trim(cell));
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+}  // namespace
+
+std::size_t CsvTable::column(const std::string& name) const {
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] == name) return i;
+  throw Error("CSV has no column '" + name + "'");
+}
+
+void writeCsvAtomic(const std::string& path, const CsvTable& table, int precision) {
+  std::ostringstream os;
+  os.precision(precision);
+  for (std::size_t i = 0; i < table.columns.size(); ++i)
+    os << (i ? "," : "") << table.columns[i];
+  os << "\n";
+  for (const auto& row : table.rows) {
+    if (row.size() != table.columns.size())
+      throw Error("internal: CSV row has " + std::to_string(row.size()) + " values for " +
+                  std::to_string(table.columns.size()) + " columns");
+    for (std::size_t i = 0; i < row.size(); ++i) os << (i ? "," : "") << row[i];
+    os << "\n";
+  }
+  writeFileAtomic(path, os.str());
+}
+
+CsvTable readCsv(const std::string& path) {
+  std::stringstream in(readFile(path));
+  CsvTable t;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (trim(line).empty() || trim(line)[0] == '#') continue;
+    auto cells = splitComma(line);
+    if (t.columns.empty()) {
+      t.columns = cells;
+      continue;
+    }
+    if (cells.size() != t.columns.size())
+      throw Error("'" + path + "' line " + std::to_string(lineno) + ": " +
+                  std::to_string(cells.size()) + " values, header has " +
+                  std::to_string(t.columns.size()));
+    std::vector<double> row;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      char* end = nullptr;
+      const double v = std::strtod(cells[i].c_str(), &end);
+      if (cells[i].empty() || *end != '\0' || !std::isfinite(v))
+        throw Error("'" + path + "' line " + std::to_string(lineno) + " column '" +
+                    t.columns[i] + "': '" + cells[i] + "' is not a finite number");
+      row.push_back(v);
+    }
+    t.rows.push_back(std::move(row));
+  }
+  if (t.columns.empty()) throw Error("'" + path + "' is empty: expected a header row");
+  return t;
+}
+
+}  // namespace strabo

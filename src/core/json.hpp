@@ -1,0 +1,20 @@
+// JSON for results (nlohmann::json, ordered so files read in the order fields are written).
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace strabo {
+
+using Json = nlohmann::ordered_json;
+
+/// Writes pretty-printed JSON atomically. @throws Error on failure.
+void writeJsonAtomic(const std::string& path, const Json& j);
+
+/// Parses a JSON file. @throws Error naming the file and the parse error.
+Json readJsonFile(const std::string& path);
+
+/// Rounds for output so results are stable and readable (does not touch integers/NaN).
+double roundTo(double value, int significant_decimals);
+
+}  // namespace strabo

@@ -1,0 +1,70 @@
+#include "core/log.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+
+#include "core/error.hpp"
+
+namespace strabo {
+
+namespace {
+std::atomic<int> g_level{static_cast<int>(LogLevel::Warning)};
+std::atomic<int> g_warnings{0};
+void emit(const char* tag, const std::string& msg) {
+  std::fprintf(stderr, "strabo: %s%s\n", tag, msg.c_str());
+}
+}  // namespace
+
+void setLogLevel(LogLevel level) { g_level = static_cast<int>(level); }
+LogLevel logLevel() { return static_cast<LogLevel>(g_level.load()); }
+
+LogLevel parseLogLevel(const std::string& name) {
+  if (name == "error") return LogLevel::Error;
+  if (name == "warning") return LogLevel::Warning;
+  if (name == "info") return LogLevel::Info;
+  if (name == "debug") return LogLevel::Debug;
+  throw Error("unknown log level '" + name + "' (expected error, warning, info or debug)");
+}
+
+void logError(const std::string& msg) { emit("error: ", msg); }
+void logWarning(const std::string& msg) {
+  ++g_warnings;
+  if (g_level >= static_cast<int>(LogLevel::Warning)) emit("warning: ", msg);
+}
+void logInfo(const std::string& msg) {
+  if (g_level >= static_cast<int>(LogLevel::Info)) emit("", msg);
+}
+void logDebug(const std::string& msg) {
+  if (g_level >= static_cast<int>(LogLevel::Debug)) emit("debug: ", msg);
+}
+int warningCount() { return g_warnings; }
+void resetWarningCount() { g_warnings = 0; }
+
+Progress::Progress(std::string label, long total)
+    : label_(std::move(label)),
+      total_(total > 0 ? total : 1),
+      active_(::isatty(STDERR_FILENO) && g_level >= static_cast<int>(LogLevel::Warning)) {}
+
+Progress::~Progress() { finish(); }
+
+void Progress::update(long done) {
+  if (!active_ || finished_) return;
+  const int pct = static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total_));
+  if (pct == last_percent_) return;
+  last_percent_ = pct;
+  const int width = 30;
+  const int filled = pct * width / 100;
+  std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", label_.c_str(), filled,
+               "##############################", width - filled, "", pct);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (!active_ || finished_) return;
+  finished_ = true;
+  if (last_percent_ >= 0) std::fprintf(stderr, "\n");
+}
+
+}  // namespace strabo

@@ -1,0 +1,127 @@
+// The orbit as plain data: what a model file says, in engine units (mm–kg–s, see
+// core/units.hpp). A Model is built by readModel() from a URDF file, transformed by
+// Model -> Model functions (mirrorToLeftEye, and later pathologies and surgeries), and turned
+// into a Simbody system by strabo::Plant. It holds no Simbody types.
+#pragma once
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/rotation.hpp"
+
+namespace strabo {
+
+/// Format version this build reads and writes.
+constexpr int kModelFormatVersion = 1;
+
+/// The six extraocular muscles, in the order strabo reports them.
+const std::vector<std::string>& muscleNames();
+bool isMuscleName(const std::string& name);
+
+/// Passive orbital restraint of the globe: a linear viscoelastic (Voigt) element about the
+/// globe centre acting on the rotation vector: torque = -k·θ - b·ω.
+struct RestraintSpec {
+  double stiffness_mNmm_per_rad = 0;  ///< k (mN·mm/rad)
+  double damping_mNmms_per_rad = 0;   ///< b (mN·mm·s/rad)
+};
+
+struct GlobeSpec {
+  double radius_mm = 0;
+  double mass_kg = 0;
+  double inertia_kgmm2 = 0;  ///< about the centre (sphere: isotropic)
+  RestraintSpec restraint;
+};
+
+/// Hill-type muscle law shared by every contractile strand (the Orbit/SEE++ practice: all
+/// muscles are scalings of one LR curve). Strain e = l/L0 - 1 with L0 the relaxed length.
+///   active force-length  f_l(e) = exp(-((e - active_peak_strain)/active_width)^2)
+///   passive force-length, x = e - passive_slack_strain > 0 (0 below):
+///     f_p = passive_slope·(x - t·(1 - exp(-x/t)))                 toe t, then linear
+///         + passive_slope·(exp(k·y) - 1 - k·y)/k,  y = x - leash_strain > 0   the "leash"
+///     (C1 everywhere; closed-form energy)
+///   force-velocity f_v: Hill hyperbola for shortening with curvature hill_a (a/F0), an
+///   eccentric branch rising to eccentric_max, C1 at v = 0; v in relaxed lengths per second,
+///   normalised by the muscle's max_velocity.
+struct MuscleLawSpec {
+  double active_peak_strain = 0;
+  double active_width = 0;
+  double passive_slack_strain = 0;
+  double passive_slope = 0;        ///< per unit strain, in units of Fmax
+  double passive_toe_strain = 0;   ///< t
+  double leash_strain = 0;         ///< y origin, measured from the slack strain
+  double leash_exponent = 0;       ///< k
+  double hill_a = 0;
+  double eccentric_max = 0;
+};
+
+struct StrandSpec {
+  std::string name;               ///< "GL", "OL", or "" for single-strand muscles
+  double area_fraction = 0;       ///< of the muscle's cross-section (and strength)
+  double tonic_innervation = 0;   ///< a0 in [0, 1]
+};
+
+/// A point the muscle path passes through before the globe: a pulley (a ring on a mobile
+/// body) or a fixed point of the orbit (the SO trochlea).
+struct ViaSpec {
+  std::string name;        ///< pulley name (a PulleySpec) or e.g. "trochlea"
+  bool is_pulley = false;  ///< false: fixed at position_mm in the head frame
+  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  ///< fixed points only
+};
+
+struct MuscleSpec {
+  std::string name;  ///< LR, MR, SR, IR, SO, IO
+  Eigen::Vector3d origin_mm = Eigen::Vector3d::Zero();     ///< head frame
+  std::vector<ViaSpec> via;                                ///< in path order
+  Eigen::Vector3d insertion_mm = Eigen::Vector3d::Zero();  ///< globe frame (= head frame in primary position)
+  double relaxed_length_mm = 0;   ///< L0 of the contractile part
+  double tendon_length_mm = 0;    ///< inextensible tendon between muscle and insertion
+  double cross_section_mm2 = 0;   ///< maximal cross-section
+  double max_force_mN = 0;        ///< strength: active force at a = 1, f_l = 1, v = 0
+  double max_velocity_L0_per_s = 0;  ///< unloaded shortening velocity (relaxed lengths/s)
+  std::vector<StrandSpec> strands;
+};
+
+enum class PulleyKind { Idealized /* prismatic: slides along axis */, Fixed /* immobile */ };
+
+struct PulleySpec {
+  std::string name;  ///< e.g. "pulley_LR"
+  PulleyKind kind = PulleyKind::Idealized;
+  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  ///< head frame, primary position
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();        ///< unit, head frame
+  double mass_kg = 0;
+  double damping_mNs_per_mm = 0;  ///< viscous damping along the axis
+};
+
+struct Model {
+  int format_version = kModelFormatVersion;
+  std::string name;
+  std::string source;  ///< file it was read from (for messages)
+  EyeSide eye = EyeSide::Right;
+  GlobeSpec globe;
+  MuscleLawSpec law;
+  std::vector<MuscleSpec> muscles;  ///< in muscleNames() order after reading
+  std::vector<PulleySpec> pulleys;
+
+  const MuscleSpec& muscle(const std::string& name) const;  ///< @throws Error
+  MuscleSpec& updMuscle(const std::string& name);           ///< @throws Error
+  const PulleySpec& pulley(const std::string& name) const;  ///< @throws Error
+  int pulleyIndex(const std::string& name) const;           ///< -1 if absent
+  /// Strand names "LR_GL", "LR_OL", ..., "IO" in a fixed order: muscle order, then strands.
+  std::vector<std::string> strandNames() const;
+  /// Tonic innervation per strand, in strandNames() order.
+  std::vector<double> tonicInnervation() const;
+};
+
+/// Checks every physical constraint (positive lengths, finite values, insertions on the globe,
+/// points outside the globe, fractions summing to 1, innervations in [0,1], unit axes).
+/// @throws Error naming the element and the rule.
+void validateModel(const Model& model);
+
+/// The mirror image through the mid-sagittal plane (x -> -x in the head frame), with
+/// eye = the other side. Applying it twice gives the original.
+Model mirrorModel(const Model& model);
+
+/// The model for the requested eye: the model itself if it already is that eye, else its mirror.
+Model modelForEye(const Model& model, EyeSide eye);
+
+}  // namespace strabo

@@ -1,0 +1,377 @@
+#include "model/urdf.hpp"
+
+#include <console_bridge/console.h>
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/io.hpp"
+#include "core/log.hpp"
+#include "core/units.hpp"
+
+namespace strabo {
+
+double restraintStiffnessFromGfPerDeg(double gf_per_deg, double radius_mm) {
+  return units::gfToMilliNewton(gf_per_deg) * radius_mm * units::kDegPerRad;
+}
+double restraintGfPerDeg(double k, double radius_mm) {
+  return units::milliNewtonToGf(k / (radius_mm * units::kDegPerRad));
+}
+
+namespace {
+
+class Reader {
+ public:
+  Reader(std::string source, const ReadOptions& opt) : source_(std::move(source)), opt_(opt) {}
+
+  [[noreturn]] void fail(const std::string& element, const std::string& msg) const {
+    throw Error("'" + source_ + "': <" + element + ">: " + msg);
+  }
+
+  void unknown(const std::string& what) const {
+    const std::string msg = "'" + source_ + "': unknown " + what + " (ignored)";
+    if (opt_.strict) throw Error(msg.substr(0, msg.size() - 10) + " (--strict)");
+    logWarning(msg);
+  }
+
+  /// Checks that `el` has only the listed attributes.
+  void checkAttributes(const TiXmlElement* el, std::initializer_list<const char*> allowed) const {
+    for (const TiXmlAttribute* a = el->FirstAttribute(); a; a = a->Next()) {
+      bool ok = false;
+      for (const char* n : allowed) ok = ok || std::string(n) == a->Name();
+      if (!ok) unknown("attribute '" + std::string(a->Name()) + "' on <" + el->Value() + ">");
+    }
+  }
+
+  std::string str(const TiXmlElement* el, const char* attr, bool required = true,
+                  const std::string& def = "") const {
+    const char* v = el->Attribute(attr);
+    if (!v) {
+      if (required) fail(label(el), std::string("missing required attribute '") + attr + "'");
+      return def;
+    }
+    return v;
+  }
+
+  double num(const TiXmlElement* el, const char* attr, bool required = true,
+             double def = 0) const {
+    const char* v = el->Attribute(attr);
+    if (!v) {
+      if (required) fail(label(el), std::string("missing required attribute '") + attr + "'");
+      return def;
+    }
+    char* end = nullptr;
+    const double d = std::strtod(v, &end);
+    while (end && *end == ' ') ++end;
+    if (end == v || *end != '\0' || !std::isfinite(d))
+      fail(label(el), std::string("attribute '") + attr + "' = '" + v +
+                          "' is not a finite number");
+    return d;
+  }
+
+  Eigen::Vector3d vec(const TiXmlElement* el, const char* attr) const {
+    const std::string s = str(el, attr);
+    std::istringstream is(s);
+    Eigen::Vector3d p;
+    std::string tok;
+    int n = 0;
+    while (is >> tok) {
+      char* end = nullptr;
+      const double d = std::strtod(tok.c_str(), &end);
+      if (n >= 3 || *end != '\0' || !std::isfinite(d))
+        fail(label(el), std::string("attribute '") + attr + "' = '" + s +
+                            "' must be three finite numbers \"x y z\"");
+      p[n++] = d;
+    }
+    if (n != 3)
+      fail(label(el), std::string("attribute '") + attr + "' = '" + s +
+                          "' must be three finite numbers \"x y z\"");
+    return p;
+  }
+
+  static std::string label(const TiXmlElement* el) {
+    std::string l = el->Value();
+    if (const char* n = el->Attribute("name")) l += " name=\"" + std::string(n) + "\"";
+    return l;
+  }
+
+ private:
+  std::string source_;
+  ReadOptions opt_;
+};
+
+Eigen::Vector3d toMm(const urdf::Vector3& v) { return 1000.0 * Eigen::Vector3d(v.x, v.y, v.z); }
+
+}  // namespace
+
+Model readModelFromString(const std::string& xml, const std::string& source,
+                          const ReadOptions& opt) {
+  Reader r(source, opt);
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(xml);
+  if (!urdf_model)
+    throw Error("'" + source + "' is not a valid URDF document (urdfdom rejected it: check the "
+                "XML, that every joint names an existing parent and child link, and that there "
+                "is exactly one root link)");
+
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) throw Error("'" + source + "': XML error: " + doc.ErrorDesc());
+  const TiXmlElement* robot = doc.RootElement();
+  const TiXmlElement* ext = robot ? robot->FirstChildElement("strabo") : nullptr;
+  if (!ext)
+    throw Error("'" + source + "': no <strabo> extension element under <robot>: this URDF "
+                "carries no oculomotor model");
+  if (ext->NextSiblingElement("strabo")) r.fail("strabo", "appears more than once");
+  r.checkAttributes(ext, {"format_version", "eye"});
+
+  Model m;
+  m.source = source;
+  m.name = urdf_model->getName();
+  m.format_version = static_cast<int>(r.num(ext, "format_version"));
+  if (m.format_version != kModelFormatVersion)
+    r.fail("strabo", "unknown format_version " + r.str(ext, "format_version") +
+                         " (this strabo reads version " + std::to_string(kModelFormatVersion) +
+                         ")");
+  try {
+    m.eye = parseEyeSide(r.str(ext, "eye"));
+  } catch (const Error& e) {
+    r.fail("strabo", e.what());
+  }
+
+  bool have_globe = false, have_law = false;
+  for (const TiXmlElement* el = ext->FirstChildElement(); el; el = el->NextSiblingElement()) {
+    const std::string tag = el->Value();
+    if (tag == "globe") {
+      if (have_globe) r.fail("globe", "appears more than once");
+      have_globe = true;
+      r.checkAttributes(el, {"link", "mobilizer"});
+      const std::string link_name = r.str(el, "link");
+      if (r.str(el, "mobilizer", false, "ball") != "ball")
+        r.fail("globe", "mobilizer must be \"ball\" (the globe rotates about its centre)");
+      const auto link = urdf_model->getLink(link_name);
+      if (!link) r.fail("globe", "link '" + link_name + "' is not a URDF link");
+      if (!link->inertial) r.fail("globe", "link '" + link_name + "' has no <inertial>");
+      m.globe.mass_kg = link->inertial->mass;
+      m.globe.inertia_kgmm2 = link->inertial->ixx * 1e6;
+      const auto vis = link->visual;
+      if (!vis || !vis->geometry || vis->geometry->type != urdf::Geometry::SPHERE)
+        r.fail("globe", "link '" + link_name + "' needs a <visual> <sphere> giving the globe radius");
+      m.globe.radius_mm =
+          1000.0 * std::static_pointer_cast<urdf::Sphere>(vis->geometry)->radius;
+      const TiXmlElement* rs = el->FirstChildElement("restraint");
+      if (!rs) r.fail("globe", "missing required <restraint>");
+      r.checkAttributes(rs, {"stiffness_gf_per_deg", "time_constant_s"});
+      for (const TiXmlElement* c = el->FirstChildElement(); c; c = c->NextSiblingElement())
+        if (std::string(c->Value()) != "restraint") r.unknown("element <" + std::string(c->Value()) + "> in <globe>");
+      const double gfdeg = r.num(rs, "stiffness_gf_per_deg");
+      const double tau = r.num(rs, "time_constant_s");
+      if (gfdeg < 0 || tau < 0) r.fail("restraint", "stiffness and time constant must be >= 0");
+      if (m.globe.radius_mm <= 0) r.fail("globe", "sphere radius must be positive");
+      m.globe.restraint.stiffness_mNmm_per_rad =
+          restraintStiffnessFromGfPerDeg(gfdeg, m.globe.radius_mm);
+      m.globe.restraint.damping_mNmms_per_rad = m.globe.restraint.stiffness_mNmm_per_rad * tau;
+    } else if (tag == "muscle_law") {
+      if (have_law) r.fail("muscle_law", "appears more than once");
+      have_law = true;
+      r.checkAttributes(el, {"active_peak_strain", "active_width", "passive_slack_strain",
+                             "passive_slope", "passive_toe_strain", "leash_strain",
+                             "leash_exponent", "hill_a", "eccentric_max"});
+      m.law.active_peak_strain = r.num(el, "active_peak_strain");
+      m.law.active_width = r.num(el, "active_width");
+      m.law.passive_slack_strain = r.num(el, "passive_slack_strain");
+      m.law.passive_slope = r.num(el, "passive_slope");
+      m.law.passive_toe_strain = r.num(el, "passive_toe_strain");
+      m.law.leash_strain = r.num(el, "leash_strain");
+      m.law.leash_exponent = r.num(el, "leash_exponent");
+      m.law.hill_a = r.num(el, "hill_a");
+      m.law.eccentric_max = r.num(el, "eccentric_max");
+    } else if (tag == "pulley") {
+      r.checkAttributes(el, {"name", "joint", "kind"});
+      PulleySpec p;
+      p.name = r.str(el, "name");
+      const std::string kind = r.str(el, "kind", false, "idealized");
+      if (kind == "idealized") p.kind = PulleyKind::Idealized;
+      else if (kind == "fixed") p.kind = PulleyKind::Fixed;
+      else r.fail(Reader::label(el), "kind must be \"idealized\" or \"fixed\", got '" + kind + "'");
+      const std::string jname = r.str(el, "joint");
+      const auto joint = urdf_model->getJoint(jname);
+      if (!joint) r.fail(Reader::label(el), "joint '" + jname + "' is not a URDF joint");
+      if (joint->parent_link_name != urdf_model->getRoot()->name)
+        r.fail(Reader::label(el), "joint '" + jname + "' must hang from the root (head) link");
+      const auto& X = joint->parent_to_joint_origin_transform;
+      p.position_mm = toMm(X.position);
+      const urdf::Vector3 ax = X.rotation * joint->axis;
+      p.axis = Eigen::Vector3d(ax.x, ax.y, ax.z);
+      if (p.axis.norm() < 1e-12) r.fail(Reader::label(el), "joint axis is zero");
+      p.axis.normalize();
+      if (p.kind == PulleyKind::Idealized && joint->type != urdf::Joint::PRISMATIC)
+        r.fail(Reader::label(el), "an idealized pulley needs a prismatic joint; '" + jname + "' is not");
+      if (const auto child = urdf_model->getLink(joint->child_link_name); child && child->inertial)
+        p.mass_kg = child->inertial->mass;
+      p.damping_mNs_per_mm = joint->dynamics ? joint->dynamics->damping : 0.0;  // N·s/m == mN·s/mm
+      if (m.pulleyIndex(p.name) >= 0) r.fail(Reader::label(el), "pulley defined twice");
+      m.pulleys.push_back(p);
+    } else if (tag == "muscle") {
+      r.checkAttributes(el, {"name", "origin_mm", "insertion_mm", "relaxed_length_mm",
+                             "tendon_length_mm", "cross_section_mm2", "max_force_gf",
+                             "max_velocity_per_s"});
+      MuscleSpec mu;
+      mu.name = r.str(el, "name");
+      if (!isMuscleName(mu.name))
+        r.fail(Reader::label(el), "unknown muscle name '" + mu.name +
+                                      "' (expected one of LR MR SR IR SO IO)");
+      mu.origin_mm = r.vec(el, "origin_mm");
+      mu.insertion_mm = r.vec(el, "insertion_mm");
+      mu.relaxed_length_mm = r.num(el, "relaxed_length_mm");
+      mu.tendon_length_mm = r.num(el, "tendon_length_mm");
+      mu.cross_section_mm2 = r.num(el, "cross_section_mm2");
+      mu.max_force_mN = units::gfToMilliNewton(r.num(el, "max_force_gf"));
+      mu.max_velocity_L0_per_s = r.num(el, "max_velocity_per_s");
+      for (const TiXmlElement* c = el->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        const std::string ctag = c->Value();
+        if (ctag == "via") {
+          r.checkAttributes(c, {"pulley", "name", "position_mm"});
+          ViaSpec v;
+          if (c->Attribute("pulley")) {
+            v.is_pulley = true;
+            v.name = r.str(c, "pulley");
+          } else {
+            v.name = r.str(c, "name");
+            v.position_mm = r.vec(c, "position_mm");
+          }
+          mu.via.push_back(v);
+        } else if (ctag == "strand") {
+          r.checkAttributes(c, {"name", "area_fraction", "tonic_innervation"});
+          StrandSpec s;
+          s.name = r.str(c, "name", false, "");
+          s.area_fraction = r.num(c, "area_fraction");
+          s.tonic_innervation = r.num(c, "tonic_innervation");
+          mu.strands.push_back(s);
+        } else {
+          r.unknown("element <" + ctag + "> in <muscle name=\"" + mu.name + "\">");
+        }
+      }
+      m.muscles.push_back(mu);
+    } else {
+      r.unknown("element <" + tag + "> in <strabo>");
+    }
+  }
+  if (!have_globe) r.fail("strabo", "missing required <globe>");
+  if (!have_law) r.fail("strabo", "missing required <muscle_law>");
+
+  // Canonical muscle order.
+  std::vector<MuscleSpec> ordered;
+  for (const auto& name : muscleNames())
+    for (const auto& mu : m.muscles)
+      if (mu.name == name) ordered.push_back(mu);
+  if (ordered.size() == m.muscles.size()) m.muscles = ordered;  // duplicates: validate reports
+  validateModel(m);
+  return m;
+}
+
+Model readModel(const std::string& path, const ReadOptions& options) {
+  return readModelFromString(readFile(path), path, options);
+}
+
+namespace {
+std::string fmt(double v) {
+  std::ostringstream os;
+  os << std::setprecision(10) << v;
+  return os.str();
+}
+std::string fmt3(const Eigen::Vector3d& v) { return fmt(v.x()) + " " + fmt(v.y()) + " " + fmt(v.z()); }
+std::string fmt3m(const Eigen::Vector3d& v_mm) { return fmt3(v_mm / 1000.0); }
+}  // namespace
+
+std::string writeModelToString(const Model& m) {
+  std::ostringstream o;
+  const double I = m.globe.inertia_kgmm2 * 1e-6;
+  const bool right = m.eye == EyeSide::Right;
+  o << "<?xml version=\"1.0\"?>\n"
+    << "<!-- strabo model (format " << m.format_version << "), written by strabo. SI units in the\n"
+    << "     URDF part; the <strabo> extension uses the units in its attribute names. -->\n"
+    << "<robot name=\"" << m.name << "\">\n"
+    << "  <link name=\"head\"/>\n"
+    << "  <!-- Fick gimbal for URDF viewers; strabo itself mobilizes the globe with a ball joint. -->\n"
+    << "  <joint name=\"globe_horizontal\" type=\"continuous\">\n"
+    << "    <parent link=\"head\"/><child link=\"globe_fick_h\"/><axis xyz=\"0 0 " << (right ? "-1" : "1") << "\"/>\n"
+    << "  </joint>\n  <link name=\"globe_fick_h\"/>\n"
+    << "  <joint name=\"globe_vertical\" type=\"continuous\">\n"
+    << "    <parent link=\"globe_fick_h\"/><child link=\"globe_fick_v\"/><axis xyz=\"1 0 0\"/>\n"
+    << "  </joint>\n  <link name=\"globe_fick_v\"/>\n"
+    << "  <joint name=\"globe_torsion\" type=\"continuous\">\n"
+    << "    <parent link=\"globe_fick_v\"/><child link=\"globe\"/><axis xyz=\"0 " << (right ? "1" : "-1") << " 0\"/>\n"
+    << "  </joint>\n"
+    << "  <link name=\"globe\">\n"
+    << "    <inertial><mass value=\"" << fmt(m.globe.mass_kg) << "\"/><inertia ixx=\"" << fmt(I)
+    << "\" ixy=\"0\" ixz=\"0\" iyy=\"" << fmt(I) << "\" iyz=\"0\" izz=\"" << fmt(I) << "\"/></inertial>\n"
+    << "    <visual><geometry><sphere radius=\"" << fmt(m.globe.radius_mm / 1000.0) << "\"/></geometry></visual>\n"
+    << "  </link>\n";
+  for (const auto& p : m.pulleys) {
+    const bool slide = p.kind == PulleyKind::Idealized;
+    o << "  <joint name=\"" << p.name << "\" type=\"" << (slide ? "prismatic" : "fixed") << "\">\n"
+      << "    <parent link=\"head\"/><child link=\"" << p.name << "\"/>\n"
+      << "    <origin xyz=\"" << fmt3m(p.position_mm) << "\" rpy=\"0 0 0\"/>\n"
+      << "    <axis xyz=\"" << fmt3(p.axis) << "\"/>\n";
+    if (slide)
+      o << "    <limit lower=\"-0.01\" upper=\"0.01\" effort=\"1\" velocity=\"1\"/>\n"
+        << "    <dynamics damping=\"" << fmt(p.damping_mNs_per_mm) << "\"/>\n";
+    o << "  </joint>\n  <link name=\"" << p.name << "\">";
+    if (p.mass_kg > 0)
+      o << "<inertial><mass value=\"" << fmt(p.mass_kg)
+        << "\"/><inertia ixx=\"1e-12\" ixy=\"0\" ixz=\"0\" iyy=\"1e-12\" iyz=\"0\" izz=\"1e-12\"/></inertial>";
+    o << "</link>\n";
+  }
+  const auto& L = m.law;
+  o << "  <strabo format_version=\"" << m.format_version << "\" eye=\"" << eyeSideName(m.eye) << "\">\n"
+    << "    <globe link=\"globe\" mobilizer=\"ball\">\n"
+    << "      <restraint stiffness_gf_per_deg=\""
+    << fmt(restraintGfPerDeg(m.globe.restraint.stiffness_mNmm_per_rad, m.globe.radius_mm))
+    << "\" time_constant_s=\""
+    << fmt(m.globe.restraint.stiffness_mNmm_per_rad > 0
+               ? m.globe.restraint.damping_mNmms_per_rad / m.globe.restraint.stiffness_mNmm_per_rad
+               : 0.0)
+    << "\"/>\n    </globe>\n"
+    << "    <muscle_law active_peak_strain=\"" << fmt(L.active_peak_strain) << "\" active_width=\""
+    << fmt(L.active_width) << "\" passive_slack_strain=\"" << fmt(L.passive_slack_strain)
+    << "\" passive_slope=\"" << fmt(L.passive_slope) << "\" passive_toe_strain=\""
+    << fmt(L.passive_toe_strain) << "\" leash_strain=\"" << fmt(L.leash_strain)
+    << "\" leash_exponent=\"" << fmt(L.leash_exponent) << "\" hill_a=\"" << fmt(L.hill_a) << "\" eccentric_max=\""
+    << fmt(L.eccentric_max) << "\"/>\n";
+  for (const auto& p : m.pulleys)
+    o << "    <pulley name=\"" << p.name << "\" joint=\"" << p.name << "\" kind=\""
+      << (p.kind == PulleyKind::Idealized ? "idealized" : "fixed") << "\"/>\n";
+  for (const auto& mu : m.muscles) {
+    o << "    <muscle name=\"" << mu.name << "\" origin_mm=\"" << fmt3(mu.origin_mm)
+      << "\" insertion_mm=\"" << fmt3(mu.insertion_mm) << "\" relaxed_length_mm=\""
+      << fmt(mu.relaxed_length_mm) << "\" tendon_length_mm=\"" << fmt(mu.tendon_length_mm)
+      << "\" cross_section_mm2=\"" << fmt(mu.cross_section_mm2) << "\" max_force_gf=\""
+      << fmt(units::milliNewtonToGf(mu.max_force_mN)) << "\" max_velocity_per_s=\""
+      << fmt(mu.max_velocity_L0_per_s) << "\">\n";
+    for (const auto& v : mu.via) {
+      if (v.is_pulley) o << "      <via pulley=\"" << v.name << "\"/>\n";
+      else o << "      <via name=\"" << v.name << "\" position_mm=\"" << fmt3(v.position_mm) << "\"/>\n";
+    }
+    for (const auto& s : mu.strands)
+      o << "      <strand" << (s.name.empty() ? std::string() : " name=\"" + s.name + "\"")
+        << " area_fraction=\"" << fmt(s.area_fraction) << "\" tonic_innervation=\""
+        << fmt(s.tonic_innervation) << "\"/>\n";
+    o << "    </muscle>\n";
+  }
+  o << "  </strabo>\n</robot>\n";
+  return o.str();
+}
+
+void writeModel(const std::string& path, const Model& model) {
+  validateModel(model);
+  writeFileAtomic(path, writeModelToString(model));
+}
+
+}  // namespace strabo

@@ -1,0 +1,101 @@
+// Orbit mechanics without Simbody: given the globe orientation, the pulley positions, their
+// rates and the strand innervations, compute every muscle path (closed-form wrapping), length,
+// rate and tension, the torque on the globe and the force on every pulley. The Simbody force
+// element (plant.cpp) and the static solvers both call this one implementation.
+// Engine units: mm, kg, s, mN, mN·mm (core/units.hpp).
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "model/model.hpp"
+#include "plant/sphere_wrap.hpp"
+
+namespace strabo {
+
+/// Configuration: globe rotation from primary position (head frame) and, per pulley in
+/// Model::pulleys order, its displacement s (mm) along its axis from the primary position.
+struct OrbitPose {
+  Eigen::Quaterniond q_HG = Eigen::Quaterniond::Identity();
+  std::vector<double> pulley_s_mm;
+};
+
+/// Rates: globe angular velocity (rad/s, head frame) and pulley speeds (mm/s).
+struct OrbitRates {
+  Eigen::Vector3d w_HG_H = Eigen::Vector3d::Zero();
+  std::vector<double> pulley_v_mm_s;
+};
+
+struct MusclePathState {
+  std::vector<Eigen::Vector3d> points_mm;  ///< head frame: origin, via points, T, (I if wrapping)
+  SphereWrap wrap;                          ///< last segment's wrap over the globe
+  Eigen::Vector3d insertion_H_mm = Eigen::Vector3d::Zero();
+  double path_length_mm = 0;
+  double path_rate_mm_s = 0;
+  double muscle_length_mm = 0;  ///< path minus tendon
+  double strain = 0;            ///< muscle_length / L0 - 1
+  double tension_mN = 0;        ///< sum of its strands' forces
+  double active_mN = 0;         ///< active part (a·f_l·f_v) summed over strands
+  double passive_mN = 0;        ///< passive part summed over strands
+  Eigen::Vector3d torque_H_mNmm = Eigen::Vector3d::Zero();  ///< on the globe, about its centre
+};
+
+struct OrbitEvaluation {
+  std::vector<MusclePathState> muscles;              ///< Model::muscles order
+  Eigen::Vector3d muscle_torque_H_mNmm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d restraint_torque_H_mNmm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d globe_torque_H_mNmm = Eigen::Vector3d::Zero();  ///< muscles + restraint
+  std::vector<Eigen::Vector3d> pulley_force_H_mN;    ///< strand force on each pulley ring
+  std::vector<double> pulley_axial_force_mN;         ///< its component along the axis
+  /// Potential energy (mN·mm = µJ) of restraint and strands, valid for conservative settings
+  /// (fixed innervation, force-velocity off).
+  double potential_energy_uJ = 0;
+};
+
+struct EvaluationOptions {
+  bool force_velocity = true;     ///< false: f_v = 1 (statics, energy checks)
+  bool restraint_damping = true;  ///< false: restraint is purely elastic
+};
+
+class OrbitMechanics {
+ public:
+  explicit OrbitMechanics(Model model);
+
+  const Model& model() const { return model_; }
+  int strandCount() const { return strand_count_; }
+  int pulleyCount() const { return static_cast<int>(model_.pulleys.size()); }
+
+  /// Head-frame position of pulley i displaced by s along its axis.
+  Eigen::Vector3d pulleyPosition(int i, double s_mm) const;
+
+  /// Paths only (no forces), cheap.
+  std::vector<MusclePathState> paths(const OrbitPose& pose, const OrbitRates* rates = nullptr) const;
+
+  OrbitEvaluation evaluate(const OrbitPose& pose, const OrbitRates& rates,
+                           const std::vector<double>& strand_innervation,
+                           const EvaluationOptions& options = {}) const;
+
+  /// Pulley displacements at which every idealized pulley is in equilibrium for the given
+  /// globe orientation: each ring sits where its path is shortest along its rod, i.e. the
+  /// path's two halves make equal angles with the rod. This does not depend on the tension
+  /// (Modeling notes: "the pulley is a frictionless ring on a rod"). Fixed pulleys stay at 0.
+  std::vector<double> equilibratePulleys(const Eigen::Quaterniond& q_HG,
+                                         const std::vector<double>& initial_s_mm = {}) const;
+
+  /// For each strand, the muscle index it belongs to and its area fraction.
+  int strandMuscle(int strand) const { return strand_muscle_[static_cast<std::size_t>(strand)]; }
+
+  /// Torque on the globe per unit innervation of each strand at a static pose (f_v = 1),
+  /// and the innervation-independent remainder (passive strands + restraint):
+  /// torque(a) = A·a + b. Pulleys must already be in equilibrium in `pose`.
+  void staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A, Eigen::Vector3d& b) const;
+
+ private:
+  double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q) const;
+
+  Model model_;
+  int strand_count_ = 0;
+  std::vector<int> strand_muscle_;
+};
+
+}  // namespace strabo

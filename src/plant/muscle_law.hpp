@@ -1,0 +1,23 @@
+// The Hill-type muscle law without series element (Wei 2011 §5.3.1):
+//   F = Fmax · (a · f_l(e) · f_v(v) + f_p(e)),  a in [0, 1],
+// with strain e = l/L0 - 1 (L0 the relaxed length) and v the lengthening rate in relaxed
+// lengths per second normalised by the muscle's unloaded shortening velocity. The curves'
+// shapes are MuscleLawSpec (model/model.hpp); their parameter values live in the model file.
+#pragma once
+#include "model/model.hpp"
+
+namespace strabo::muscle_law {
+
+/// Active force-length factor, 1 at the peak strain.
+double activeForceLength(const MuscleLawSpec& law, double strain);
+/// ∫ f_l de from -inf to strain (closed form, erf), for potential energy.
+double activeForceLengthIntegral(const MuscleLawSpec& law, double strain);
+/// Passive force-length factor (0 below the slack strain, C1 there).
+double passiveForceLength(const MuscleLawSpec& law, double strain);
+/// ∫ f_p de from the slack strain to strain (closed form).
+double passiveForceLengthIntegral(const MuscleLawSpec& law, double strain);
+/// Force-velocity factor; v_norm < 0 shortening (f_v -> 0 at v_norm = -1), > 0 lengthening
+/// (f_v -> eccentric_max). f_v(0) = 1 and the curve is C1 at 0.
+double forceVelocity(const MuscleLawSpec& law, double v_norm);
+
+}  // namespace strabo::muscle_law

@@ -1,0 +1,269 @@
+#include "plant/plant.hpp"
+
+#include <Simbody.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace strabo {
+
+using namespace SimTK;
+
+PiecewiseLinearInnervation::PiecewiseLinearInnervation(std::vector<double> t,
+                                                       std::vector<std::vector<double>> v)
+    : times_(std::move(t)), values_(std::move(v)) {
+  if (times_.empty() || times_.size() != values_.size())
+    throw Error("innervation schedule needs at least one time and one row per time");
+  for (std::size_t i = 0; i < times_.size(); ++i) {
+    if (i > 0 && !(times_[i] > times_[i - 1]))
+      throw Error("innervation schedule: times must increase strictly (row " + std::to_string(i + 1) + ")");
+    if (values_[i].size() != values_[0].size())
+      throw Error("innervation schedule: row " + std::to_string(i + 1) + " has the wrong number of values");
+    for (double x : values_[i])
+      if (!(x >= 0.0 && x <= 1.0))
+        throw Error("innervation schedule: value " + std::to_string(x) + " at t = " +
+                    std::to_string(times_[i]) + " s is outside [0, 1]");
+  }
+}
+
+void PiecewiseLinearInnervation::innervationAt(double t, std::vector<double>& a) const {
+  if (t <= times_.front()) { a = values_.front(); return; }
+  if (t >= times_.back()) { a = values_.back(); return; }
+  const auto it = std::upper_bound(times_.begin(), times_.end(), t);
+  const std::size_t j = static_cast<std::size_t>(it - times_.begin());
+  const double w = (t - times_[j - 1]) / (times_[j] - times_[j - 1]);
+  a.resize(values_[j].size());
+  for (std::size_t k = 0; k < a.size(); ++k)
+    a[k] = (1 - w) * values_[j - 1][k] + w * values_[j][k];
+}
+
+namespace {
+
+Eigen::Vector3d toEigen(const Vec3& v) { return {v[0], v[1], v[2]}; }
+Vec3 toSimTK(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+/// Everything the custom force needs, shared with the Plant.
+struct ForceContext {
+  const OrbitMechanics* mech = nullptr;
+  MobilizedBodyIndex globe;
+  std::vector<MobilizedBodyIndex> pulleys;  // invalid index for fixed pulleys
+  mutable const InnervationSource* source = nullptr;
+  mutable EvaluationOptions options;
+};
+
+void readPose(const SimbodyMatterSubsystem& matter, const ForceContext& c, const State& s,
+              OrbitPose& pose, OrbitRates* rates) {
+  const MobilizedBody& g = matter.getMobilizedBody(c.globe);
+  const Rotation& R = g.getBodyRotation(s);
+  const Quaternion q = R.convertRotationToQuaternion();
+  pose.q_HG = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+  pose.pulley_s_mm.assign(c.pulleys.size(), 0.0);
+  if (rates) {
+    rates->w_HG_H = toEigen(g.getBodyAngularVelocity(s));
+    rates->pulley_v_mm_s.assign(c.pulleys.size(), 0.0);
+  }
+  for (std::size_t i = 0; i < c.pulleys.size(); ++i) {
+    if (!c.pulleys[i].isValid()) continue;
+    const auto& sl = MobilizedBody::Slider::downcast(matter.getMobilizedBody(c.pulleys[i]));
+    pose.pulley_s_mm[i] = sl.getLength(s);
+    if (rates) rates->pulley_v_mm_s[i] = sl.getRate(s);
+  }
+}
+
+class OrbitForce : public Force::Custom::Implementation {
+ public:
+  OrbitForce(const SimbodyMatterSubsystem& matter, const ForceContext& ctx)
+      : matter_(matter), ctx_(ctx) {}
+
+  void calcForce(const State& s, Vector_<SpatialVec>& bodyForces, Vector_<Vec3>&,
+                 Vector&) const override {
+    OrbitPose pose;
+    OrbitRates rates;
+    readPose(matter_, ctx_, s, pose, &rates);
+    ctx_.source->innervationAt(s.getTime(), a_);
+    const OrbitEvaluation ev = ctx_.mech->evaluate(pose, rates, a_, ctx_.options);
+    matter_.getMobilizedBody(ctx_.globe)
+        .applyBodyTorque(s, toSimTK(ev.globe_torque_H_mNmm), bodyForces);
+    for (std::size_t i = 0; i < ctx_.pulleys.size(); ++i) {
+      if (!ctx_.pulleys[i].isValid()) continue;
+      matter_.getMobilizedBody(ctx_.pulleys[i])
+          .applyForceToBodyPoint(s, Vec3(0), toSimTK(ev.pulley_force_H_mN[i]), bodyForces);
+    }
+  }
+
+  Real calcPotentialEnergy(const State& s) const override {
+    OrbitPose pose;
+    OrbitRates rates;
+    readPose(matter_, ctx_, s, pose, &rates);
+    ctx_.source->innervationAt(s.getTime(), a_);
+    EvaluationOptions o = ctx_.options;
+    return ctx_.mech->evaluate(pose, OrbitRates{Eigen::Vector3d::Zero(), rates.pulley_v_mm_s}, a_, o)
+        .potential_energy_uJ;
+  }
+
+ private:
+  const SimbodyMatterSubsystem& matter_;
+  const ForceContext& ctx_;
+  mutable std::vector<double> a_;
+};
+
+}  // namespace
+
+struct Plant::Impl {
+  explicit Impl(const Model& m)
+      : mech(m), system(), matter(system), forces(system) {
+    validateModel(m);
+    // Gravity is not modelled: the globe is supported at its centre by the orbital fat, and its
+    // weight (0.07 N) acts through the rotation centre.
+    const double R = m.globe.radius_mm;
+    Body::Rigid globeBody(MassProperties(m.globe.mass_kg, Vec3(0), Inertia(m.globe.inertia_kgmm2)));
+    globeBody.addDecoration(Transform(), DecorativeSphere(R));
+    MobilizedBody::Ball globe(matter.Ground(), Transform(), globeBody, Transform());
+    ctx.mech = &mech;
+    ctx.globe = globe.getMobilizedBodyIndex();
+    for (const auto& p : m.pulleys) {
+      if (p.kind != PulleyKind::Idealized) {
+        ctx.pulleys.push_back(MobilizedBodyIndex());
+        continue;
+      }
+      Body::Rigid pb(MassProperties(p.mass_kg, Vec3(0), Inertia(p.mass_kg * 1e-2)));
+      // Slider translates along its F frame's x axis: align x with the pulley axis.
+      const Rotation R_GF(UnitVec3(toSimTK(p.axis)), XAxis);
+      MobilizedBody::Slider slider(matter.Ground(), Transform(R_GF, toSimTK(p.position_mm)), pb,
+                                   Transform(R_GF));
+      Force::MobilityLinearDamper(forces, slider, MobilizerUIndex(0), p.damping_mNs_per_mm);
+      ctx.pulleys.push_back(slider.getMobilizedBodyIndex());
+    }
+    Force::Custom(forces, new OrbitForce(matter, ctx));
+    system.realizeTopology();
+  }
+
+  State makeState(const PlantState& ps) const {
+    State s = system.getDefaultState();
+    s.setTime(ps.t_s);
+    const MobilizedBody& g = matter.getMobilizedBody(ctx.globe);
+    const Eigen::Quaterniond q = ps.pose.q_HG.normalized();
+    g.setQToFitRotation(s, Rotation(Quaternion(q.w(), q.x(), q.y(), q.z())));
+    g.setUToFitAngularVelocity(s, toSimTK(ps.rates.w_HG_H));
+    for (std::size_t i = 0; i < ctx.pulleys.size(); ++i) {
+      if (!ctx.pulleys[i].isValid()) continue;
+      const MobilizedBody& sl = matter.getMobilizedBody(ctx.pulleys[i]);
+      if (i < ps.pose.pulley_s_mm.size()) sl.setOneQ(s, 0, ps.pose.pulley_s_mm[i]);
+      if (i < ps.rates.pulley_v_mm_s.size()) sl.setOneU(s, 0, ps.rates.pulley_v_mm_s[i]);
+    }
+    return s;
+  }
+
+  TrajectorySample sample(const State& s) const {
+    TrajectorySample out;
+    OrbitPose pose;
+    OrbitRates rates;
+    readPose(matter, ctx, s, pose, &rates);
+    out.t_s = s.getTime();
+    out.q_HG = pose.q_HG;
+    out.w_HG_H = rates.w_HG_H;
+    out.pulley_s_mm = pose.pulley_s_mm;
+    ctx.source->innervationAt(out.t_s, out.innervation);
+    return out;
+  }
+
+  OrbitMechanics mech;
+  MultibodySystem system;
+  SimbodyMatterSubsystem matter;
+  GeneralForceSubsystem forces;
+  ForceContext ctx;
+};
+
+Plant::Plant(const Model& model) : impl_(std::make_unique<Impl>(model)) {}
+Plant::~Plant() = default;
+
+const Model& Plant::model() const { return impl_->mech.model(); }
+const OrbitMechanics& Plant::mechanics() const { return impl_->mech; }
+
+SimulationResult Plant::simulate(const InnervationSource& source, const PlantState& initial,
+                                 double duration, const SimulationOptions& opt) const {
+  if (!(duration > 0)) throw Error("simulation duration must be positive");
+  if (!(opt.sample_interval_s > 0)) throw Error("sample interval must be positive");
+  auto& I = *impl_;
+  I.ctx.source = &source;
+  I.ctx.options = opt.forces;
+  State s = I.makeState(initial);
+  I.system.realizeModel(s);
+  I.system.realize(s, Stage::Position);
+
+  std::unique_ptr<Integrator> integ;
+  if (opt.integrator == IntegratorKind::CPodes)
+    integ = std::make_unique<CPodesIntegrator>(I.system, CPodes::BDF, CPodes::Newton);
+  else
+    integ = std::make_unique<RungeKuttaMersonIntegrator>(I.system);
+  integ->setAccuracy(opt.accuracy);
+  integ->setReturnEveryInternalStep(false);
+  integ->initialize(s);
+
+  // Output times, plus the source's breakpoints so kinks in the innervation are hit exactly.
+  const double t0 = initial.t_s, t1 = initial.t_s + duration;
+  std::vector<double> stops;
+  const long n = static_cast<long>(std::floor(duration / opt.sample_interval_s + 1e-9));
+  for (long k = 1; k <= n; ++k) stops.push_back(t0 + k * opt.sample_interval_s);
+  if (stops.empty() || stops.back() < t1 - 1e-12) stops.push_back(t1);
+  for (double b : source.breakpoints())
+    if (b > t0 && b < t1) stops.push_back(b);
+  std::sort(stops.begin(), stops.end());
+  stops.erase(std::unique(stops.begin(), stops.end(),
+                          [](double a, double b) { return std::abs(a - b) < 1e-12; }),
+              stops.end());
+  const auto bps = source.breakpoints();
+
+  SimulationResult result;
+  result.samples.push_back(I.sample(integ->getState()));
+  double next_out = t0 + opt.sample_interval_s;
+  for (double t : stops) {
+    while (integ->getTime() < t - 1e-14) {
+      const Integrator::SuccessfulStepStatus st = integ->stepTo(t);
+      if (st == Integrator::EndOfSimulation || integ->isSimulationOver())
+        throw Error(std::string("integration failed at t = ") + std::to_string(integ->getTime()) +
+                    " s: " + integ->getTerminationReasonString(integ->getTerminationReason()));
+    }
+    const bool is_output = std::abs(t - next_out) < 1e-9 || std::abs(t - t1) < 1e-12;
+    if (is_output) {
+      result.samples.push_back(I.sample(integ->getState()));
+      next_out += opt.sample_interval_s;
+      if (opt.progress) opt.progress(t - t0, duration);
+    }
+    // An innervation kink: restart the integrator's history so it does not step across it.
+    if (std::find_if(bps.begin(), bps.end(), [&](double b) { return std::abs(b - t) < 1e-12; }) != bps.end())
+      integ->reinitialize(Stage::Velocity, false);
+  }
+  result.integrator_steps = integ->getNumStepsTaken();
+  I.ctx.source = nullptr;
+  return result;
+}
+
+double Plant::energy(const PlantState& state, const std::vector<double>& a) const {
+  auto& I = *impl_;
+  ConstantInnervation src(a);
+  I.ctx.source = &src;
+  I.ctx.options = EvaluationOptions{false, false};
+  State s = I.makeState(state);
+  I.system.realize(s, Stage::Dynamics);
+  const double e = I.system.calcEnergy(s);
+  I.ctx.source = nullptr;
+  return e;
+}
+
+Eigen::Vector3d Plant::globeAngularAcceleration(const PlantState& state,
+                                                const std::vector<double>& a) const {
+  auto& I = *impl_;
+  ConstantInnervation src(a);
+  I.ctx.source = &src;
+  I.ctx.options = EvaluationOptions{};
+  State s = I.makeState(state);
+  I.system.realize(s, Stage::Acceleration);
+  const Vec3 b = I.matter.getMobilizedBody(I.ctx.globe).getBodyAngularAcceleration(s);
+  I.ctx.source = nullptr;
+  return toEigen(b);
+}
+
+}  // namespace strabo

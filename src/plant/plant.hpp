@@ -1,0 +1,111 @@
+// The Plant: the Simbody system built from a Model. The globe is a MobilizedBody::Ball about
+// its centre; each idealized pulley a MobilizedBody::Slider along its axis (a small mass with
+// viscous damping, from the model file); the strands, tendons and orbital restraint act through
+// one Force::Custom element that calls OrbitMechanics. No Simbody type appears in this header.
+//
+// Lifecycle: construct from a Model (builds and realizes topology: the system is final) →
+// simulate() / energy() any number of times. The Plant is immutable after construction.
+#pragma once
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/model.hpp"
+#include "plant/mechanics.hpp"
+
+namespace strabo {
+
+/// Innervation of every strand (Model::strandNames() order) as a function of time.
+class InnervationSource {
+ public:
+  virtual ~InnervationSource() = default;
+  virtual void innervationAt(double t_s, std::vector<double>& a) const = 0;
+  /// Times (s) at which the innervation has kinks or jumps; the integrator stops there.
+  virtual std::vector<double> breakpoints() const { return {}; }
+};
+
+class ConstantInnervation : public InnervationSource {
+ public:
+  explicit ConstantInnervation(std::vector<double> a) : a_(std::move(a)) {}
+  void innervationAt(double, std::vector<double>& a) const override { a = a_; }
+
+ private:
+  std::vector<double> a_;
+};
+
+/// Linear interpolation between samples; held constant before the first and after the last.
+class PiecewiseLinearInnervation : public InnervationSource {
+ public:
+  /// @throws Error if times are not strictly increasing or a row has the wrong size or a
+  /// value outside [0, 1].
+  PiecewiseLinearInnervation(std::vector<double> times_s, std::vector<std::vector<double>> values);
+  void innervationAt(double t_s, std::vector<double>& a) const override;
+  std::vector<double> breakpoints() const override { return times_; }
+
+ private:
+  std::vector<double> times_;
+  std::vector<std::vector<double>> values_;
+};
+
+struct PlantState {
+  double t_s = 0;
+  OrbitPose pose;
+  OrbitRates rates;
+};
+
+enum class IntegratorKind { RungeKuttaMerson, CPodes };
+
+struct SimulationOptions {
+  /// Simbody integrator accuracy (relative, absolute below 1 in mm–kg–s units).
+  double accuracy = 1e-6;
+  IntegratorKind integrator = IntegratorKind::RungeKuttaMerson;
+  double sample_interval_s = 1e-3;  ///< output spacing
+  EvaluationOptions forces;         ///< switches for energy tests
+  /// Called after each output sample with (t, duration) for progress display.
+  std::function<void(double, double)> progress;
+};
+
+struct TrajectorySample {
+  double t_s = 0;
+  Eigen::Quaterniond q_HG = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d w_HG_H = Eigen::Vector3d::Zero();
+  std::vector<double> pulley_s_mm;
+  std::vector<double> innervation;
+};
+
+struct SimulationResult {
+  std::vector<TrajectorySample> samples;
+  long integrator_steps = 0;
+};
+
+class Plant {
+ public:
+  explicit Plant(const Model& model);
+  ~Plant();
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+
+  const Model& model() const;
+  const OrbitMechanics& mechanics() const;
+
+  /// Integrates the equations of motion from `initial` for `duration_s`.
+  /// @throws Error if the integrator fails.
+  SimulationResult simulate(const InnervationSource& source, const PlantState& initial,
+                            double duration_s, const SimulationOptions& options = {}) const;
+
+  /// Kinetic + potential energy (µJ) of a state as Simbody computes it, at innervation `a`
+  /// (potential energy is meaningful with force-velocity off and fixed innervation).
+  double energy(const PlantState& state, const std::vector<double>& a) const;
+
+  /// Generalized accelerations check: globe angular acceleration (rad/s², head frame) at a
+  /// state, from Simbody's equations of motion.
+  Eigen::Vector3d globeAngularAcceleration(const PlantState& state,
+                                           const std::vector<double>& a) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace strabo

@@ -1,0 +1,118 @@
+#include "results/results.hpp"
+
+#include "core/rotation.hpp"
+#include "core/units.hpp"
+
+namespace strabo {
+
+using units::milliNewtonToGf;
+
+Json vec3Json(const Eigen::Vector3d& v, int d) {
+  return Json::array({roundTo(v.x(), d), roundTo(v.y(), d), roundTo(v.z(), d)});
+}
+
+Json orientationJson(const Eigen::Quaterniond& q, EyeSide eye) {
+  const FickAngles f = quaternionToFick(q, eye);
+  Json j;
+  j["horizontal_deg"] = roundTo(f.horizontal_deg, 5);
+  j["vertical_deg"] = roundTo(f.vertical_deg, 5);
+  j["torsion_deg"] = roundTo(f.torsion_deg, 5);
+  j["listing_torsion_deg"] = roundTo(listingTorsionDeg(q, eye), 5);
+  return j;
+}
+
+Json quaternionJson(const Eigen::Quaterniond& q_in) {
+  Eigen::Quaterniond q = q_in.normalized();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  return Json::array({roundTo(q.w(), 8), roundTo(q.x(), 8), roundTo(q.y(), 8), roundTo(q.z(), 8)});
+}
+
+Json innervationJson(const Model& model, const std::vector<double>& a) {
+  Json j = Json::object();
+  std::size_t k = 0;
+  for (const auto& mu : model.muscles) {
+    bool same = true;
+    for (std::size_t s = 1; s < mu.strands.size(); ++s) same = same && a[k + s] == a[k];
+    if (same) {
+      j[mu.name] = roundTo(a[k], 6);
+    } else {
+      for (std::size_t s = 0; s < mu.strands.size(); ++s)
+        j[mu.name + "_" + mu.strands[s].name] = roundTo(a[k + s], 6);
+    }
+    k += mu.strands.size();
+  }
+  return j;
+}
+
+Json musclesJson(const Model& model, const OrbitEvaluation& ev) {
+  Json j = Json::object();
+  for (std::size_t m = 0; m < model.muscles.size(); ++m) {
+    const auto& st = ev.muscles[m];
+    Json e;
+    e["force_gf"] = roundTo(milliNewtonToGf(st.tension_mN), 4);
+    e["active_gf"] = roundTo(milliNewtonToGf(st.active_mN), 4);
+    e["passive_gf"] = roundTo(milliNewtonToGf(st.passive_mN), 4);
+    e["length_mm"] = roundTo(st.path_length_mm, 4);
+    e["muscle_length_mm"] = roundTo(st.muscle_length_mm, 4);
+    e["strain"] = roundTo(st.strain, 5);
+    e["moment_arm_mm"] = vec3Json(st.wrap.tangent_point.cross(st.wrap.pull_direction));
+    e["wraps"] = st.wrap.wraps;
+    e["contact_arc_mm"] = roundTo(st.wrap.arc_angle_rad * model.globe.radius_mm, 4);
+    j[model.muscles[m].name] = e;
+  }
+  return j;
+}
+
+Json pulleysJson(const OrbitMechanics& mech, const OrbitPose& pose, const OrbitEvaluation* ev) {
+  const auto& model = mech.model();
+  Json j = Json::object();
+  for (const auto& mu : model.muscles)
+    for (const auto& v : mu.via) {
+      if (!v.is_pulley) continue;
+      const int i = model.pulleyIndex(v.name);
+      const double s = static_cast<std::size_t>(i) < pose.pulley_s_mm.size() ? pose.pulley_s_mm[static_cast<std::size_t>(i)] : 0.0;
+      Json e;
+      e["position_mm"] = vec3Json(mech.pulleyPosition(i, s));
+      e["displacement_mm"] = roundTo(s, 5);
+      if (ev) e["axial_force_gf"] = roundTo(milliNewtonToGf(ev->pulley_axial_force_mN[static_cast<std::size_t>(i)]), 6);
+      j[mu.name] = e;
+    }
+  return j;
+}
+
+OrbitEvaluation staticEvaluation(const OrbitMechanics& mech, const OrbitPose& pose,
+                                 const std::vector<double>& a) {
+  OrbitRates rates;
+  rates.pulley_v_mm_s.assign(pose.pulley_s_mm.size(), 0.0);
+  return mech.evaluate(pose, rates, a, EvaluationOptions{false, false});
+}
+
+Json stateJson(const OrbitMechanics& mech, const OrbitPose& pose, const std::vector<double>& a) {
+  const auto& model = mech.model();
+  const OrbitEvaluation ev = staticEvaluation(mech, pose, a);
+  Json j;
+  j["achieved"] = orientationJson(pose.q_HG, model.eye);
+  j["quaternion"] = quaternionJson(pose.q_HG);
+  j["innervation"] = innervationJson(model, a);
+  j["muscles"] = musclesJson(model, ev);
+  j["pulleys"] = pulleysJson(mech, pose, &ev);
+  return j;
+}
+
+CsvTable trajectoryTable(const Model& model, const std::vector<TrajectorySample>& samples) {
+  CsvTable t;
+  t.columns = {"t_s", "horizontal_deg", "vertical_deg", "torsion_deg", "qw", "qx", "qy", "qz"};
+  for (const auto& s : model.strandNames()) t.columns.push_back("a_" + s);
+  for (const auto& smp : samples) {
+    Eigen::Quaterniond q = smp.q_HG.normalized();
+    if (q.w() < 0) q.coeffs() = -q.coeffs();
+    const FickAngles f = quaternionToFick(q, model.eye);
+    std::vector<double> row{smp.t_s, f.horizontal_deg, f.vertical_deg, f.torsion_deg,
+                            q.w(), q.x(), q.y(), q.z()};
+    row.insert(row.end(), smp.innervation.begin(), smp.innervation.end());
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+}  // namespace strabo

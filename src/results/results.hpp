@@ -1,0 +1,40 @@
+// Writers shared by every command: one function per result block, so every output uses the
+// same field names and units (mm, deg, gf at the edges; see README "Result fields").
+#pragma once
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "core/csv.hpp"
+#include "core/json.hpp"
+#include "plant/mechanics.hpp"
+#include "plant/plant.hpp"
+
+namespace strabo {
+
+/// {"horizontal_deg","vertical_deg","torsion_deg","listing_torsion_deg"} for an orientation.
+Json orientationJson(const Eigen::Quaterniond& q_HG, EyeSide eye);
+/// [w, x, y, z]
+Json quaternionJson(const Eigen::Quaterniond& q_HG);
+Json vec3Json(const Eigen::Vector3d& v, int decimals = 4);
+/// {"LR": a, ...} per muscle when a muscle's strands agree, else per strand ("LR_GL", ...).
+Json innervationJson(const Model& model, const std::vector<double>& strand_a);
+/// muscles.<M>: force_gf, active_gf, passive_gf, length_mm (path), muscle_length_mm, strain,
+/// moment_arm_mm (vector, head frame), wraps, contact_arc_mm.
+Json musclesJson(const Model& model, const OrbitEvaluation& ev);
+/// pulleys.<M>: position_mm (head frame), displacement_mm along the axis, axial_force_gf.
+Json pulleysJson(const OrbitMechanics& mech, const OrbitPose& pose, const OrbitEvaluation* ev);
+
+/// Static evaluation (f_v = 1, no damping) at a pose.
+OrbitEvaluation staticEvaluation(const OrbitMechanics& mech, const OrbitPose& pose,
+                                 const std::vector<double>& strand_a);
+
+/// The standard state block: achieved, quaternion, innervation, muscles, pulleys.
+Json stateJson(const OrbitMechanics& mech, const OrbitPose& pose,
+               const std::vector<double>& strand_a);
+
+/// Time-series columns: t_s, horizontal_deg, vertical_deg, torsion_deg, qw, qx, qy, qz,
+/// then a_<strand> for each strand.
+CsvTable trajectoryTable(const Model& model, const std::vector<TrajectorySample>& samples);
+
+}  // namespace strabo
