@@ -52,9 +52,9 @@
        behind the globe centre, 13 mm off the antero-posterior axis). The axis of each is the
        muscle's tangent at the pulley in primary position, d ∝ û(next) - û(origin)
        (modeling-notes.md; checked by tests/test_model_files.cpp to 0.5°).
-       Pulley mass 1 mg and damping 0.002 N·s/m: CHOSEN. The idealized pulley is massless in
+       Pulley mass 1 mg and damping 0.0005 N·s/m: CHOSEN. The idealized pulley is massless in
        Wei's model; a Simbody Slider needs a mass. With these values the ring settles in
-       ~1 ms (m/c = 0.5 ms), far faster than a saccade, and holds < 0.001 % of the globe's
+       ~2 ms (m/c = 2 ms), far faster than a saccade, and holds < 0.001 % of the globe's
        energy; tests/test_plant.cpp checks the pulleys track their static equilibrium.
        The limits are required by URDF for prismatic joints; strabo does not use them. -->
   <joint name="pulley_LR" type="prismatic">
@@ -62,7 +62,7 @@
     <origin xyz="0.013 -0.006 0.0003" rpy="0 0 0"/>
     <axis xyz="0.32460 0.94583 0.00659"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.002"/>
+    <dynamics damping="0.0005"/>
   </joint>
   <link name="pulley_LR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -71,7 +71,7 @@
     <origin xyz="-0.013 -0.006 0.0001" rpy="0 0 0"/>
     <axis xyz="0.12567 0.99184 -0.02150"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.002"/>
+    <dynamics damping="0.0005"/>
   </joint>
   <link name="pulley_MR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -80,7 +80,7 @@
     <origin xyz="-0.0045 -0.006 0.013" rpy="0 0 0"/>
     <axis xyz="0.40058 0.90829 0.12062"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.002"/>
+    <dynamics damping="0.0005"/>
   </joint>
   <link name="pulley_SR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -89,7 +89,7 @@
     <origin xyz="-0.0045 -0.006 -0.013" rpy="0 0 0"/>
     <axis xyz="0.41623 0.89946 -0.13315"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.002"/>
+    <dynamics damping="0.0005"/>
   </joint>
   <link name="pulley_IR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -115,18 +115,17 @@
            length in 50° abduction gives ~60 gf (Collins et al. 1981: 59.1 gf, range 48-103).
          passive_slope 0.42 Fmax per unit strain, toe 0.01: CHOSEN so the static antagonist
            tension follows Collins et al. 1975's parabolic locus: ~10-12 gf from primary to 30°
-           into the off direction (their minimum 8-12 gf ~15° off), ~17 gf at 45° off, which with
-           the 0.5 g/deg restraint makes the agonist ~32-40 gf at 45-50° (their ~40 gf).
-         leash_strain 0.30 above slack, leash_exponent 20: CHOSEN; Orbit/SEE++ steepen the
-           elastic curve beyond ~40 % stretch ("leash"); placed beyond ±45° of gaze so that the
-           Collins locus inside ±45° is not distorted.
+           into the off direction (their minimum 8-12 gf ~15° off), rising beyond (the leash).
+         leash_strain 0.20 above slack (strain 0.37), leash_exponent 15: Orbit/SEE++ steepen
+           the elastic curve beyond ~40 % stretch of L0 (the "leash") [R, SEE++ manual]; the
+           exponent is CHOSEN so the LR reaches ~38 gf at 45° abduction (Collins 1975: ~40 g).
            The Orbit 1.8 closed-form curves Wei used were not obtainable (orbit_data.md §8);
            tests/test_physiology.cpp checks both Collins data sets.
          hill_a 0.25: Hill's a/F0 (Hill 1938), the classic value; CHOSEN for the shortening branch.
          eccentric_max 1.5: lengthening force plateau (Katz 1939 ~1.5-1.8 F0); CHOSEN. -->
     <muscle_law active_peak_strain="0.45" active_width="0.6" passive_slack_strain="0.17"
                 passive_slope="0.42" passive_toe_strain="0.01"
-                leash_strain="0.3" leash_exponent="20" hill_a="0.25" eccentric_max="1.5"/>
+                leash_strain="0.2" leash_exponent="15" hill_a="0.25" eccentric_max="1.5"/>
 
     <pulley name="pulley_LR" joint="pulley_LR" kind="idealized"/>
     <pulley name="pulley_MR" joint="pulley_MR" kind="idealized"/>

@@ -72,7 +72,9 @@ struct MuscleSpec {
   std::string name;  ///< LR, MR, SR, IR, SO, IO
   Eigen::Vector3d origin_mm = Eigen::Vector3d::Zero();     ///< head frame
   std::vector<ViaSpec> via;                                ///< in path order
-  Eigen::Vector3d insertion_mm = Eigen::Vector3d::Zero();  ///< globe frame (= head frame in primary position)
+  /// Globe frame (= head frame in primary position); within 0.05 mm of the globe surface,
+  /// and placed exactly on it (radially) by the engine.
+  Eigen::Vector3d insertion_mm = Eigen::Vector3d::Zero();
   double relaxed_length_mm = 0;   ///< L0 of the contractile part
   double tendon_length_mm = 0;    ///< inextensible tendon between muscle and insertion
   double cross_section_mm2 = 0;   ///< maximal cross-section

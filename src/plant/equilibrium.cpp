@@ -17,7 +17,7 @@ Eigen::Vector3d staticGlobeTorque(const OrbitMechanics& mech, const Eigen::Quate
   if (pulley_s) *pulley_s = pose.pulley_s_mm;
   OrbitRates rates;
   rates.pulley_v_mm_s.assign(pose.pulley_s_mm.size(), 0.0);
-  return mech.evaluate(pose, rates, a, EvaluationOptions{false, false}).globe_torque_H_mNmm;
+  return mech.evaluate(pose, rates, a, EvaluationOptions{false, false, false}).globe_torque_H_mNmm;
 }
 
 EquilibriumResult solveEquilibrium(const OrbitMechanics& mech, const std::vector<double>& a,
@@ -29,7 +29,7 @@ EquilibriumResult solveEquilibrium(const OrbitMechanics& mech, const std::vector
   std::vector<double> s;
   Eigen::Vector3d tau = staticGlobeTorque(mech, q, a, &s);
   EquilibriumResult r;
-  const double h = 1e-7;  // rad, finite-difference step for the Jacobian
+  const double h = 1e-6;  // rad, finite-difference step for the Jacobian
   for (int it = 0; it < opt.max_iterations; ++it) {
     r.iterations = it;
     if (tau.norm() < opt.torque_tolerance_mNmm) break;

@@ -17,7 +17,7 @@ struct EquilibriumResult {
 };
 
 struct EquilibriumOptions {
-  double torque_tolerance_mNmm = 1e-6;
+  double torque_tolerance_mNmm = 1e-6;  // ~2e-10 rad against the ~5e3 mN·mm/rad stiffness
   int max_iterations = 60;
   Eigen::Quaterniond initial = Eigen::Quaterniond::Identity();
 };

@@ -9,6 +9,10 @@
 namespace strabo {
 
 OrbitMechanics::OrbitMechanics(Model model) : model_(std::move(model)) {
+  // Insertions are attachments on the globe surface: the file gives them to 0.05 mm
+  // (validateModel); place them exactly on the sphere so no path point lies inside it.
+  for (auto& mu : model_.muscles)
+    mu.insertion_mm *= model_.globe.radius_mm / mu.insertion_mm.norm();
   for (std::size_t m = 0; m < model_.muscles.size(); ++m)
     for (std::size_t s = 0; s < model_.muscles[m].strands.size(); ++s) {
       strand_muscle_.push_back(static_cast<int>(m));
@@ -131,8 +135,12 @@ OrbitEvaluation OrbitMechanics::evaluate(const OrbitPose& pose, const OrbitRates
       ++k;
     }
   }
-  for (std::size_t i = 0; i < model_.pulleys.size(); ++i)
-    ev.pulley_axial_force_mN[i] = ev.pulley_force_H_mN[i].dot(model_.pulleys[i].axis);
+  for (std::size_t i = 0; i < model_.pulleys.size(); ++i) {
+    const auto& p = model_.pulleys[i];
+    if (opt.pulley_damping && i < rates.pulley_v_mm_s.size())
+      ev.pulley_force_H_mN[i] -= p.damping_mNs_per_mm * rates.pulley_v_mm_s[i] * p.axis;
+    ev.pulley_axial_force_mN[i] = ev.pulley_force_H_mN[i].dot(p.axis);
+  }
 
   const Eigen::Vector3d theta = quaternionToRotationVector(pose.q_HG);
   const auto& rs = model_.globe.restraint;

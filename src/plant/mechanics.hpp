@@ -45,7 +45,7 @@ struct OrbitEvaluation {
   Eigen::Vector3d muscle_torque_H_mNmm = Eigen::Vector3d::Zero();
   Eigen::Vector3d restraint_torque_H_mNmm = Eigen::Vector3d::Zero();
   Eigen::Vector3d globe_torque_H_mNmm = Eigen::Vector3d::Zero();  ///< muscles + restraint
-  std::vector<Eigen::Vector3d> pulley_force_H_mN;    ///< strand force on each pulley ring
+  std::vector<Eigen::Vector3d> pulley_force_H_mN;    ///< strand force + axial damping on each ring
   std::vector<double> pulley_axial_force_mN;         ///< its component along the axis
   /// Potential energy (mN·mm = µJ) of restraint and strands, valid for conservative settings
   /// (fixed innervation, force-velocity off).
@@ -55,6 +55,7 @@ struct OrbitEvaluation {
 struct EvaluationOptions {
   bool force_velocity = true;     ///< false: f_v = 1 (statics, energy checks)
   bool restraint_damping = true;  ///< false: restraint is purely elastic
+  bool pulley_damping = true;     ///< false: pulleys slide without viscous drag
 };
 
 class OrbitMechanics {

@@ -133,7 +133,6 @@ struct Plant::Impl {
       const Rotation R_GF(UnitVec3(toSimTK(p.axis)), XAxis);
       MobilizedBody::Slider slider(matter.Ground(), Transform(R_GF, toSimTK(p.position_mm)), pb,
                                    Transform(R_GF));
-      Force::MobilityLinearDamper(forces, slider, MobilizerUIndex(0), p.damping_mNs_per_mm);
       ctx.pulleys.push_back(slider.getMobilizedBodyIndex());
     }
     Force::Custom(forces, new OrbitForce(matter, ctx));
@@ -165,6 +164,7 @@ struct Plant::Impl {
     out.q_HG = pose.q_HG;
     out.w_HG_H = rates.w_HG_H;
     out.pulley_s_mm = pose.pulley_s_mm;
+    out.pulley_v_mm_s = rates.pulley_v_mm_s;
     ctx.source->innervationAt(out.t_s, out.innervation);
     return out;
   }
@@ -245,7 +245,7 @@ double Plant::energy(const PlantState& state, const std::vector<double>& a) cons
   auto& I = *impl_;
   ConstantInnervation src(a);
   I.ctx.source = &src;
-  I.ctx.options = EvaluationOptions{false, false};
+  I.ctx.options = EvaluationOptions{false, false, false};
   State s = I.makeState(state);
   I.system.realize(s, Stage::Dynamics);
   const double e = I.system.calcEnergy(s);

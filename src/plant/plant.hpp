@@ -71,6 +71,7 @@ struct TrajectorySample {
   Eigen::Quaterniond q_HG = Eigen::Quaterniond::Identity();
   Eigen::Vector3d w_HG_H = Eigen::Vector3d::Zero();
   std::vector<double> pulley_s_mm;
+  std::vector<double> pulley_v_mm_s;
   std::vector<double> innervation;
 };
 

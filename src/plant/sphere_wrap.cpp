@@ -13,9 +13,11 @@ SphereWrap wrapOverSphere(const Eigen::Vector3d& P, const Eigen::Vector3d& I, do
   const Eigen::Vector3d pI = I.normalized();
   const Eigen::Vector3d pP = P / d;
   // Angle at the centre between P and I, and the tangent half-angles seen from each end.
-  const double gamma = std::acos(std::clamp(pP.dot(pI), -1.0, 1.0));
-  const double alpha = std::acos(std::clamp(R / d, -1.0, 1.0));
-  const double beta = std::acos(std::clamp(R / rI, -1.0, 1.0));
+  // atan2 forms: acos near 1 would amplify rounding (an insertion on the surface has
+  // R/|I| = 1 - 1e-16, whose acos is 1e-8 rad of noise).
+  const double gamma = std::atan2(pP.cross(pI).norm(), pP.dot(pI));
+  const double alpha = std::atan2(std::sqrt(std::max(d * d - R * R, 0.0)), R);
+  const double beta = std::atan2(std::sqrt(std::max(rI * rI - R * R, 0.0)), R);
   const double arc = gamma - alpha - beta;
   if (arc <= 0.0) {
     // Straight segment clears the sphere (lift-off).

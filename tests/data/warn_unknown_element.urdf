@@ -1,0 +1,180 @@
+<!-- an unknown extension element: warning, error with --strict -->
+<robot name="normal_idealized">
+  <link name="head"/>
+
+  <!-- A Fick gimbal (horizontal about -z = abduction for the right eye, then vertical about x,
+       then torsion about y = extorsion) so URDF viewers can pose the globe. strabo itself
+       mobilizes the globe with one ball joint (see <globe mobilizer="ball">). -->
+  <joint name="globe_horizontal" type="continuous">
+    <parent link="head"/><child link="globe_fick_h"/><axis xyz="0 0 -1"/>
+  </joint>
+  <link name="globe_fick_h"/>
+  <joint name="globe_vertical" type="continuous">
+    <parent link="globe_fick_h"/><child link="globe_fick_v"/><axis xyz="1 0 0"/>
+  </joint>
+  <link name="globe_fick_v"/>
+  <joint name="globe_torsion" type="continuous">
+    <parent link="globe_fick_v"/><child link="globe"/><axis xyz="0 1 0"/>
+  </joint>
+
+  <link name="globe">
+    <!-- mass 7.5 g [UPAT ms.tex]; inertia of a uniform sphere, 2/5 m r^2 with r = 12.43 mm
+         (4.635e-7 kg m^2; data sheet gives 4.64e-7 [X]) -->
+    <inertial>
+      <mass value="0.0075"/>
+      <inertia ixx="4.635e-07" ixy="0" ixz="0" iyy="4.635e-07" iyz="0" izz="4.635e-07"/>
+    </inertial>
+    <!-- radius 12.43 mm [Wei §5.3.1; Volkmann 1869 via SEE++ manual] -->
+    <visual><geometry><sphere radius="0.01243"/></geometry></visual>
+  </link>
+
+  <!-- Rectus pulleys: prismatic joints at the Orbit_Norm pulley positions [Orbit] (all 6 mm
+       behind the globe centre, 13 mm off the antero-posterior axis). The axis of each is the
+       muscle's tangent at the pulley in primary position, d ∝ û(next) - û(origin)
+       (modeling-notes.md; checked by tests/test_model_files.cpp to 0.5°).
+       Pulley mass 1 mg and damping 0.002 N·s/m: CHOSEN. The idealized pulley is massless in
+       Wei's model; a Simbody Slider needs a mass. With these values the ring settles in
+       ~1 ms (m/c = 0.5 ms), far faster than a saccade, and holds < 0.001 % of the globe's
+       energy; tests/test_plant.cpp checks the pulleys track their static equilibrium.
+       The limits are required by URDF for prismatic joints; strabo does not use them. -->
+  <joint name="pulley_LR" type="prismatic">
+    <parent link="head"/><child link="pulley_LR"/>
+    <origin xyz="0.013 -0.006 0.0003" rpy="0 0 0"/>
+    <axis xyz="0.32460 0.94583 0.00659"/>
+    <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
+    <dynamics damping="0.002"/>
+  </joint>
+  <link name="pulley_LR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
+
+  <joint name="pulley_MR" type="prismatic">
+    <parent link="head"/><child link="pulley_MR"/>
+    <origin xyz="-0.013 -0.006 0.0001" rpy="0 0 0"/>
+    <axis xyz="0.12567 0.99184 -0.02150"/>
+    <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
+    <dynamics damping="0.002"/>
+  </joint>
+  <link name="pulley_MR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
+
+  <joint name="pulley_SR" type="prismatic">
+    <parent link="head"/><child link="pulley_SR"/>
+    <origin xyz="-0.0045 -0.006 0.013" rpy="0 0 0"/>
+    <axis xyz="0.40058 0.90829 0.12062"/>
+    <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
+    <dynamics damping="0.002"/>
+  </joint>
+  <link name="pulley_SR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
+
+  <joint name="pulley_IR" type="prismatic">
+    <parent link="head"/><child link="pulley_IR"/>
+    <origin xyz="-0.0045 -0.006 -0.013" rpy="0 0 0"/>
+    <axis xyz="0.41623 0.89946 -0.13315"/>
+    <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
+    <dynamics damping="0.002"/>
+  </joint>
+  <link name="pulley_IR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
+
+  <strabo format_version="1" eye="right">
+    <globe link="globe" mobilizer="ball">
+      <!-- Passive orbital restraint, linear Voigt element on the rotation vector.
+           Stiffness 0.5 g/deg at the globe surface [Wei §5.3.1 after Robinson 1981]
+           (compare 0.45 gf/deg orbital tissue, Sklavos et al. 2005; 1.05/0.94 g/deg total
+           horizontal restraint incl. muscles, Collins et al. 1981).
+           Time constant 0.224 s, i.e. damping = stiffness x 0.224 s: CHOSEN as the long time
+           constant of the classic two-time-constant plant (224 ms, Harris & Wolpert 1998
+           parameters; Robinson's T1 ~ 0.15-0.25 s; orbit_data.md §5). -->
+      <restraint stiffness_gf_per_deg="0.5" time_constant_s="0.224"/>
+    </globe>
+
+    <!-- One Hill-type law for all muscles, scaled by each muscle's strength (the Orbit/SEE++
+         practice of scaling every EOM from the LR curves, orbit_data.md §3.1, §4.1).
+         Strain e = l/L0 - 1, L0 = relaxed (denervated) length [Orbit].
+         passive_slack_strain 0.17: Orbit/SEE++ elastic force is ~0 below 17 % stretch of L0
+           [R, SEE++ manual kraeftemodell.htm]; primary-position strains of the Orbit_Norm recti
+           are 0.15-0.18, so recti start slightly taut in primary position, as observed.
+         active_peak_strain 0.45, active_width 0.6: CHOSEN so a fully innervated LR at its
+           length in 50° abduction gives ~60 gf (Collins et al. 1981: 59.1 gf, range 48-103).
+         passive_slope 0.42 Fmax per unit strain, toe 0.01: CHOSEN so the static antagonist
+           tension follows Collins et al. 1975's parabolic locus: ~10-12 gf from primary to 30°
+           into the off direction (their minimum 8-12 gf ~15° off), ~17 gf at 45° off, which with
+           the 0.5 g/deg restraint makes the agonist ~32-40 gf at 45-50° (their ~40 gf).
+         leash_strain 0.30 above slack, leash_exponent 20: CHOSEN; Orbit/SEE++ steepen the
+           elastic curve beyond ~40 % stretch ("leash"); placed beyond ±45° of gaze so that the
+           Collins locus inside ±45° is not distorted.
+           The Orbit 1.8 closed-form curves Wei used were not obtainable (orbit_data.md §8);
+           tests/test_physiology.cpp checks both Collins data sets.
+         hill_a 0.25: Hill's a/F0 (Hill 1938), the classic value; CHOSEN for the shortening branch.
+         eccentric_max 1.5: lengthening force plateau (Katz 1939 ~1.5-1.8 F0); CHOSEN. -->
+    <muscle_law active_peak_strain="0.45" active_width="0.6" passive_slack_strain="0.17"
+                passive_slope="0.42" passive_toe_strain="0.01"
+                leash_strain="0.3" leash_exponent="20" hill_a="0.25" eccentric_max="1.5"/>
+
+    <surgeon_notes text="x"/>
+    <pulley name="pulley_LR" joint="pulley_LR" kind="idealized"/>
+    <pulley name="pulley_MR" joint="pulley_MR" kind="idealized"/>
+    <pulley name="pulley_SR" joint="pulley_SR" kind="idealized"/>
+    <pulley name="pulley_IR" joint="pulley_IR" kind="idealized"/>
+
+    <!-- Muscles. origin_mm, pulley and L0/tendon: [Orbit]. insertion_mm: the Orbit_Norm
+         insertion direction projected radially onto the 12.43 mm globe [X] (Orbit_Norm stores
+         insertions at 12.0-13.0 mm from the centre; the shift is 0.01-0.6 mm).
+         max_force_gf: LR 150 gf = the UPAT LR maximal isometric force 1.471 N [UPAT]; the
+         others are the LR value times the Orbit/SEE++ relative contractile strengths (the
+         cross-section scaling of Orbit) MR 1.04, SR 0.80, IR 0.94, SO 0.41, IO 0.38
+         [Orbit, orbit_data.md §3.1] (UPAT's own values agree within 4 %).
+         cross_section_mm2: maximal cross-section [MRI] (larger of the two planes measured);
+         SR: the study gives only the SR+levator complex, so SR = 0.80 x LR (CHOSEN, from the
+         relative strength); IO: not measured, 0.38 x LR (CHOSEN likewise).
+         max_velocity_per_s: unloaded shortening velocity in L0/s [UPAT] (chosen there so the
+         peak saccadic velocity can reach 900°/s).
+         Strands: each rectus has a global (GL) and an orbital (OL) layer strand of equal
+         cross-section (radius 1/sqrt 2 of the muscle's), innervated equally in the idealized
+         model [Wei §5.4]. tonic_innervation: the primary-position set computed by
+         `strabo tonic` with level 0.08: the set closest to a uniform
+         level 0.08 (CHOSEN: it puts the horizontal recti at ~9-11 gf in primary position,
+         Collins et al. 1975) that balances the globe in primary position. -->
+    <muscle name="LR" origin_mm="-13 -34 -1" insertion_mm="10.4525 6.7268 0"
+            relaxed_length_mm="36.2" tendon_length_mm="8.7" cross_section_mm2="32.3"
+            max_force_gf="150" max_velocity_per_s="3.8483">
+      <via pulley="pulley_LR"/>
+      <strand name="GL" area_fraction="0.5" tonic_innervation="0.0847"/>
+      <strand name="OL" area_fraction="0.5" tonic_innervation="0.0847"/>
+    </muscle>
+    <muscle name="MR" origin_mm="-17 -30 1" insertion_mm="-9.1628 8.3993 0"
+            relaxed_length_mm="31.0" tendon_length_mm="4.0" cross_section_mm2="25.5"
+            max_force_gf="156" max_velocity_per_s="4.6155">
+      <via pulley="pulley_MR"/>
+      <strand name="GL" area_fraction="0.5" tonic_innervation="0.075207"/>
+      <strand name="OL" area_fraction="0.5" tonic_innervation="0.075207"/>
+    </muscle>
+    <muscle name="SR" origin_mm="-15 -31.8 3.6" insertion_mm="1.501 6.3042 10.607"
+            relaxed_length_mm="32.4" tendon_length_mm="5.7" cross_section_mm2="25.84"
+            max_force_gf="120" max_velocity_per_s="4.2009">
+      <via pulley="pulley_SR"/>
+      <strand name="GL" area_fraction="0.5" tonic_innervation="0.082554"/>
+      <strand name="OL" area_fraction="0.5" tonic_innervation="0.082554"/>
+    </muscle>
+    <muscle name="IR" origin_mm="-17 -31.8 -2.4" insertion_mm="1.5061 7.0284 -10.1409"
+            relaxed_length_mm="34.4" tendon_length_mm="5.4" cross_section_mm2="29.5"
+            max_force_gf="141" max_velocity_per_s="4.1437">
+      <via pulley="pulley_IR"/>
+      <strand name="GL" area_fraction="0.5" tonic_innervation="0.074884"/>
+      <strand name="OL" area_fraction="0.5" tonic_innervation="0.074884"/>
+    </muscle>
+    <!-- SO: annulus origin, then through the trochlea (a fixed ring, [Orbit]) and its long
+         tendon over the globe. -->
+    <muscle name="SO" origin_mm="-18 -31.5 5" insertion_mm="2.3285 -3.341 11.744"
+            relaxed_length_mm="36.0" tendon_length_mm="20.0" cross_section_mm2="10.5"
+            max_force_gf="61.5" max_velocity_per_s="4.7648">
+      <via name="trochlea" position_mm="-15.3 8 11.8"/>
+      <strand area_fraction="1" tonic_innervation="0.065937"/>
+    </muscle>
+    <!-- IO: one contractile strand from its origin on the anterior orbital floor; its 1 mm
+         tendon [Orbit] is part of the path. Its Orbit_Norm primary strain is 0.06 (vs 0.15-0.18
+         for the other muscles): taken as published. -->
+    <muscle name="IO" origin_mm="-13 8 -15.5" insertion_mm="9.3232 -7.0937 -4.1549"
+            relaxed_length_mm="28.0" tendon_length_mm="1.0" cross_section_mm2="12.27"
+            max_force_gf="57" max_velocity_per_s="4.5863">
+      <strand area_fraction="1" tonic_innervation="0.091525"/>
+    </muscle>
+  </strabo>
+</robot>

@@ -1,0 +1,139 @@
+// The CLI as a user meets it: exit codes, messages, no output on failure, --help examples.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/json.hpp"
+#include "strabo_test.hpp"
+
+namespace fs = std::filesystem;
+using strabo::test::cliPath;
+using strabo::test::sourcePath;
+
+namespace {
+struct CliRun {
+  int code;
+  std::string err;
+};
+CliRun run(const std::string& args) {
+  const fs::path errfile = fs::temp_directory_path() / ("strabo_cli_" + std::to_string(::getpid()) + ".err");
+  const std::string cmd = cliPath() + " " + args + " > /dev/null 2> " + errfile.string();
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(errfile);
+  std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::remove(errfile);
+  return {WEXITSTATUS(status), err};
+}
+fs::path tmp(const std::string& name) {
+  return fs::temp_directory_path() / ("strabo_cli_" + std::to_string(::getpid()) + "_" + name);
+}
+const std::string kModel = sourcePath("models/normal_idealized.urdf");
+}  // namespace
+
+TEST(Cli, MalformedModelsFailWithTheirMessageAndWriteNothing) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"bad_unknown_muscle.urdf", "unknown muscle name 'XO'"},
+      {"bad_missing_field.urdf", "missing required attribute 'relaxed_length_mm'"},
+      {"bad_negative_length.urdf", "must be a positive finite number, got -1"},
+      {"bad_zero_length.urdf", "must be a positive finite number, got 0"},
+      {"bad_insertion_off_globe.urdf", "insertion is not on the globe"},
+      {"bad_nan.urdf", "is not a finite number"},
+      {"bad_format_version.urdf", "unknown format_version 99"},
+      {"bad_missing_muscle.urdf", "required muscle 'IO' is missing"},
+      {"bad_xml.urdf", "is not a valid URDF document"},
+  };
+  for (const auto& [file, msg] : cases) {
+    const fs::path out = tmp("eq.json");
+    fs::remove(out);
+    const CliRun r = run("equilibrium " + sourcePath("tests/data/" + file) + " --out " + out.string());
+    EXPECT_EQ(r.code, 1) << file;
+    EXPECT_NE(r.err.find(msg), std::string::npos) << file << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << file;
+  }
+}
+
+TEST(Cli, StrictTurnsUnknownElementsIntoErrors) {
+  const fs::path out = tmp("info.json");
+  fs::remove(out);
+  CliRun r = run("info " + sourcePath("tests/data/warn_unknown_element.urdf") + " --out " + out.string());
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(out));
+  fs::remove(out);
+  r = run("info " + sourcePath("tests/data/warn_unknown_element.urdf") + " --strict --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, MissingFilesAndBadOptions) {
+  const fs::path out = tmp("x.json");
+  fs::remove(out);
+  CliRun r = run("equilibrium /no/such/model.urdf --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("cannot read '/no/such/model.urdf'"), std::string::npos) << r.err;
+  r = run("equilibrium " + kModel + " --innervation LR=1.5 --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("must lie in [0, 1]"), std::string::npos) << r.err;
+  r = run("equilibrium " + kModel + " --innervation QQ=0.1 --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown muscle or strand 'QQ'"), std::string::npos) << r.err;
+  r = run("equilibrium " + kModel);  // --out missing
+  EXPECT_EQ(r.code, 2);
+  r = run("fixate " + kModel + " --gaze 10 --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  r = run("no-such-command");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(out));
+  r = run("equilibrium " + kModel + " --out /no/such/dir/eq.json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("cannot write"), std::string::npos) << r.err;
+}
+
+TEST(Cli, UnreachableGazeIsAnError) {
+  const fs::path out = tmp("fix.json");
+  fs::remove(out);
+  const CliRun r = run("fixate " + kModel + " --gaze 80,0 --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unreachable"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, NegativeCoordinatesInBothForms) {
+  const fs::path a = tmp("a.json"), b = tmp("b.json");
+  ASSERT_EQ(run("fixate " + kModel + " --gaze=-20,5 --out " + a.string()).code, 0);
+  ASSERT_EQ(run("fixate " + kModel + " --gaze -20,5 --out " + b.string()).code, 0);
+  const auto ja = strabo::readJsonFile(a.string()), jb = strabo::readJsonFile(b.string());
+  EXPECT_EQ(ja["achieved"], jb["achieved"]);
+  EXPECT_NEAR(ja["achieved"]["horizontal_deg"].get<double>(), -20.0, 0.01);
+  fs::remove(a);
+  fs::remove(b);
+}
+
+TEST(Cli, EquilibriumAndInfoOutputsHaveTheDocumentedFields) {
+  const fs::path out = tmp("eq.json");
+  ASSERT_EQ(run("equilibrium " + kModel + " --eye left --innervation LR=+0.1 --out " + out.string()).code, 0);
+  const auto j = strabo::readJsonFile(out.string());
+  EXPECT_EQ(j["eye"], "left");
+  EXPECT_GT(j["achieved"]["horizontal_deg"].get<double>(), 3.0);  // LR abducts
+  EXPECT_EQ(j["quaternion"].size(), 4u);
+  EXPECT_TRUE(j["muscles"]["LR"].contains("force_gf"));
+  EXPECT_TRUE(j["muscles"]["SO"].contains("length_mm"));
+  EXPECT_EQ(j["pulleys"]["MR"]["position_mm"].size(), 3u);
+  // Left eye: the MR pulley is on the subject's right of the left globe (+x), nasal.
+  EXPECT_GT(j["pulleys"]["MR"]["position_mm"][0].get<double>(), 0.0);
+  fs::remove(out);
+}
+
+TEST(Cli, EveryCommandHasHelpWithAnExample) {
+  for (const std::string c : {"info", "equilibrium", "simulate", "fixate", "tonic", "scene"}) {
+    const std::string cmd = cliPath() + " " + c + " --help";
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string text;
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) text += buf;
+    EXPECT_EQ(WEXITSTATUS(pclose(p)), 0) << c;
+    EXPECT_NE(text.find("Example"), std::string::npos) << c;
+  }
+}

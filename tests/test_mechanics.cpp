@@ -1,0 +1,201 @@
+// Mechanics: restraint, Simbody wiring, energy, dynamics vs statics, muscle actions, mirror.
+#include <cmath>
+
+#include "control/fixation.hpp"
+#include "core/rotation.hpp"
+#include "core/units.hpp"
+#include "model/urdf.hpp"
+#include "plant/equilibrium.hpp"
+#include "plant/plant.hpp"
+#include "strabo_test.hpp"
+
+using namespace strabo;
+using strabo::test::near;
+
+namespace {
+Model defaultModel(EyeSide eye = EyeSide::Right) {
+  return modelForEye(readModel(test::sourcePath("models/normal_idealized.urdf")), eye);
+}
+std::vector<double> withOffset(const Model& m, std::vector<double> a, const std::string& muscle,
+                               double da) {
+  const auto names = m.strandNames();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == muscle || names[i].rfind(muscle + "_", 0) == 0) a[i] += da;
+  return a;
+}
+std::vector<double> withOffset(const Model& m, const std::string& muscle, double da) {
+  return withOffset(m, m.tonicInnervation(), muscle, da);
+}
+PlantState restingAt(const OrbitPose& pose) {
+  PlantState s;
+  s.pose = pose;
+  s.rates.pulley_v_mm_s.assign(pose.pulley_s_mm.size(), 0.0);
+  return s;
+}
+}  // namespace
+
+TEST(Mechanics, RestraintTorqueIsTheConfiguredStiffness) {
+  // Closed form: a linear restraint of 0.5 gf/deg at the 12.43 mm globe surface is
+  // k = 0.5·9.80665 mN · 12.43 mm per degree; torque = -k·θ about the rotation axis.
+  const Model m = defaultModel();
+  const OrbitMechanics mech(m);
+  const double k = 0.5 * 9.80665 * 12.43 * 180 / M_PI;  // mN·mm/rad
+  EXPECT_TRUE(near(m.globe.restraint.stiffness_mNmm_per_rad, k, 1e-9, 1e-12));
+  const std::vector<Eigen::Vector3d> axes{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                         Eigen::Vector3d(1, 1, 1).normalized()};
+  for (const Eigen::Vector3d& axis : axes) {
+    OrbitPose pose;
+    pose.q_HG = rotationVectorToQuaternion(units::degToRad(1.0) * axis);
+    pose.pulley_s_mm.assign(4, 0.0);
+    OrbitRates rates;
+    rates.pulley_v_mm_s.assign(4, 0.0);
+    const auto ev = mech.evaluate(pose, rates, m.tonicInnervation());
+    EXPECT_TRUE(near((ev.restraint_torque_H_mNmm + k * units::degToRad(1.0) * axis).norm(), 0, 1e-9));
+    // The same restraint expressed as gf per degree at the surface.
+    EXPECT_TRUE(near(units::milliNewtonToGf(ev.restraint_torque_H_mNmm.norm() / m.globe.radius_mm), 0.5, 1e-9));
+  }
+}
+
+TEST(Mechanics, SimbodyAccelerationIsTorqueOverInertia) {
+  // A sphere on a ball joint at rest: angular acceleration = net torque / I (closed form),
+  // checks that the Force::Custom element applies the kernel's torque.
+  const Model m = defaultModel();
+  const Plant plant(m);
+  OrbitPose pose;
+  pose.q_HG = fickToQuaternion({12, -8, 2}, m.eye);
+  pose.pulley_s_mm = plant.mechanics().equilibratePulleys(pose.q_HG);
+  const auto a = m.tonicInnervation();
+  OrbitRates rates;
+  rates.pulley_v_mm_s.assign(4, 0.0);
+  const auto ev = plant.mechanics().evaluate(pose, rates, a);
+  const Eigen::Vector3d alpha = plant.globeAngularAcceleration(restingAt(pose), a);
+  EXPECT_TRUE(near((alpha * m.globe.inertia_kgmm2 - ev.globe_torque_H_mNmm).norm(), 0,
+                   1e-9 * ev.globe_torque_H_mNmm.norm() + 1e-9));
+}
+
+TEST(Mechanics, EnergyIsConservedWithDampingOff) {
+  // Fixed innervation, force-velocity, restraint and pulley damping off: the plant is
+  // conservative; released 5° from equilibrium it oscillates with constant total energy.
+  // Tolerance tied to the integrator accuracy (1e-9): drift ≤ 1e-5 of the exchanged energy.
+  const Model m = defaultModel();
+  const Plant plant(m);
+  const auto a = withOffset(m, "LR", 0.05);
+  OrbitPose pose;
+  pose.q_HG = fickToQuaternion({-5, 2, 1}, m.eye);
+  pose.pulley_s_mm = plant.mechanics().equilibratePulleys(pose.q_HG);
+  SimulationOptions opt;
+  opt.accuracy = 1e-9;
+  opt.sample_interval_s = 5e-3;
+  opt.forces = EvaluationOptions{false, false, false};
+  const auto r = plant.simulate(ConstantInnervation(a), restingAt(pose), 0.1, opt);
+  const double e0 = plant.energy(restingAt(pose), a);
+  double maxdev = 0, swing = 0, maxke = 0;
+  for (const auto& smp : r.samples) {
+    PlantState s;
+    s.t_s = smp.t_s;
+    s.pose.q_HG = smp.q_HG;
+    s.pose.pulley_s_mm = smp.pulley_s_mm;
+    s.rates.w_HG_H = smp.w_HG_H;
+    s.rates.pulley_v_mm_s = smp.pulley_v_mm_s;
+    maxdev = std::max(maxdev, std::abs(plant.energy(s, a) - e0));
+    maxke = std::max(maxke, 0.5 * m.globe.inertia_kgmm2 * smp.w_HG_H.squaredNorm());
+    swing = std::max(swing, angleBetweenDeg(smp.q_HG, pose.q_HG));
+  }
+  EXPECT_GT(swing, 3.0);  // it really moved
+  // Relative to the energy that is exchanged (the peak kinetic energy), not to the total,
+  // whose constant offset would make any tolerance lenient.
+  EXPECT_GT(maxke, 1.0);  // µJ
+  EXPECT_LT(maxdev / maxke, 1e-5) << "peak KE " << maxke << " µJ";
+}
+
+TEST(Mechanics, TonicInnervationHoldsPrimaryPosition) {
+  for (EyeSide eye : {EyeSide::Right, EyeSide::Left}) {
+    const Model m = defaultModel(eye);
+    const OrbitMechanics mech(m);
+    const auto eq = solveEquilibrium(mech, m.tonicInnervation());
+    EXPECT_LT(angleBetweenDeg(eq.pose.q_HG, Eigen::Quaterniond::Identity()), 0.2);
+  }
+}
+
+TEST(Mechanics, DynamicsSettlesAtTheStaticEquilibrium) {
+  // Oracle: the static solver. A step of innervation, integrated for 3 s (≫ the 0.224 s
+  // restraint time constant), ends at the forward equilibrium, pulleys included.
+  const Model m = defaultModel();
+  const Plant plant(m);
+  const auto a = withOffset(m, withOffset(m, "LR", 0.15), "SR", 0.05);
+  OrbitPose start;
+  start.pulley_s_mm = plant.mechanics().equilibratePulleys(start.q_HG);
+  SimulationOptions opt;
+  opt.sample_interval_s = 0.05;
+  for (IntegratorKind kind : {IntegratorKind::RungeKuttaMerson, IntegratorKind::CPodes}) {
+    opt.integrator = kind;
+    const auto r = plant.simulate(ConstantInnervation(a), restingAt(start), 3.0, opt);
+    const auto eq = solveEquilibrium(plant.mechanics(), a);
+    const auto& last = r.samples.back();
+    EXPECT_LT(angleBetweenDeg(last.q_HG, eq.pose.q_HG), 0.01);
+    EXPECT_GT(angleBetweenDeg(last.q_HG, start.q_HG), 5.0);
+    for (std::size_t i = 0; i < 4; ++i) EXPECT_TRUE(near(last.pulley_s_mm[i], eq.pose.pulley_s_mm[i], 0.01));
+  }
+}
+
+TEST(Mechanics, PulleysTrackTheirStaticEquilibriumDuringMovement) {
+  // The idealized pulley is massless in Wei's model; ours has 1 mg and damping. During a
+  // movement it must stay within 0.05 mm of the ring's geometric equilibrium.
+  const Model m = defaultModel();
+  const Plant plant(m);
+  const auto a = withOffset(m, withOffset(m, "LR", 0.3), "MR", -0.07);
+  OrbitPose start;
+  start.pulley_s_mm = plant.mechanics().equilibratePulleys(start.q_HG);
+  SimulationOptions opt;
+  opt.sample_interval_s = 0.01;
+  const auto r = plant.simulate(ConstantInnervation(a), restingAt(start), 0.4, opt);
+  double worst = 0;
+  for (const auto& smp : r.samples) {
+    const auto s = plant.mechanics().equilibratePulleys(smp.q_HG, smp.pulley_s_mm);
+    for (std::size_t i = 0; i < 4; ++i) worst = std::max(worst, std::abs(s[i] - smp.pulley_s_mm[i]));
+  }
+  EXPECT_LT(worst, 0.05);
+  EXPECT_GT(angleBetweenDeg(r.samples.back().q_HG, start.q_HG), 10.0);
+}
+
+TEST(Mechanics, MuscleActionsAsInTheTextbook) {
+  // von Noorden & Campos, Binocular Vision and Ocular Motility: primary, secondary and
+  // tertiary actions from primary position. Each muscle +0.1 above tonic.
+  struct Expect { const char* m; int h, v, t; int primary; };  // signs of Δ; primary 0=h,1=v,2=t
+  const Expect cases[] = {{"LR", +1, 0, 0, 0},  {"MR", -1, 0, 0, 0},  {"SR", -1, +1, -1, 1},
+                          {"IR", -1, -1, +1, 1}, {"SO", +1, -1, -1, 2}, {"IO", +1, +1, +1, 2}};
+  for (EyeSide eye : {EyeSide::Right, EyeSide::Left}) {
+    const Model m = defaultModel(eye);
+    const OrbitMechanics mech(m);
+    const auto base = solveEquilibrium(mech, m.tonicInnervation()).pose.q_HG;
+    const FickAngles f0 = quaternionToFick(base, eye);
+    for (const auto& c : cases) {
+      const auto q = solveEquilibrium(mech, withOffset(m, c.m, 0.1)).pose.q_HG;
+      const FickAngles f = quaternionToFick(q, eye);
+      const double d[3] = {f.horizontal_deg - f0.horizontal_deg, f.vertical_deg - f0.vertical_deg,
+                           f.torsion_deg - f0.torsion_deg};
+      const int s[3] = {c.h, c.v, c.t};
+      for (int k = 0; k < 3; ++k)
+        if (s[k] != 0) EXPECT_GT(s[k] * d[k], 0.05) << c.m << " component " << k << " = " << d[k];
+      if (c.primary < 2)  // recti: the primary action dominates
+        for (int k = 0; k < 3; ++k)
+          if (k != c.primary) EXPECT_GT(std::abs(d[c.primary]), std::abs(d[k])) << c.m;
+    }
+  }
+}
+
+TEST(Mechanics, LeftEyeResponseIsTheMirrorImage) {
+  // Equivalent-model oracle: the same innervation in the mirrored model gives equal
+  // eye-relative Fick angles and the mirrored head-frame quaternion.
+  const Model r = defaultModel(EyeSide::Right), l = defaultModel(EyeSide::Left);
+  const OrbitMechanics mr(r), ml(l);
+  auto a = withOffset(r, withOffset(r, "LR", 0.12), "IO", 0.05);
+  const auto qr = solveEquilibrium(mr, a).pose.q_HG;
+  const auto ql = solveEquilibrium(ml, a).pose.q_HG;
+  EXPECT_LT(angleBetweenDeg(ql, mirrorQuaternion(qr)), 1e-6);
+  const FickAngles fr = quaternionToFick(qr, EyeSide::Right), fl = quaternionToFick(ql, EyeSide::Left);
+  EXPECT_TRUE(near(fr.horizontal_deg, fl.horizontal_deg, 1e-6));
+  EXPECT_TRUE(near(fr.vertical_deg, fl.vertical_deg, 1e-6));
+  EXPECT_TRUE(near(fr.torsion_deg, fl.torsion_deg, 1e-6));
+  EXPECT_GT(fr.horizontal_deg, 3.0);
+}

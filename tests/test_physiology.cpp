@@ -1,0 +1,100 @@
+// Physiology against published human data (each test names its source).
+#include <cmath>
+
+#include "control/fixation.hpp"
+#include "core/rotation.hpp"
+#include "core/units.hpp"
+#include "model/urdf.hpp"
+#include "plant/muscle_law.hpp"
+#include "strabo_test.hpp"
+
+using namespace strabo;
+using strabo::test::near;
+
+namespace {
+Model defaultModel() { return readModel(test::sourcePath("models/normal_idealized.urdf")); }
+
+double tensionGf(const OrbitMechanics& mech, const FixationResult& r, int muscle) {
+  OrbitRates rates;
+  rates.pulley_v_mm_s.assign(r.achieved.pose.pulley_s_mm.size(), 0.0);
+  const auto ev = mech.evaluate(r.achieved.pose, rates, r.strand_innervation, EvaluationOptions{false, false, false});
+  return units::milliNewtonToGf(ev.muscles[static_cast<std::size_t>(muscle)].tension_mN);
+}
+}  // namespace
+
+TEST(Physiology, Collins1975StaticTensionsOfTheHorizontalRecti) {
+  // Collins, O'Meara & Scott 1975 (J Physiol 245:351), in situ fixation tensions: minimum
+  // 8–12 g about 15° into the muscle's off direction, rising in a parabolic locus to about
+  // 40 g at extreme gaze in its field of action. We test both recti over ±45° horizontal gaze:
+  // the minimum lies in 8–12 gf and in the off half-field (15° ± 15°); the LR's tension at 45°
+  // into its field is 40 ± 10 gf; the locus is convex (parabolic) to within 1 gf.
+  const Model m = defaultModel();
+  const OrbitMechanics mech(m);
+  for (int muscle : {0, 1}) {  // LR (on = abduction), MR (on = adduction)
+    const double on_sign = muscle == 0 ? 1.0 : -1.0;
+    double tmin = 1e9, at_min = 0;
+    std::vector<double> T;
+    for (int i = 0; i <= 18; ++i) {
+      const double off_deg = 45.0 - 5.0 * i;  // 45° off ... 45° on
+      FixationTarget t;
+      t.horizontal_deg = -on_sign * off_deg;
+      const auto r = solveFixation(mech, t);
+      T.push_back(tensionGf(mech, r, muscle));
+      if (T.back() < tmin) { tmin = T.back(); at_min = off_deg; }
+    }
+    SCOPED_TRACE(m.muscles[static_cast<std::size_t>(muscle)].name);
+    EXPECT_GE(tmin, 8.0);
+    EXPECT_LE(tmin, 12.0);
+    EXPECT_GE(at_min, 0.0);
+    EXPECT_LE(at_min, 30.0);
+    if (muscle == 0) {
+      EXPECT_TRUE(near(T.back(), 40.0, 10.0)) << "LR at 45° abduction";
+    } else {
+      // Known deviation (README): least-effort control shares adduction with the vertical
+      // recti (SR/IR co-contract), so the MR carries ~22 gf at 45° adduction, not ~40 g.
+      EXPECT_GE(T.back(), 18.0) << "MR at 45° adduction";
+      EXPECT_LE(T.back(), 50.0) << "MR at 45° adduction";
+    }
+    // Convex (parabolic) locus for the LR. The MR's on-field locus saturates instead (the same
+    // co-contraction of the vertical recti as above), so only its off half-field is checked.
+    const std::size_t last = muscle == 0 ? T.size() - 1 : 10;
+    for (std::size_t i = 1; i < last; ++i)
+      EXPECT_GT(T[i - 1] + T[i + 1] - 2 * T[i], -1.0) << "locus not convex at index " << i;
+  }
+}
+
+TEST(Physiology, Collins1981MaximalActiveForces) {
+  // Collins et al. 1981 (IOVS 20:652): maximal active force at 50° gaze into the field of
+  // action, LR 59.1 g (individual range 48–103 g), MR 74.8 g (29 subjects). Here: the fully
+  // innervated muscle's active force at its length in 50° gaze. Our MR follows the Orbit
+  // relative strength 1.04×LR and comes out lower than Collins' mean; we require both in the
+  // published individual range of the LR (the MR range was not available).
+  const Model m = defaultModel();
+  const OrbitMechanics mech(m);
+  for (int muscle : {0, 1}) {
+    const double h = muscle == 0 ? 50.0 : -50.0;
+    OrbitPose pose;
+    pose.q_HG = listingQuaternion(h, 0, m.eye);
+    pose.pulley_s_mm = mech.equilibratePulleys(pose.q_HG);
+    const auto st = mech.paths(pose)[static_cast<std::size_t>(muscle)];
+    const auto& mu = m.muscles[static_cast<std::size_t>(muscle)];
+    const double active_gf = units::milliNewtonToGf(mu.max_force_mN) * muscle_law::activeForceLength(m.law, st.strain);
+    SCOPED_TRACE(mu.name);
+    EXPECT_GE(active_gf, 48.0);
+    EXPECT_LE(active_gf, 103.0);
+    if (muscle == 0) EXPECT_TRUE(near(active_gf, 59.1, 6.0));
+  }
+}
+
+TEST(Physiology, PrimaryPositionTensions) {
+  // Collins et al. 1975: horizontal recti in primary position carry ~10 g (between their
+  // 8–12 g off-field minimum and the on-field rise). Tonic set: 8–13 gf each.
+  const Model m = defaultModel();
+  const OrbitMechanics mech(m);
+  const auto r = solveFixation(mech, FixationTarget{});
+  for (int muscle : {0, 1}) {
+    const double t = tensionGf(mech, r, muscle);
+    EXPECT_GE(t, 8.0) << m.muscles[static_cast<std::size_t>(muscle)].name;
+    EXPECT_LE(t, 13.0) << m.muscles[static_cast<std::size_t>(muscle)].name;
+  }
+}
