@@ -1,0 +1,75 @@
+// Plant and static-solver timings. Report with:
+//   build/bench/strabo_bench --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include "control/fixation.hpp"
+#include "model/urdf.hpp"
+#include "plant/equilibrium.hpp"
+#include "plant/plant.hpp"
+
+using namespace strabo;
+
+namespace {
+const Model& model() {
+  static const Model m = readModel(std::string(STRABO_SOURCE_DIR) + "/models/normal_idealized.urdf");
+  return m;
+}
+std::vector<double> abduction20() {
+  static const std::vector<double> a = [] {
+    const OrbitMechanics mech(model());
+    FixationTarget t;
+    t.horizontal_deg = 20;
+    return solveFixation(mech, t).strand_innervation;
+  }();
+  return a;
+}
+}  // namespace
+
+static void BM_ForwardEquilibrium(benchmark::State& state) {
+  const OrbitMechanics mech(model());
+  const auto a = abduction20();
+  for (auto _ : state) benchmark::DoNotOptimize(solveEquilibrium(mech, a));
+}
+BENCHMARK(BM_ForwardEquilibrium)->Unit(benchmark::kMillisecond);
+
+static void BM_StaticFixation(benchmark::State& state) {
+  const OrbitMechanics mech(model());
+  FixationTarget t;
+  t.horizontal_deg = 15;
+  t.vertical_deg = -10;
+  for (auto _ : state) benchmark::DoNotOptimize(solveFixation(mech, t));
+}
+BENCHMARK(BM_StaticFixation)->Unit(benchmark::kMillisecond);
+
+static void BM_FixationGrid3x3(benchmark::State& state) {
+  const OrbitMechanics mech(model());
+  for (auto _ : state)
+    for (double h : {-20.0, 0.0, 20.0})
+      for (double v : {-20.0, 0.0, 20.0}) {
+        FixationTarget t;
+        t.horizontal_deg = h;
+        t.vertical_deg = v;
+        benchmark::DoNotOptimize(solveFixation(mech, t));
+      }
+}
+BENCHMARK(BM_FixationGrid3x3)->Unit(benchmark::kMillisecond);
+
+/// Forward dynamics of a step from the tonic innervation to the 20°-abduction set: 0.5 s of
+/// simulated time at accuracy 1e-6. Counter: simulated seconds per wall second.
+static void BM_ForwardDynamicsStep20deg(benchmark::State& state) {
+  const Plant plant(model());
+  const ConstantInnervation src(abduction20());
+  PlantState s0;
+  s0.pose.pulley_s_mm = plant.mechanics().equilibratePulleys(s0.pose.q_HG);
+  s0.rates.pulley_v_mm_s.assign(4, 0.0);
+  SimulationOptions opt;
+  opt.sample_interval_s = 1e-3;
+  const double T = 0.5;
+  long steps = 0;
+  for (auto _ : state) steps = plant.simulate(src, s0, T, opt).integrator_steps;
+  state.counters["sim_s_per_wall_s"] = benchmark::Counter(T * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps"] = static_cast<double>(steps);
+}
+BENCHMARK(BM_ForwardDynamicsStep20deg)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
