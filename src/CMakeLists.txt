@@ -24,7 +24,8 @@ target_link_libraries(strabo_plant PUBLIC strabo_model PRIVATE ${Simbody_LIBRARI
 target_include_directories(strabo_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 
 # control: inverse problems (Ipopt).
-add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp)
+add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp control/trajectory.cpp
+  control/dynamic.cpp control/saccade.cpp)
 add_library(strabo::control ALIAS strabo_control)
 target_link_libraries(strabo_control PUBLIC strabo_plant PRIVATE PkgConfig::IPOPT)
 
@@ -32,6 +33,10 @@ target_link_libraries(strabo_control PUBLIC strabo_plant PRIVATE PkgConfig::IPOP
 add_library(strabo_results STATIC results/results.cpp)
 target_link_libraries(strabo_results PUBLIC strabo_plant)
 
+# plot: PNG/SVG line and contour plots (PLplot cairo); only plot.cpp sees PLplot.
+add_library(strabo_plot STATIC plot/plot.cpp)
+target_link_libraries(strabo_plot PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT)
+
 file(GLOB STRABO_CLI_COMMANDS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp")
 target_sources(strabo PRIVATE ${STRABO_CLI_COMMANDS})
-target_link_libraries(strabo PRIVATE strabo_control strabo_results)
+target_link_libraries(strabo PRIVATE strabo_control strabo_results strabo_plot)

@@ -138,23 +138,35 @@ TEST(Mechanics, DynamicsSettlesAtTheStaticEquilibrium) {
   }
 }
 
-TEST(Mechanics, PulleysTrackTheirStaticEquilibriumDuringMovement) {
-  // The idealized pulley is massless in Wei's model; ours has 1 mg and damping. During a
-  // movement it must stay within 0.05 mm of the ring's geometric equilibrium.
+TEST(Mechanics, PulleyMassAndDampingDoNotChangeTheMovement) {
+  // The idealized pulley is massless in Wei's model; ours has 1 mg and damping (model file).
+  // Oracle: the same movement with pulleys 10x lighter and 10x less damped (closer to the
+  // massless ideal) differs by < 0.02°, and the rings stay within 0.1 mm of their geometric
+  // equilibrium (the path length is stationary there, so the lag acts only to second order).
   const Model m = defaultModel();
-  const Plant plant(m);
+  Model light = m;
+  for (auto& p : light.pulleys) {
+    p.mass_kg *= 0.1;
+    p.damping_mNs_per_mm *= 0.1;
+  }
+  const Plant plant(m), plant_light(light);
   const auto a = withOffset(m, withOffset(m, "LR", 0.3), "MR", -0.07);
   OrbitPose start;
   start.pulley_s_mm = plant.mechanics().equilibratePulleys(start.q_HG);
   SimulationOptions opt;
-  opt.sample_interval_s = 0.01;
-  const auto r = plant.simulate(ConstantInnervation(a), restingAt(start), 0.4, opt);
-  double worst = 0;
-  for (const auto& smp : r.samples) {
+  opt.sample_interval_s = 0.005;
+  const auto r = plant.simulate(ConstantInnervation(a), restingAt(start), 0.3, opt);
+  const auto rl = plant_light.simulate(ConstantInnervation(a), restingAt(start), 0.3, opt);
+  ASSERT_EQ(r.samples.size(), rl.samples.size());
+  double worst_lag = 0, worst_diff = 0;
+  for (std::size_t k = 0; k < r.samples.size(); ++k) {
+    const auto& smp = r.samples[k];
     const auto s = plant.mechanics().equilibratePulleys(smp.q_HG, smp.pulley_s_mm);
-    for (std::size_t i = 0; i < 4; ++i) worst = std::max(worst, std::abs(s[i] - smp.pulley_s_mm[i]));
+    for (std::size_t i = 0; i < 4; ++i) worst_lag = std::max(worst_lag, std::abs(s[i] - smp.pulley_s_mm[i]));
+    worst_diff = std::max(worst_diff, angleBetweenDeg(smp.q_HG, rl.samples[k].q_HG));
   }
-  EXPECT_LT(worst, 0.05);
+  EXPECT_LT(worst_lag, 0.1);
+  EXPECT_LT(worst_diff, 0.02);
   EXPECT_GT(angleBetweenDeg(r.samples.back().q_HG, start.q_HG), 10.0);
 }
 

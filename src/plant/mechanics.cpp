@@ -220,7 +220,15 @@ std::vector<double> OrbitMechanics::equilibratePulleys(const Eigen::Quaterniond&
 
 void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A,
                                         Eigen::Vector3d& b) const {
-  const auto st = paths(pose);
+  OrbitRates rates;
+  rates.pulley_v_mm_s.assign(model_.pulleys.size(), 0.0);
+  torqueAffine(pose, rates, EvaluationOptions{false, false, false}, A, b);
+}
+
+void OrbitMechanics::torqueAffine(const OrbitPose& pose, const OrbitRates& rates,
+                                  const EvaluationOptions& opt, Eigen::MatrixXd& A,
+                                  Eigen::Vector3d& b) const {
+  const auto st = paths(pose, &rates);
   A.setZero(3, strand_count_);
   b.setZero();
   const auto& law = model_.law;
@@ -230,13 +238,17 @@ void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& 
     const Eigen::Vector3d arm = st[m].wrap.tangent_point.cross(st[m].wrap.pull_direction);
     const double fl = muscle_law::activeForceLength(law, st[m].strain);
     const double fp = muscle_law::passiveForceLength(law, st[m].strain);
+    const double vn = st[m].path_rate_mm_s / (mu.relaxed_length_mm * mu.max_velocity_L0_per_s);
+    const double fv = opt.force_velocity ? muscle_law::forceVelocity(law, vn) : 1.0;
     for (const auto& s : mu.strands) {
       const double Fmax = s.area_fraction * mu.max_force_mN;
-      A.col(strand++) = Fmax * fl * arm;
+      A.col(strand++) = Fmax * fl * fv * arm;
       b += Fmax * fp * arm;
     }
   }
-  b += -model_.globe.restraint.stiffness_mNmm_per_rad * quaternionToRotationVector(pose.q_HG);
+  const auto& rs = model_.globe.restraint;
+  b += -rs.stiffness_mNmm_per_rad * quaternionToRotationVector(pose.q_HG);
+  if (opt.restraint_damping) b -= rs.damping_mNmms_per_rad * rates.w_HG_H;
 }
 
 }  // namespace strabo

@@ -91,6 +91,11 @@ class OrbitMechanics {
   /// torque(a) = A·a + b. Pulleys must already be in equilibrium in `pose`.
   void staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A, Eigen::Vector3d& b) const;
 
+  /// The same at a moving state: torque(a) = A·a + b with force-velocity evaluated at `rates`
+  /// and the restraint's damping included (as switched in `options`).
+  void torqueAffine(const OrbitPose& pose, const OrbitRates& rates, const EvaluationOptions& options,
+                    Eigen::MatrixXd& A, Eigen::Vector3d& b) const;
+
  private:
   double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q) const;
 

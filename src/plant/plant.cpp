@@ -241,6 +241,64 @@ SimulationResult Plant::simulate(const InnervationSource& source, const PlantSta
   return result;
 }
 
+namespace {
+/// Innervation set by a controller between integration intervals.
+class HeldInnervation : public InnervationSource {
+ public:
+  void innervationAt(double, std::vector<double>& a) const override { a = a_; }
+  std::vector<double> a_;
+};
+}  // namespace
+
+SimulationResult Plant::simulateControlled(const Controller& controller, const PlantState& initial,
+                                           double duration, double dt,
+                                           const SimulationOptions& opt) const {
+  if (!(duration > 0) || !(dt > 0)) throw Error("simulation duration and control interval must be positive");
+  auto& I = *impl_;
+  HeldInnervation held;
+  I.ctx.source = &held;
+  I.ctx.options = opt.forces;
+  State s = I.makeState(initial);
+  I.system.realizeModel(s);
+  I.system.realize(s, Stage::Velocity);
+  std::unique_ptr<Integrator> integ;
+  if (opt.integrator == IntegratorKind::CPodes)
+    integ = std::make_unique<CPodesIntegrator>(I.system, CPodes::BDF, CPodes::Newton);
+  else
+    integ = std::make_unique<RungeKuttaMersonIntegrator>(I.system);
+  integ->setAccuracy(opt.accuracy);
+  const long n = static_cast<long>(std::llround(duration / dt));
+  SimulationResult result;
+  PlantState ps;
+  auto readState = [&](const State& st) {
+    ps.t_s = st.getTime();
+    readPose(I.matter, I.ctx, st, ps.pose, &ps.rates);
+  };
+  readState(s);
+  controller(ps, held.a_);
+  integ->initialize(s);
+  result.samples.push_back(I.sample(integ->getState()));
+  for (long k = 1; k <= n; ++k) {
+    const double t = initial.t_s + k * dt;
+    while (integ->getTime() < t - 1e-14) {
+      const Integrator::SuccessfulStepStatus st = integ->stepTo(t);
+      if (st == Integrator::EndOfSimulation || integ->isSimulationOver())
+        throw Error(std::string("integration failed at t = ") + std::to_string(integ->getTime()) + " s");
+    }
+    readState(integ->getState());
+    if (k < n) {
+      controller(ps, held.a_);
+      integ->reinitialize(Stage::Velocity, false);
+    }
+    result.samples.push_back(I.sample(integ->getState()));
+    if (opt.progress) opt.progress(t - initial.t_s, duration);
+  }
+  // The last sample carries the innervation applied over the last interval.
+  result.integrator_steps = integ->getNumStepsTaken();
+  I.ctx.source = nullptr;
+  return result;
+}
+
 double Plant::energy(const PlantState& state, const std::vector<double>& a) const {
   auto& I = *impl_;
   ConstantInnervation src(a);

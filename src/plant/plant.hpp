@@ -95,6 +95,14 @@ class Plant {
   SimulationResult simulate(const InnervationSource& source, const PlantState& initial,
                             double duration_s, const SimulationOptions& options = {}) const;
 
+  /// Closed-loop simulation: every `control_interval_s` the controller reads the current
+  /// state and sets the innervation, held constant until the next control step (the
+  /// integrator is restarted at each change). Samples are taken at every control step.
+  using Controller = std::function<void(const PlantState& state, std::vector<double>& a)>;
+  SimulationResult simulateControlled(const Controller& controller, const PlantState& initial,
+                                      double duration_s, double control_interval_s,
+                                      const SimulationOptions& options = {}) const;
+
   /// Kinetic + potential energy (µJ) of a state as Simbody computes it, at innervation `a`
   /// (potential energy is meaningful with force-velocity off and fixed innervation).
   double energy(const PlantState& state, const std::vector<double>& a) const;

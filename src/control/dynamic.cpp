@@ -1,0 +1,119 @@
+#include "control/dynamic.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "control/fixation.hpp"
+#include "control/qp.hpp"
+#include "core/units.hpp"
+
+namespace strabo {
+
+struct InnervationController::Impl {
+  const OrbitMechanics& mech;
+  const Trajectory& desired;
+  DynamicOptions opt;
+  QpSolver qp;
+  ControllerStats stats;
+  std::vector<Eigen::Vector2d> on;
+  Eigen::VectorXd a_prev;  // per muscle
+  Eigen::VectorXd tonic;   // per muscle
+  std::vector<double> last_lb;
+
+  Impl(const OrbitMechanics& m, const Trajectory& d, const DynamicOptions& o)
+      : mech(m), desired(d), opt(o), on(muscleOnDirections(m)) {
+    const auto& model = m.model();
+    const auto n = static_cast<Eigen::Index>(model.muscles.size());
+    tonic.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      tonic[i] = model.muscles[static_cast<std::size_t>(i)].strands.front().tonic_innervation;
+    a_prev = tonic;
+  }
+
+  /// Torque affine in the per-muscle innervation at a moving state.
+  void affine(const OrbitPose& pose, const OrbitRates& rates, Eigen::MatrixXd& A, Eigen::Vector3d& b) const {
+    Eigen::MatrixXd As;
+    mech.torqueAffine(pose, rates, EvaluationOptions{}, As, b);
+    A.setZero(3, static_cast<Eigen::Index>(mech.model().muscles.size()));
+    for (int s = 0; s < mech.strandCount(); ++s) A.col(mech.strandMuscle(s)) += As.col(s);
+  }
+};
+
+InnervationController::InnervationController(const OrbitMechanics& mech, const Trajectory& desired,
+                                             const DynamicOptions& options)
+    : impl_(std::make_unique<Impl>(mech, desired, options)) {}
+InnervationController::~InnervationController() = default;
+
+const ControllerStats& InnervationController::stats() const { return impl_->stats; }
+const std::vector<double>& InnervationController::lastLowerBound() const { return impl_->last_lb; }
+
+void InnervationController::operator()(const PlantState& state, std::vector<double>& strand_a) {
+  auto& I = *impl_;
+  const auto& model = I.mech.model();
+  const auto n = static_cast<Eigen::Index>(model.muscles.size());
+  const double h = I.opt.control_interval_s;
+  const DesiredState d = I.desired.at(state.t_s + h);
+  const Eigen::Vector3d e = quaternionToRotationVector(d.q * state.pose.q_HG.inverse());
+  const Eigen::Vector3d w_t = d.w + e / I.opt.feedback_time_s;
+
+  // Linearise about the current velocity: far from it (e.g. a target speed the muscles'
+  // force–velocity relation cannot reach) the affine map would misrepresent the muscles.
+  const OrbitRates rt = state.rates;
+  Eigen::MatrixXd A;
+  Eigen::Vector3d b;
+  I.affine(state.pose, rt, A, b);
+  // Damping matrix D = ∂torque/∂ω at the previous innervation.
+  Eigen::Matrix3d D;
+  const double dw = 1e-3;  // rad/s
+  const Eigen::Vector3d t0 = A * I.a_prev + b;
+  for (int j = 0; j < 3; ++j) {
+    OrbitRates rj = rt;
+    rj.w_HG_H[j] += dw;
+    Eigen::MatrixXd Aj;
+    Eigen::Vector3d bj;
+    I.affine(state.pose, rj, Aj, bj);
+    D.col(j) = (Aj * I.a_prev + bj - t0) / dw;
+  }
+  const Eigen::Matrix3d Dinv = D.inverse();
+  const Eigen::Vector3d Ia = model.globe.inertia_kgmm2 * d.alpha;
+  const Eigen::MatrixXd H = -Dinv * A;  // velocity per unit innervation
+  // Velocity reached with a, minus the target: (ω_cur − D⁻¹(A a + b − Iα)) − ω_t.
+  const Eigen::Vector3d f0 = state.rates.w_HG_H - Dinv * (b - Ia) - w_t;
+
+  QpProblem p;
+  p.Q = 2.0 * (I.opt.w_a * Eigen::MatrixXd::Identity(n, n) + I.opt.w_x * H.transpose() * H);
+  p.c = 2.0 * I.opt.w_x * H.transpose() * f0;
+  p.A.resize(0, n);
+  p.b.resize(0);
+  p.ub = Eigen::VectorXd::Ones(n);
+  p.lb.resize(n);
+  const double speed_dps = units::radToDeg(state.rates.w_HG_H.norm());
+  const double cv = std::max(0.0, (I.opt.v_max_dps - speed_dps) / I.opt.v_max_dps);
+  const FickAngles f = quaternionToFick(state.pose.q_HG, model.eye);
+  const Eigen::Vector2d gaze(f.horizontal_deg, f.vertical_deg);
+  I.last_lb.resize(static_cast<std::size_t>(n));
+  for (Eigen::Index m = 0; m < n; ++m) {
+    const double p_off = std::max(0.0, -gaze.dot(I.on[static_cast<std::size_t>(m)]));
+    const double cp = std::max(0.0, (I.opt.p_max_deg - p_off) / I.opt.p_max_deg);
+    p.lb[m] = I.tonic[m] * cv * cp;
+    I.last_lb[static_cast<std::size_t>(m)] = p.lb[m];
+  }
+  // Normalise the objective so Ipopt's tolerances are scale-free.
+  const double scale = std::max(1.0, p.Q.cwiseAbs().maxCoeff());
+  p.Q /= scale;
+  p.c /= scale;
+  Eigen::VectorXd warm = I.a_prev.cwiseMax(p.lb).cwiseMin(p.ub);
+  const QpResult r = I.qp.solve(p, &warm);
+  ++I.stats.solves;
+  I.stats.max_iterations = std::max(I.stats.max_iterations, r.iterations);
+  if (r.converged) {
+    I.a_prev = r.x.cwiseMax(p.lb).cwiseMin(p.ub);
+  } else {
+    ++I.stats.failures;
+    I.a_prev = warm;
+  }
+  std::vector<double> am(I.a_prev.data(), I.a_prev.data() + n);
+  strand_a = strandsFromMuscles(model, am);
+}
+
+}  // namespace strabo

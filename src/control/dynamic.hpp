@@ -1,0 +1,57 @@
+// Dynamic inverse problem (Wei 2011 §5.3.2, Eqs 5.1–5.3): at every control step, the
+// innervations that drive the globe along a desired trajectory,
+//   min  w_a‖a‖² + w_x‖(H_x a + v_f) − v_x‖²   s.t.  a0·c_v(v)·c_p(p) ≤ a ≤ 1,
+// solved with Ipopt and warm-started from the previous step.
+//
+// H_x and v_f come from the plant at its current state. The globe's inertia is tiny against
+// the orbit's viscosity (the plant is heavily overdamped, Robinson 1964): within a 1 ms control
+// step the velocity settles where the torques balance. So the velocity produced by a is
+// predicted from the torque balance linearised about the target velocity,
+//   torque(a, ω) = A a + b + D (ω − ω_t) = I·α_d   ⇒   ω(a) = ω_t − D⁻¹(A a + b − I α_d),
+// with A, b the torque's affine dependence on a at ω_t (force–velocity included) and
+// D = ∂torque/∂ω (the plant's damping, by finite differences): H_x = −D⁻¹A (an "effective
+// inverse damping", the overdamped counterpart of Wei's effective inverse inertia).
+// The target velocity v_x is the desired velocity plus position feedback,
+// ω_t = ω_d + rotvec(q_d q⁻¹)/τ_fb.
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "control/trajectory.hpp"
+#include "plant/mechanics.hpp"
+#include "plant/plant.hpp"
+
+namespace strabo {
+
+struct DynamicOptions {
+  double w_a = 1.0;                 ///< effort weight
+  double w_x = 1.0e3;               ///< tracking weight, (rad/s)⁻²: CHOSEN, see README
+  double v_max_dps = 20.0;          ///< Eq 5.2, saccade onset/offset speed (Sylvestre & Cullen 1999)
+  double p_max_deg = 30.0;          ///< Eq 5.3
+  double feedback_time_s = 0.005;   ///< τ_fb of the position feedback: CHOSEN
+  double control_interval_s = 1e-3;
+};
+
+struct ControllerStats {
+  long solves = 0;
+  long failures = 0;       ///< QPs Ipopt did not solve (the previous innervation is kept)
+  int max_iterations = 0;
+};
+
+class InnervationController {
+ public:
+  InnervationController(const OrbitMechanics& mech, const Trajectory& desired,
+                        const DynamicOptions& options = {});
+  ~InnervationController();
+  /// Computes the innervation for the interval starting at state.t_s (per strand).
+  void operator()(const PlantState& state, std::vector<double>& strand_a);
+  const ControllerStats& stats() const;
+  /// Per-muscle lower bounds of the last solve.
+  const std::vector<double>& lastLowerBound() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace strabo

@@ -1,0 +1,124 @@
+#include "plot/plot.hpp"
+
+#include <plstream.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "core/error.hpp"
+#include "core/io.hpp"
+
+namespace strabo::plot {
+
+namespace {
+
+const int kColours[][3] = {{200, 30, 30}, {30, 30, 200}, {20, 140, 40}, {200, 120, 0},
+                           {140, 30, 160}, {0, 150, 160}, {90, 90, 90}, {160, 100, 60},
+                           {230, 60, 160}, {60, 160, 230}};
+
+std::unique_ptr<plstream> openStream(const std::string& path, const AtomicOutput& out, int w, int h,
+                                     int nx, int ny) {
+  const std::string ext = fileExtension(path);
+  const char* dev = ext == "png" ? "pngcairo" : ext == "svg" ? "svgcairo" : nullptr;
+  if (!dev) throw Error("cannot plot to '" + path + "': the file must end in .png or .svg");
+  auto pls = std::make_unique<plstream>();
+  pls->sdev(dev);
+  pls->sfnam(out.tempPath().c_str());
+  pls->spage(0, 0, w, h, 0, 0);
+  pls->scolbg(255, 255, 255);
+  pls->ssub(nx, ny);
+  pls->init();
+  pls->schr(0, 0.8);
+  return pls;
+}
+
+void range(const std::vector<double>& v, double& lo, double& hi) {
+  for (double x : v)
+    if (std::isfinite(x)) { lo = std::min(lo, x); hi = std::max(hi, x); }
+}
+
+}  // namespace
+
+void writePanels(const std::string& path, const std::vector<Panel>& panels, int columns, int w, int h) {
+  if (panels.empty()) throw Error("cannot plot '" + path + "': nothing to plot");
+  const int ny = static_cast<int>((panels.size() + static_cast<std::size_t>(columns) - 1) / static_cast<std::size_t>(columns));
+  if (h <= 0) h = std::max(400, 330 * ny);
+  AtomicOutput out(path);
+  {
+    auto pls = openStream(path, out, w, h, columns, ny);
+    for (const auto& p : panels) {
+      double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+      for (const auto& s : p.series) { range(s.x, x0, x1); range(s.y, y0, y1); }
+      if (!(x0 <= x1)) throw Error("cannot plot '" + path + "': panel '" + p.title + "' has no data");
+      if (p.xmin < p.xmax) { x0 = p.xmin; x1 = p.xmax; }
+      if (p.ymin < p.ymax) { y0 = p.ymin; y1 = p.ymax; }
+      if (x1 - x0 < 1e-12) { x0 -= 1; x1 += 1; }
+      if (y1 - y0 < 1e-12) { y0 -= 1; y1 += 1; }
+      const double my = 0.05 * (y1 - y0);
+      pls->adv(0);
+      pls->vsta();
+      pls->scol0(15, 0, 0, 0);
+      pls->col0(15);
+      pls->wind(x0, x1, y0 - my, y1 + my);
+      if (p.equal_axes) pls->wind(x0, x1, y0, y1);
+      pls->box("bcnstg", 0, 0, "bcnstvg", 0, 0);
+      pls->lab(p.xlabel.c_str(), p.ylabel.c_str(), p.title.c_str());
+      for (std::size_t k = 0; k < p.series.size(); ++k) {
+        const auto& s = p.series[k];
+        const auto* c = kColours[k % 10];
+        pls->scol0(static_cast<PLINT>(1 + k % 10), c[0], c[1], c[2]);
+        pls->col0(static_cast<PLINT>(1 + k % 10));
+        pls->width(2);
+        if (s.markers) pls->poin(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data(), 17);
+        else pls->line(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data());
+        pls->width(1);
+        if (!s.label.empty())
+          pls->mtex("rv", 0.5, 0.98 - 0.07 * static_cast<double>(k), 0.0, s.label.c_str());
+      }
+    }
+  }
+  out.commit();
+}
+
+void writeContours(const std::string& path, const std::vector<Contour>& panels, int columns) {
+  if (panels.empty()) throw Error("cannot plot '" + path + "': nothing to plot");
+  const int ny = static_cast<int>((panels.size() + static_cast<std::size_t>(columns) - 1) / static_cast<std::size_t>(columns));
+  AtomicOutput out(path);
+  {
+    auto pls = openStream(path, out, 450 * columns, 420 * ny, columns, ny);
+    for (const auto& c : panels) {
+      const auto nx = static_cast<PLINT>(c.x.size()), nyv = static_cast<PLINT>(c.y.size());
+      if (nx < 2 || nyv < 2 || c.z.size() != c.y.size())
+        throw Error("cannot plot '" + path + "': contour '" + c.title + "' needs a 2-D grid");
+      pls->adv(0);
+      pls->vpas(0.12, 0.95, 0.12, 0.9, 1.0);
+      pls->scol0(15, 0, 0, 0);
+      pls->col0(15);
+      pls->wind(c.x.front(), c.x.back(), c.y.front(), c.y.back());
+      pls->box("bcnst", 0, 0, "bcnstv", 0, 0);
+      pls->lab(c.xlabel.c_str(), c.ylabel.c_str(), c.title.c_str());
+      PLFLT** z = nullptr;
+      plAlloc2dGrid(&z, nx, nyv);
+      for (PLINT i = 0; i < nx; ++i)
+        for (PLINT j = 0; j < nyv; ++j) z[i][j] = c.z[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)];
+      PLcGrid grid;
+      std::vector<PLFLT> xg(c.x), yg(c.y);
+      grid.xg = xg.data();
+      grid.yg = yg.data();
+      grid.nx = nx;
+      grid.ny = nyv;
+      pls->scol0(1, 30, 30, 200);
+      pls->col0(1);
+      pls->setcontlabelformat(3, 2);
+      pls->setcontlabelparam(0.006, 0.4, 0.25, 1);
+      pls->cont(z, nx, nyv, 1, nx, 1, nyv, const_cast<PLFLT*>(c.levels.data()),
+                static_cast<PLINT>(c.levels.size()), pltr1, &grid);
+      plFree2dGrid(z, nx, nyv);
+    }
+  }
+  out.commit();
+}
+
+}  // namespace strabo::plot

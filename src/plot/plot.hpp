@@ -1,0 +1,36 @@
+// Line and contour plots as PNG or SVG (PLplot's cairo drivers), written atomically. The
+// format follows the file extension (.png or .svg). Only plot.cpp includes PLplot.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace strabo::plot {
+
+struct Series {
+  std::string label;
+  std::vector<double> x, y;
+  bool markers = false;  ///< draw points instead of a line
+};
+
+struct Panel {
+  std::string title, xlabel, ylabel;
+  std::vector<Series> series;
+  /// Optional fixed axis ranges (used when min < max).
+  double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+  bool equal_axes = false;
+};
+
+/// Panels stacked in `columns` columns. @throws Error on an empty panel or a bad extension.
+void writePanels(const std::string& path, const std::vector<Panel>& panels, int columns = 1,
+                 int width_px = 1000, int height_px = 0);
+
+/// A contour plot of z over a regular grid (x[i], y[j]) with z[j][i], with labelled levels.
+struct Contour {
+  std::string title, xlabel, ylabel;
+  std::vector<double> x, y;
+  std::vector<std::vector<double>> z;  ///< z[j][i] at (x[i], y[j])
+  std::vector<double> levels;
+};
+void writeContours(const std::string& path, const std::vector<Contour>& panels, int columns = 2);
+
+}  // namespace strabo::plot
