@@ -26,7 +26,7 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
-pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++ plplot)
 find_package(urdfdom REQUIRED)
 find_package(Simbody 3.7 REQUIRED CONFIG)
 

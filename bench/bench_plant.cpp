@@ -2,7 +2,9 @@
 //   build/bench/strabo_bench --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include "control/dynamic.hpp"
 #include "control/fixation.hpp"
+#include "control/saccade.hpp"
 #include "model/urdf.hpp"
 #include "plant/equilibrium.hpp"
 #include "plant/plant.hpp"
@@ -71,5 +73,30 @@ static void BM_ForwardDynamicsStep20deg(benchmark::State& state) {
   state.counters["steps"] = static_cast<double>(steps);
 }
 BENCHMARK(BM_ForwardDynamicsStep20deg)->Unit(benchmark::kMillisecond);
+
+/// One per-step QP of the dynamic inverse (affine torque map, damping by finite differences,
+/// Ipopt solve warm-started), mid-saccade state.
+static void BM_DynamicQpStep(benchmark::State& state) {
+  const OrbitMechanics mech(model());
+  const SaccadeTrajectory traj(Eigen::Quaterniond::Identity(), listingQuaternion(20, 0, EyeSide::Right), 0.0, 0.08);
+  InnervationController ctl(mech, traj);
+  PlantState s;
+  s.t_s = 0.04;
+  s.pose.q_HG = traj.orientation(0.04);
+  s.pose.pulley_s_mm = mech.equilibratePulleys(s.pose.q_HG);
+  s.rates.w_HG_H = traj.at(0.04).w;
+  s.rates.pulley_v_mm_s.assign(4, 0.0);
+  std::vector<double> a;
+  for (auto _ : state) ctl(s, a);
+}
+BENCHMARK(BM_DynamicQpStep)->Unit(benchmark::kMillisecond);
+
+/// A 20° saccade, inverse control + forward dynamics (0.02 s fixation, 0.08 s movement,
+/// 0.25 s settling = 346 control steps).
+static void BM_Saccade20deg(benchmark::State& state) {
+  const Plant plant(model());
+  for (auto _ : state) benchmark::DoNotOptimize(runSaccade(plant, 0, 0, 20, 0));
+}
+BENCHMARK(BM_Saccade20deg)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -7,7 +7,7 @@ target_link_libraries(strabo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_j
 
 # The CLI: sources here plus those strain/ and reconstruction/ add with target_sources.
 add_executable(strabo cli/main.cpp cli/common.cpp)
-target_sources(strabo PRIVATE cli/model_args.cpp)
+target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp)
 set_target_properties(strabo PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
 

@@ -6,3 +6,4 @@ strabo_add_test(NAME test_mechanics SOURCES test_mechanics.cpp LIBS strabo_contr
 strabo_add_test(NAME test_physiology SOURCES test_physiology.cpp LIBS strabo_control)
 strabo_add_test(NAME test_cli SOURCES test_cli.cpp LIBS strabo_core)
 add_dependencies(test_cli strabo)
+strabo_add_test(NAME test_control SOURCES test_control.cpp LIBS strabo_control)

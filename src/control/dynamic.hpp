@@ -28,7 +28,8 @@ struct DynamicOptions {
   double w_x = 1.0e3;               ///< tracking weight, (rad/s)⁻²: CHOSEN, see README
   double v_max_dps = 20.0;          ///< Eq 5.2, saccade onset/offset speed (Sylvestre & Cullen 1999)
   double p_max_deg = 30.0;          ///< Eq 5.3
-  double feedback_time_s = 0.005;   ///< τ_fb of the position feedback: CHOSEN
+  double feedback_time_s = 0.02;    ///< τ_fb of the position feedback: CHOSEN (tracking error
+                                    ///< 0.23° at 20°, vs 0.38° with 5 ms, which chatters)
   double control_interval_s = 1e-3;
 };
 

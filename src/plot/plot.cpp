@@ -58,7 +58,7 @@ void writePanels(const std::string& path, const std::vector<Panel>& panels, int 
       if (y1 - y0 < 1e-12) { y0 -= 1; y1 += 1; }
       const double my = 0.05 * (y1 - y0);
       pls->adv(0);
-      pls->vsta();
+      pls->vpor(0.08, 0.80, 0.12, 0.88);
       pls->scol0(15, 0, 0, 0);
       pls->col0(15);
       pls->wind(x0, x1, y0 - my, y1 + my);

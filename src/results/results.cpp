@@ -115,4 +115,23 @@ CsvTable trajectoryTable(const Model& model, const std::vector<TrajectorySample>
   return t;
 }
 
+CsvTable motionTable(const Model& model, const std::vector<TrajectorySample>& samples,
+                     const std::vector<Eigen::Quaterniond>* desired) {
+  CsvTable t = trajectoryTable(model, samples);
+  const std::size_t n = samples.size();
+  for (const char* c : {"horizontal_dps", "vertical_dps", "torsion_dps"}) t.columns.push_back(c);
+  if (desired) for (const char* c : {"target_horizontal_deg", "target_vertical_deg", "target_torsion_deg"}) t.columns.push_back(c);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i > 0 ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
+    const double dt = samples[b].t_s - samples[a].t_s;
+    for (int k = 1; k <= 3; ++k)
+      t.rows[i].push_back(dt > 0 ? (t.rows[b][static_cast<std::size_t>(k)] - t.rows[a][static_cast<std::size_t>(k)]) / dt : 0.0);
+    if (desired) {
+      const FickAngles f = quaternionToFick((*desired)[i], model.eye);
+      t.rows[i].insert(t.rows[i].end(), {f.horizontal_deg, f.vertical_deg, f.torsion_deg});
+    }
+  }
+  return t;
+}
+
 }  // namespace strabo

@@ -37,4 +37,9 @@ Json stateJson(const OrbitMechanics& mech, const OrbitPose& pose,
 /// then a_<strand> for each strand.
 CsvTable trajectoryTable(const Model& model, const std::vector<TrajectorySample>& samples);
 
+/// trajectoryTable plus horizontal_dps, vertical_dps, torsion_dps (Fick angle rates, central
+/// differences) and, if `desired` is given (one per sample), target_{horizontal,vertical,torsion}_deg.
+CsvTable motionTable(const Model& model, const std::vector<TrajectorySample>& samples,
+                     const std::vector<Eigen::Quaterniond>* desired = nullptr);
+
 }  // namespace strabo

@@ -1,0 +1,179 @@
+// Inverse control (static and per-step) against human data; each test names its source.
+#include <cmath>
+
+#include "control/dynamic.hpp"
+#include "control/fixation.hpp"
+#include "control/saccade.hpp"
+#include "core/error.hpp"
+#include "core/units.hpp"
+#include "model/urdf.hpp"
+#include "plant/equilibrium.hpp"
+#include "strabo_test.hpp"
+
+using namespace strabo;
+using strabo::test::near;
+
+namespace {
+const Model& model() {
+  static const Model m = readModel(test::sourcePath("models/normal_idealized.urdf"));
+  return m;
+}
+const Plant& plant() {
+  static const Plant p(model());
+  return p;
+}
+FixationTarget gaze(double h, double v) {
+  FixationTarget t;
+  t.horizontal_deg = h;
+  t.vertical_deg = v;
+  return t;
+}
+}  // namespace
+
+TEST(Fixation, Grid3x3At20DegLandsWithinATenthOfADegree) {
+  // Wei Figs 5.10/5.14. Oracle: the forward problems. Statics: the equilibrium of the solved
+  // innervations; dynamics: 1.5 s of Simbody integration from primary position (corners).
+  const OrbitMechanics& mech = plant().mechanics();
+  for (double h : {-20.0, 0.0, 20.0})
+    for (double v : {-20.0, 0.0, 20.0}) {
+      const FixationResult r = solveFixation(mech, gaze(h, v));
+      EXPECT_TRUE(r.converged);
+      EXPECT_LT(r.error_deg, 0.1) << h << "," << v;
+      if (std::abs(h) > 0 && std::abs(v) > 0) {
+        PlantState s0;
+        s0.pose.pulley_s_mm = mech.equilibratePulleys(s0.pose.q_HG);
+        s0.rates.pulley_v_mm_s.assign(4, 0.0);
+        SimulationOptions o;
+        o.sample_interval_s = 0.05;
+        const auto sim = plant().simulate(ConstantInnervation(r.strand_innervation), s0, 1.5, o);
+        EXPECT_LT(angleBetweenDeg(sim.samples.back().q_HG, r.target_q), 0.1) << h << "," << v;
+      }
+    }
+}
+
+TEST(Fixation, ReciprocalInnervationEmergesWithoutBeingImposed) {
+  // Sherrington's reciprocal innervation; Wei §5.3.2: the solver needs no reciprocal law.
+  // Over horizontal gaze -30…30° the LR innervation rises and the MR's falls monotonically.
+  const OrbitMechanics& mech = plant().mechanics();
+  double lr = -1, mr = 2;
+  for (double h = -30; h <= 30; h += 5) {
+    const FixationResult r = solveFixation(mech, gaze(h, 0));
+    EXPECT_GE(r.muscle_innervation[0], lr - 1e-9) << h;
+    EXPECT_LE(r.muscle_innervation[1], mr + 1e-9) << h;
+    lr = r.muscle_innervation[0];
+    mr = r.muscle_innervation[1];
+  }
+  EXPECT_GT(lr, 0.2);
+  EXPECT_LT(mr, 0.01);
+}
+
+TEST(Fixation, FreeTorsionSettlesAtLeastEffortNearListing) {
+  // --torsion free: the torsion is where the least effort puts it; it must be an effort
+  // minimum (closed-form check: ±1° costs more) and, for a healthy eye, near Listing's
+  // plane (thickness < 1°, orbit_data.md §10.2) — reported, checked loosely (< 3°).
+  const OrbitMechanics& mech = plant().mechanics();
+  FixationTarget t = gaze(15, 10);
+  t.torsion = TorsionMode::Free;
+  const FixationResult r = solveFixation(mech, t);
+  const double psi = quaternionToFick(r.target_q, model().eye).torsion_deg;
+  auto effort = [&](double p) {
+    FixationTarget f = gaze(15, 10);
+    f.torsion = TorsionMode::Fixed;
+    f.torsion_deg = p;
+    double e = 0;
+    for (double a : solveFixation(mech, f).muscle_innervation) e += a * a;
+    return e;
+  };
+  EXPECT_LT(effort(psi), effort(psi + 1));
+  EXPECT_LT(effort(psi), effort(psi - 1));
+  EXPECT_LT(std::abs(listingTorsionDeg(r.achieved.pose.q_HG, model().eye)), 3.0);
+}
+
+TEST(Fixation, UnreachableGazeIsAClearError) {
+  try {
+    solveFixation(plant().mechanics(), gaze(75, 0));
+    FAIL() << "75° abduction should be unreachable";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unreachable"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Saccade, MainSequenceWithinHumanNorms) {
+  // Peak velocity: horizontal video norms of 100 subjects (PMC6143243), mean ± 2 SD:
+  // 5° 213 ± 58, 15° 352 ± 100, 30° 455 ± 134 °/s; 20°: Raab 1985, 393 ± 100; 10°: the
+  // 5°/15° norms interpolated, 283 ± 79. Duration (speed > 20 °/s): Carpenter 1988's
+  // D = 2.2·A + 21 ms within -15 %/+30 % (our band: no spread is published with it).
+  const struct { double A, vmean, v2sd; } norms[] = {{5, 213, 58}, {10, 283, 79}, {20, 393, 100}, {30, 455, 134}};
+  for (const auto& n : norms) {
+    const SaccadeRun r = runSaccade(plant(), 0, 0, n.A, 0);
+    SCOPED_TRACE(n.A);
+    EXPECT_TRUE(near(r.metrics.peak_velocity_dps, n.vmean, n.v2sd));
+    const double carpenter = (2.2 * n.A + 21) * 1e-3;
+    EXPECT_GT(r.metrics.duration_s, 0.85 * carpenter);
+    EXPECT_LT(r.metrics.duration_s, 1.30 * carpenter);
+    // Tracking (issue targets): within 1° during the saccade, 0.1° once settled.
+    EXPECT_LT(r.metrics.max_tracking_error_deg, 1.0);
+    EXPECT_LT(r.metrics.settled_tracking_error_deg, 0.1);
+    EXPECT_EQ(r.controller.failures, 0);
+  }
+}
+
+TEST(Saccade, AntagonistSilentAndAgonistPulseSlideStep) {
+  // Sylvestre & Cullen 1999: the antagonist may cease firing during saccades (Eq 5.2 lets its
+  // floor reach 0 above 20 °/s); the agonist shows a pulse–slide–step (orbit_data.md §6).
+  const SaccadeRun r = runSaccade(plant(), 0, 0, 20, 0);
+  const auto v = sampleSpeedsDps(r.samples);
+  double mr_fast_max = 0, lr_peak = 0;
+  for (std::size_t i = 0; i < r.samples.size(); ++i) {
+    const double lr = r.samples[i].innervation[0], mr = r.samples[i].innervation[2];  // LR_GL, MR_GL
+    if (v[i] > 100.0) mr_fast_max = std::max(mr_fast_max, mr);
+    lr_peak = std::max(lr_peak, lr);
+  }
+  const double lr_start = r.samples.front().innervation[0], lr_end = r.samples.back().innervation[0];
+  // MR off while the eye is fast: below 0.02, a quarter of its tonic 0.075 (the per-step QP
+  // chatters at ~0.01 around zero at its 1 ms resolution).
+  EXPECT_LT(mr_fast_max, 0.02);
+  EXPECT_GT(lr_peak, 2.0 * lr_end);  // pulse
+  EXPECT_GT(lr_end, lr_start);       // step
+  // Slide: within 30 ms after the movement the LR innervation is still above its final step.
+  bool slide = false;
+  for (const auto& s : r.samples)
+    if (s.t_s > 0.02 + r.desired_duration_s && s.t_s < 0.05 + r.desired_duration_s && s.innervation[0] < lr_peak &&
+        s.innervation[0] >= lr_end - 0.02)
+      slide = true;
+  EXPECT_TRUE(slide);
+}
+
+TEST(Saccade, ObliqueTertiaryEndsOnListingsTorsion) {
+  // (0,20) → (20,20): ends within 1° of Listing's torsion (Listing's law, Fick torsion ≈ 3.6°).
+  const SaccadeRun r = runSaccade(plant(), 0, 20, 20, 20);
+  EXPECT_LT(std::abs(r.metrics.end_listing_torsion_deg), 1.0);
+  EXPECT_TRUE(near(quaternionToFick(r.samples.back().q_HG, model().eye).torsion_deg, 3.56, 1.0));
+  EXPECT_LT(r.metrics.max_tracking_error_deg, 1.0);
+}
+
+TEST(Saccade, AbducensDrivenSaccadeLandsNearItsTarget) {
+  // Wei §5.4.1, Figs 5.11–5.13: the LR driven by FR = b + kE + rĖ (k 4.2, r 5.0) lands within
+  // 1.5° of its target.
+  SaccadeOptions o;
+  o.drive = SaccadeDrive::Abducens;
+  const SaccadeRun r = runSaccade(plant(), 0, 0, 20, 0, o);
+  EXPECT_LT(r.metrics.end_error_deg, 1.5);
+  EXPECT_GT(r.metrics.peak_velocity_dps, 200.0);
+}
+
+TEST(Pursuit, TracksWithinAFifthOfADegree) {
+  // Issue target: within 0.2° during pursuit. A 20° sinusoid of 1 s period (peak 126 °/s).
+  const PursuitTrajectory traj(20, 1.0, true, model().eye);
+  InnervationController ctl(plant().mechanics(), traj);
+  PlantState s0;
+  s0.pose = solveFixation(plant().mechanics(), FixationTarget{}).achieved.pose;
+  s0.rates.w_HG_H = traj.at(0).w;
+  s0.rates.pulley_v_mm_s.assign(4, 0.0);
+  const auto r = plant().simulateControlled([&](const PlantState& s, std::vector<double>& a) { ctl(s, a); },
+                                            s0, 1.0, 1e-3);
+  double worst = 0;
+  for (const auto& s : r.samples) worst = std::max(worst, angleBetweenDeg(s.q_HG, traj.orientation(s.t_s)));
+  EXPECT_LT(worst, 0.2);
+  EXPECT_EQ(ctl.stats().failures, 0);
+}
