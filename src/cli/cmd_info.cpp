@@ -87,8 +87,7 @@ int runInfo(int argc, char** argv) {
     j["pulleys"] = ps;
     const Eigen::Vector3d tau = staticGlobeTorque(mech, Eigen::Quaterniond::Identity(), tonic);
     j["tonic_primary_residual_torque_mNmm"] = roundTo(tau.norm(), 6);
-    if (out.empty()) std::cout << j.dump(2) << "\n";
-    else writeJsonAtomic(out, j);
+    writeOrPrint(out, j.dump(2) + "\n");
     return 0;
   });
 }

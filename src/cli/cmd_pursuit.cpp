@@ -68,8 +68,7 @@ int runPursuit(int argc, char** argv) {
     j["qp"] = {{"solves", ctl.stats().solves}, {"failures", ctl.stats().failures}};
     writeCsvAtomic(out, table);
     if (!plot.empty()) plotMotion(plot, table, "pursuit " + axis);
-    if (summary.empty()) std::cout << j.dump(2) << "\n";
-    else writeJsonAtomic(summary, j);
+    writeOrPrint(summary, j.dump(2) + "\n");
     return 0;
   });
 }

@@ -68,8 +68,7 @@ int runSaccadeCmd(int argc, char** argv) {
     j["qp"] = {{"solves", run.controller.solves}, {"failures", run.controller.failures}};
     writeCsvAtomic(out, table);
     if (!plot.empty()) plotMotion(plot, table, "saccade " + from + " -> " + to + " (" + drive + ")");
-    if (summary.empty()) std::cout << j.dump(2) << "\n";
-    else writeJsonAtomic(summary, j);
+    writeOrPrint(summary, j.dump(2) + "\n");
     return 0;
   });
 }

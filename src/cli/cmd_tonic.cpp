@@ -38,8 +38,7 @@ int runTonic(int argc, char** argv) {
     Json st = stateJson(mech, eq.pose, strands);
     j["achieved"] = st["achieved"];
     j["muscles"] = st["muscles"];
-    if (out.empty()) std::cout << j.dump(2) << "\n";
-    else writeJsonAtomic(out, j);
+    writeOrPrint(out, j.dump(2) + "\n");
     return 0;
   });
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/io.hpp"
 #include "core/log.hpp"
 
 namespace strabo::cli {
@@ -54,6 +55,11 @@ int runApp(CLI::App& app, int argc, char** argv, const std::function<int()>& bod
     std::cerr << app.get_name() << ": internal error: " << e.what() << "\n";
     return kExitError;
   }
+}
+
+void writeOrPrint(const std::string& path, const std::string& text) {
+  if (path.empty()) std::cout << text;
+  else writeFileAtomic(path, text);
 }
 
 namespace {

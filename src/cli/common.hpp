@@ -25,6 +25,9 @@ void addLogLevelOption(CLI::App& app, std::string& level);
 /// usage errors (exit 2) and strabo::Error / std::exception (exit 1) uniformly.
 int runApp(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
+/// Writes `text` (JSON) to `path` atomically, or to standard output if `path` is empty.
+void writeOrPrint(const std::string& path, const std::string& text);
+
 /// "a,b" -> {a, b} and "x,y,z" -> {x, y, z}; finite numbers only. @throws Error.
 std::array<double, 2> parsePair(const std::string& text, const std::string& option);
 std::array<double, 3> parseTriple(const std::string& text, const std::string& option);

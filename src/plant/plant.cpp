@@ -155,6 +155,27 @@ struct Plant::Impl {
     return s;
   }
 
+  /// Binds the innervation source and force switches and returns the realized initial state.
+  State prepare(const InnervationSource& source, const PlantState& initial, const SimulationOptions& opt) {
+    ctx.source = &source;
+    ctx.options = opt.forces;
+    State s = makeState(initial);
+    system.realizeModel(s);
+    system.realize(s, Stage::Velocity);
+    return s;
+  }
+
+  std::unique_ptr<Integrator> makeIntegrator(const SimulationOptions& opt) const {
+    std::unique_ptr<Integrator> integ;
+    if (opt.integrator == IntegratorKind::CPodes)
+      integ = std::make_unique<CPodesIntegrator>(system, CPodes::BDF, CPodes::Newton);
+    else
+      integ = std::make_unique<RungeKuttaMersonIntegrator>(system);
+    integ->setAccuracy(opt.accuracy);
+    integ->setReturnEveryInternalStep(false);
+    return integ;
+  }
+
   TrajectorySample sample(const State& s) const {
     TrajectorySample out;
     OrbitPose pose;
@@ -187,19 +208,8 @@ SimulationResult Plant::simulate(const InnervationSource& source, const PlantSta
   if (!(duration > 0)) throw Error("simulation duration must be positive");
   if (!(opt.sample_interval_s > 0)) throw Error("sample interval must be positive");
   auto& I = *impl_;
-  I.ctx.source = &source;
-  I.ctx.options = opt.forces;
-  State s = I.makeState(initial);
-  I.system.realizeModel(s);
-  I.system.realize(s, Stage::Position);
-
-  std::unique_ptr<Integrator> integ;
-  if (opt.integrator == IntegratorKind::CPodes)
-    integ = std::make_unique<CPodesIntegrator>(I.system, CPodes::BDF, CPodes::Newton);
-  else
-    integ = std::make_unique<RungeKuttaMersonIntegrator>(I.system);
-  integ->setAccuracy(opt.accuracy);
-  integ->setReturnEveryInternalStep(false);
+  State s = I.prepare(source, initial, opt);
+  const auto integ = I.makeIntegrator(opt);
   integ->initialize(s);
 
   // Output times, plus the source's breakpoints so kinks in the innervation are hit exactly.
@@ -256,17 +266,8 @@ SimulationResult Plant::simulateControlled(const Controller& controller, const P
   if (!(duration > 0) || !(dt > 0)) throw Error("simulation duration and control interval must be positive");
   auto& I = *impl_;
   HeldInnervation held;
-  I.ctx.source = &held;
-  I.ctx.options = opt.forces;
-  State s = I.makeState(initial);
-  I.system.realizeModel(s);
-  I.system.realize(s, Stage::Velocity);
-  std::unique_ptr<Integrator> integ;
-  if (opt.integrator == IntegratorKind::CPodes)
-    integ = std::make_unique<CPodesIntegrator>(I.system, CPodes::BDF, CPodes::Newton);
-  else
-    integ = std::make_unique<RungeKuttaMersonIntegrator>(I.system);
-  integ->setAccuracy(opt.accuracy);
+  State s = I.prepare(held, initial, opt);
+  const auto integ = I.makeIntegrator(opt);
   const long n = static_cast<long>(std::llround(duration / dt));
   SimulationResult result;
   PlantState ps;

@@ -1,0 +1,63 @@
+// strabo reconstruct: a subject-specific orbit (globe, six EOMs, optic nerve) from a T1 MRI.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include "cli/command.hpp"
+#include "cli/common.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/rotation.hpp"
+#include "reconstruct.hpp"
+#include "volume/volume.hpp"
+
+namespace strabo::cli {
+namespace {
+
+int runReconstruct(int argc, char** argv) {
+  CLI::App app(
+      "Reconstruct one orbit from a T1-weighted MRI (NIfTI .nii/.nii.gz or a DICOM series directory): "
+      "finds the globe, registers the template (six EOMs and the optic nerve as bicubic B-spline "
+      "cylinders) and fits it to Canny edges selected by distance and texture (Wei 2010, Algorithm 1). "
+      "Writes DIR/orbit.json, DIR/meshes/<NAME>.obj (closed, world mm, RAS) and DIR/overlay_<slice>.png.",
+      "strabo reconstruct");
+  std::string image, eye = "right", globe, out, level;
+  app.add_option("image", image, "NIfTI file or DICOM series directory")->required();
+  app.add_option("--eye", eye, "right|left: which orbit to reconstruct")->required();
+  app.add_option("--globe-center", globe, "X,Y,Z: approximate globe centre in world mm (RAS), a hint for the search");
+  app.add_option("--out", out, "output directory (created if needed)")->required();
+  addLogLevelOption(app, level);
+  app.footer(
+      "Example:\n"
+      "  strabo reconstruct /usr/share/mricron/templates/ch2.nii.gz --eye right --out colin_right\n"
+      "  strabo reconstruct dicom_series/ --eye left --globe-center -31,52,-38 --out subject_left\n"
+      "World coordinates are the image's (sform/qform, or ImagePositionPatient/Orientation), RAS mm;\n"
+      "the head's axes are taken to be the world axes (x right, y anterior, z superior).");
+  return runApp(app, argc, argv, [&] {
+    setLogLevel(parseLogLevel(level));
+    recon::ReconstructOptions opt;
+    opt.eye = parseEyeSide(eye);
+    if (!globe.empty()) {
+      const auto g = parseTriple(globe, "--globe-center");
+      opt.globe_center_hint_mm = Eigen::Vector3d(g[0], g[1], g[2]);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const Volume v = readVolume(image);
+    Progress progress("reconstruct", 100);
+    const recon::Reconstruction rec = recon::reconstruct(v, opt, [&](int done, int total) {
+      progress.update(100L * done / std::max(1, total));
+    });
+    progress.finish();
+    recon::writeReconstruction(out, v, rec);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    logInfo("reconstruct: wrote " + out + "/orbit.json in " + std::to_string(secs) + " s");
+    return 0;
+  });
+}
+
+}  // namespace
+
+STRABO_COMMAND("reconstruct", "subject-specific orbit (globe, EOMs, optic nerve) from an MRI", &runReconstruct);
+
+}  // namespace strabo::cli

@@ -1,0 +1,62 @@
+// The orbit template's anatomy (right eye, head frame: x = subject's right, y = anterior,
+// z = up, origin at the globe centre, mm) and the B-spline template built from it
+// (dissertation §3.3: 9 rings × 8 control points per EOM and for the optic nerve; the SO with
+// 12 rings × 8 = 96 control points, bent through the trochlea).
+//
+// The numbers are carried here, with citations, because the lead's default model file
+// (models/normal_idealized.urdf) did not exist yet when this was written; see
+// defaultOrbitAnatomy().
+#pragma once
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "core/bspline.hpp"
+
+namespace strabo::recon {
+
+/// One structure's template path and cross-section profile (head frame, mm).
+struct StructureAnatomy {
+  std::string name;                      ///< MR LR SR IR SO IO ON
+  std::vector<Eigen::Vector3d> path_mm;  ///< origin, via points (pulley / trochlea), insertion
+  bool wraps_globe = true;               ///< the last leg wraps the globe (tangent + arc)
+  double area_posterior_globe_mm2 = 0;   ///< cross-section at the posterior-globe plane
+  double area_7mm_behind_mm2 = 0;        ///< 7 mm behind the globe (posterior pole y − 7)
+  double area_origin_mm2 = 0;            ///< at the origin (chosen taper)
+  double area_insertion_mm2 = 0;         ///< at the insertion (tendon)
+  double aspect = 1.6;                   ///< width / thickness of the elliptical section
+  int rings = 9;                         ///< rings of 8 control points (SO: 12)
+};
+
+struct OrbitAnatomy {
+  double globe_radius_mm = 12.43;
+  std::vector<StructureAnatomy> structures;  ///< MR LR SR IR SO IO ON
+  const StructureAnatomy& structure(const std::string& name) const;  ///< @throws Error
+  StructureAnatomy& updStructure(const std::string& name);           ///< @throws Error
+};
+
+/// Names in output order.
+const std::vector<std::string>& structureNames();
+/// The four recti.
+bool isRectus(const std::string& name);
+
+/// Default right-eye anatomy: globe radius 12.43 mm (Volkmann via SEE++, the dissertation's
+/// value, orbit_data.md §1.2); origins, pulleys, trochlea and insertions of Orbit_Norm
+/// (orbit_data.md §1.3); cross-sections from MRI (orbit_data.md §3.2, PubMed 19643971).
+OrbitAnatomy defaultOrbitAnatomy();
+
+/// Mirror to the left eye (x → −x).
+OrbitAnatomy mirrorAnatomy(const OrbitAnatomy& a);
+
+/// The B-spline cylinder of one structure in the head frame (8 control points per ring;
+/// rings CCW about the path direction so normals point outward; this holds for a mirrored
+/// left-eye anatomy too, since each ring frame is built from that anatomy's own path).
+BSplineSurface buildStructureSurface(const StructureAnatomy& s, double globe_radius_mm);
+
+/// The centreline of a structure (origin → vias → tangent + arc around the globe → insertion),
+/// densely sampled (~0.5 mm). (buildStructureSurface lifts it off the globe by half the
+/// muscle thickness.)
+std::vector<Eigen::Vector3d> structureCentreline(const StructureAnatomy& s, double globe_radius_mm);
+
+}  // namespace strabo::recon

@@ -1,0 +1,151 @@
+#include "edges.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.hpp"
+#include "core/io.hpp"
+
+namespace strabo::recon {
+
+Eigen::Vector3d SliceStack::voxel(double x, double y, double s) const {
+  Eigen::Vector3d ijk;
+  ijk(axis_x) = x, ijk(axis_y) = y, ijk(axis_slice) = s;
+  return ijk;
+}
+
+std::vector<float> SliceStack::image(const Volume& v, int s) const {
+  std::vector<float> img(static_cast<size_t>(width) * height);
+  int ijk[3];
+  ijk[axis_slice] = s;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      ijk[axis_x] = x, ijk[axis_y] = y;
+      img[static_cast<size_t>(y) * width + x] = v.at(ijk[0], ijk[1], ijk[2]);
+    }
+  return img;
+}
+
+Eigen::Vector3d SliceStack::normal(const Volume& v) const {
+  return v.voxel_to_world.block<3, 1>(0, axis_slice).normalized();
+}
+
+Eigen::Vector3d SliceStack::world(const Volume& v, double x, double y, double s) const {
+  return v.worldFromVoxel(voxel(x, y, s));
+}
+
+Eigen::Vector3d SliceStack::pixel(const Volume& v, const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d ijk = v.voxelFromWorld(p);
+  return Eigen::Vector3d(ijk(axis_x), ijk(axis_y), ijk(axis_slice));
+}
+
+SliceStack makeSliceStack(const Volume& v, const Eigen::Vector3d& anterior) {
+  SliceStack st;
+  double best = -1;
+  for (int a = 0; a < 3; ++a) {
+    const double c = std::abs(v.voxel_to_world.block<3, 1>(0, a).normalized().dot(anterior.normalized()));
+    if (c > best) best = c, st.axis_slice = a;
+  }
+  st.axis_x = st.axis_slice == 0 ? 1 : 0;
+  st.axis_y = st.axis_slice == 2 ? 1 : 2;
+  const int dims[3] = {v.nx, v.ny, v.nz};
+  st.width = dims[st.axis_x], st.height = dims[st.axis_y], st.count = dims[st.axis_slice];
+  return st;
+}
+
+std::vector<EdgePoint> detectEdges(const Volume& v, const SliceStack& st, const CannyParams& prm,
+                                   const Eigen::Vector3d& roi_c, double roi_half) {
+  std::vector<EdgePoint> out;
+  const int ksize = 2 * static_cast<int>(std::ceil(3 * prm.sigma_px)) + 1;
+  int x0 = 0, y0 = 0, w = st.width, h = st.height;
+  if (roi_half > 0) {
+    const Eigen::Vector3d c = st.pixel(v, roi_c);
+    const Eigen::Vector3d sp = v.spacing_mm();
+    const int hx = static_cast<int>(roi_half / sp(st.axis_x)), hy = static_cast<int>(roi_half / sp(st.axis_y));
+    x0 = std::clamp(static_cast<int>(c.x()) - hx, 0, st.width - 1);
+    y0 = std::clamp(static_cast<int>(c.y()) - hy, 0, st.height - 1);
+    w = std::clamp(2 * hx, 1, st.width - x0);
+    h = std::clamp(2 * hy, 1, st.height - y0);
+  }
+  for (int s = 0; s < st.count; ++s) {
+    std::vector<float> full = st.image(v, s);
+    cv::Mat fm(st.height, st.width, CV_32F, full.data());
+    cv::Mat im = fm(cv::Rect(x0, y0, w, h)).clone(), sm, dx, dy;
+    cv::GaussianBlur(im, sm, cv::Size(ksize, ksize), prm.sigma_px, prm.sigma_px, cv::BORDER_REPLICATE);
+    cv::Sobel(sm, dx, CV_32F, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
+    cv::Sobel(sm, dy, CV_32F, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
+    cv::Mat mag;
+    cv::magnitude(dx, dy, mag);
+    double maxmag = 0;
+    cv::minMaxLoc(mag, nullptr, &maxmag);
+    if (maxmag <= 0) continue;
+    // cv::Canny on given derivatives wants CV_16S: scale so the max gradient is 16000.
+    const double k = 16000.0 / maxmag;
+    cv::Mat dx16, dy16, edges;
+    dx.convertTo(dx16, CV_16S, k);
+    dy.convertTo(dy16, CV_16S, k);
+    const double high = prm.thresh * 16000.0, low = prm.low_ratio * high;
+    cv::Canny(dx16, dy16, edges, low, high, true);
+    for (int y = 0; y < h; ++y) {
+      const unsigned char* row = edges.ptr<unsigned char>(y);
+      for (int x = 0; x < w; ++x)
+        if (row[x]) {
+          EdgePoint e;
+          e.slice = s, e.x = static_cast<float>(x + x0), e.y = static_cast<float>(y + y0);
+          e.p_world = st.world(v, x + x0, y + y0, s);
+          out.push_back(e);
+        }
+    }
+  }
+  return out;
+}
+
+void writeOverlayPng(const std::string& path, const Volume& v, const SliceStack& st, int s,
+                     const std::vector<OverlayCurve>& curves, int zoom, const Eigen::Vector3d& crop_c, double crop_half) {
+  std::vector<float> full = st.image(v, s);
+  cv::Mat fullm(st.height, st.width, CV_32F, full.data());
+  int x0 = 0, y0 = 0, w = st.width, h = st.height;
+  if (crop_half > 0) {
+    const Eigen::Vector3d c = st.pixel(v, crop_c);
+    const Eigen::Vector3d sp = v.spacing_mm();
+    const int hx = static_cast<int>(crop_half / sp(st.axis_x)), hy = static_cast<int>(crop_half / sp(st.axis_y));
+    x0 = std::clamp(static_cast<int>(c.x()) - hx, 0, st.width - 1);
+    y0 = std::clamp(static_cast<int>(c.y()) - hy, 0, st.height - 1);
+    w = std::clamp(2 * hx, 1, st.width - x0);
+    h = std::clamp(2 * hy, 1, st.height - y0);
+  }
+  cv::Mat crop = fullm(cv::Rect(x0, y0, w, h)).clone();
+  std::vector<float> sorted(crop.begin<float>(), crop.end<float>());
+  std::sort(sorted.begin(), sorted.end());
+  const float lo = sorted[sorted.size() / 100], hi = sorted[sorted.size() * 99 / 100];
+  cv::Mat& im = crop;
+  cv::Mat g8, big, rgb;
+  im.convertTo(g8, CV_8U, 255.0 / std::max(1e-6f, hi - lo), -lo * 255.0 / std::max(1e-6f, hi - lo));
+  cv::resize(g8, big, cv::Size(w * zoom, h * zoom), 0, 0, cv::INTER_LINEAR);
+  cv::cvtColor(big, rgb, cv::COLOR_GRAY2BGR);
+  // Radiological display: superior up, the subject's right on the image's left.
+  const Eigen::Vector3d ax = v.voxel_to_world.block<3, 1>(0, st.axis_x), ay = v.voxel_to_world.block<3, 1>(0, st.axis_y);
+  const bool flip_x = ax.x() > 0, flip_y = ay.z() > 0;
+  const int W = rgb.cols, H = rgb.rows;
+  if (flip_x && flip_y) cv::flip(rgb, rgb, -1);
+  else if (flip_x) cv::flip(rgb, rgb, 1);
+  else if (flip_y) cv::flip(rgb, rgb, 0);
+  for (const auto& c : curves) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : c.points_world) {
+      const Eigen::Vector3d q = st.pixel(v, p);
+      int px = static_cast<int>(std::lround((q.x() - x0 + 0.5) * zoom - 0.5));
+      int py = static_cast<int>(std::lround((q.y() - y0 + 0.5) * zoom - 0.5));
+      pts.emplace_back(flip_x ? W - 1 - px : px, flip_y ? H - 1 - py : py);
+    }
+    if (pts.size() >= 2) cv::polylines(rgb, pts, c.closed, cv::Scalar(c.b, c.g, c.r), 1, cv::LINE_AA);
+  }
+  AtomicOutput out(path);
+  if (!cv::imwrite(out.tempPath(), rgb)) throw Error("cannot write overlay '" + path + "'");
+  out.commit();
+}
+
+}  // namespace strabo::recon

@@ -1,0 +1,421 @@
+#include "fit.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <array>
+#include <numeric>
+#include <random>
+#include <string>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "section.hpp"
+
+namespace strabo::recon {
+
+// ------------------------------------------------------------------ texture
+
+std::vector<double> IntensityDensity::density(const std::vector<float>& values) const {
+  std::vector<double> hist(bins, 0.0), f(bins, 0.0);
+  if (values.empty()) return std::vector<double>(bins, 1.0 / bins);
+  const double w = (hi - lo) / bins;
+  for (float x : values) {
+    const int b = std::clamp(static_cast<int>((x - lo) / w), 0, bins - 1);
+    hist[b] += 1.0;
+  }
+  // Eqs 3.4–3.5: f(x) = 1/M Σ N(x; p_j, σ), evaluated at bin centres (values binned first).
+  const int reach = static_cast<int>(std::ceil(4 * sigma / w));
+  double total = 0;
+  for (int i = 0; i < bins; ++i) {
+    double s = 0;
+    for (int j = std::max(0, i - reach); j <= std::min(bins - 1, i + reach); ++j) {
+      if (hist[j] == 0) continue;
+      const double d = (i - j) * w / sigma;
+      s += hist[j] * std::exp(-0.5 * d * d);
+    }
+    f[i] = s;
+    total += s;
+  }
+  for (auto& x : f) x /= total;
+  return f;
+}
+
+double klDistance(const std::vector<double>& f, const std::vector<double>& g) {
+  double d = 0;
+  for (size_t i = 0; i < f.size(); ++i)
+    if (f[i] > 0) d += f[i] * std::log(f[i] / std::max(g[i], 1e-9));
+  return d;
+}
+
+// ------------------------------------------------------------------ 2-D geometry
+
+namespace {
+
+using V2 = Eigen::Vector2d;
+
+double cross2(const V2& o, const V2& a, const V2& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+// Andrew's monotone chain; counter-clockwise, no collinear points.
+std::vector<V2> convexHull(std::vector<V2> p) {
+  std::sort(p.begin(), p.end(), [](const V2& a, const V2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<V2> h(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross2(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+bool insideConvex(const std::vector<V2>& hull, const V2& q) {
+  if (hull.size() < 3) return false;
+  for (size_t i = 0; i < hull.size(); ++i)
+    if (cross2(hull[i], hull[(i + 1) % hull.size()], q) < 0) return false;
+  return true;
+}
+
+double distanceToBoundary(const std::vector<V2>& hull, const V2& q) {
+  double d = 1e300;
+  for (size_t i = 0; i < hull.size(); ++i) {
+    const V2 a = hull[i], b = hull[(i + 1) % hull.size()];
+    const V2 ab = b - a;
+    const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+    d = std::min(d, (a + t * ab - q).norm());
+  }
+  return d;
+}
+
+// Pixel values strictly inside the hull eroded by one pixel (at most 30 % of the centroid
+// distance; shrunk toward its centroid), so partial-volume boundary pixels do not enter the
+// texture (CHOSEN).
+std::vector<float> regionValues(const std::vector<float>& img, int W, int H, const std::vector<V2>& hull_in,
+                                std::vector<V2>* pixels = nullptr) {
+  std::vector<float> vals;
+  if (hull_in.size() < 3) return vals;
+  V2 c = V2::Zero();
+  for (const auto& p : hull_in) c += p;
+  c /= double(hull_in.size());
+  std::vector<V2> hull;
+  for (const auto& p : hull_in) {
+    const V2 d = p - c;
+    const double n = d.norm();
+    const double e = std::min(1.0, 0.3 * n);  // at most a third of small regions (coarse images)
+    hull.push_back(n > 1e-9 ? V2(c + d * ((n - e) / n)) : c);
+  }
+  double y0 = 1e300, y1 = -1e300;
+  for (const auto& p : hull) y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
+  for (int y = std::max(0, int(std::ceil(y0))); y <= std::min(H - 1, int(std::floor(y1))); ++y) {
+    double xa = 1e300, xb = -1e300;
+    for (size_t i = 0; i < hull.size(); ++i) {
+      const V2 a = hull[i], b = hull[(i + 1) % hull.size()];
+      if ((a.y() <= y) != (b.y() <= y)) {
+        const double x = a.x() + (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x());
+        xa = std::min(xa, x), xb = std::max(xb, x);
+      }
+    }
+    for (int x = std::max(0, int(std::ceil(xa))); x <= std::min(W - 1, int(std::floor(xb))); ++x) {
+      vals.push_back(img[static_cast<size_t>(y) * W + x]);
+      if (pixels) pixels->emplace_back(x, y);
+    }
+  }
+  return vals;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ context and prior
+
+FitContext makeFitContext(const Volume& v, const SliceStack& stack, const FitParams& params) {
+  FitContext ctx;
+  ctx.volume = &v;
+  ctx.stack = stack;
+  for (int s = 0; s < stack.count; ++s) ctx.images.push_back(stack.image(v, s));
+  ctx.edges = detectEdges(v, stack);
+  std::vector<float> sorted = v.data;
+  std::sort(sorted.begin(), sorted.end());
+  ctx.kde.lo = sorted[sorted.size() / 100];
+  ctx.kde.hi = sorted[sorted.size() * 99 / 100];
+  if (!(ctx.kde.hi > ctx.kde.lo)) throw Error("reconstruction: the image has no intensity range");
+  ctx.kde.bins = params.bins;
+  ctx.kde.sigma = params.kde_sigma_fraction * (ctx.kde.hi - ctx.kde.lo);
+  return ctx;
+}
+
+std::vector<double> learnTexturePrior(const FitContext& ctx, const std::vector<BSplineSurface>& recti,
+                                      const Eigen::Vector3d& globe_center, const Eigen::Vector3d& anterior, double fat,
+                                      double depth_near_mm, double depth_far_mm, size_t* pixels) {
+  const Volume& v = *ctx.volume;
+  const Eigen::Vector3d n = ctx.stack.normal(v);
+  std::vector<float> vals;
+  for (const auto& s : recti) {
+    const SurfaceSamples samples = sampleSurface(s, 32, 120);
+    for (int k = 0; k < ctx.stack.count; ++k) {
+      const Eigen::Vector3d o = ctx.stack.world(v, 0, 0, k);
+      const double depth = (o - globe_center).dot(anterior) / std::max(1e-9, std::abs(n.dot(anterior)));
+      if (depth > -depth_near_mm || depth < -depth_far_mm) continue;
+      for (const auto& c : sectionContours(samples, o, n)) {
+        std::vector<V2> poly;
+        V2 m = V2::Zero();
+        for (const auto& p : c) {
+          const Eigen::Vector3d q = ctx.stack.pixel(v, p);
+          poly.emplace_back(q.x(), q.y());
+          m += poly.back();
+        }
+        m /= double(poly.size());
+        for (auto& p : poly) p = m + 0.5 * (p - m);
+        const auto hv = regionValues(ctx.images[k], ctx.stack.width, ctx.stack.height, convexHull(poly));
+        vals.insert(vals.end(), hv.begin(), hv.end());
+      }
+    }
+  }
+  if (vals.empty()) throw Error("reconstruction: no pixels inside the registered template to learn a texture prior from");
+  std::vector<float> tmp = vals;
+  std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
+  const double median = tmp[tmp.size() / 2], cut = 0.5 * (median + fat);
+  std::vector<float> kept;
+  for (float x : vals)
+    if (x < cut) kept.push_back(x);
+  if (pixels) *pixels = kept.empty() ? vals.size() : kept.size();
+  logDebug("texture prior: " + std::to_string(vals.size()) + " pixels, " + std::to_string(kept.size()) +
+           " below the fat cut " + std::to_string(cut) + " (median " + std::to_string(median) + ", fat " + std::to_string(fat) + ")");
+  return ctx.kde.density(kept.empty() ? vals : kept);
+}
+
+// ------------------------------------------------------------------ Algorithm 1
+
+namespace {
+
+struct Candidate {
+  int edge;      // index into ctx.edges
+  double dist;   // approx distance to the current surface
+  double u, v;   // parameter guess
+};
+
+Eigen::MatrixXd solveSvd(const Eigen::MatrixXd& M, const Eigen::MatrixXd& rhs) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  svd.setThreshold(1e-12);
+  return svd.solve(rhs);
+}
+
+}  // namespace
+
+namespace {
+
+// Steps 7–17 for one structure on one image: triplet bootstrap, convex-hull texture
+// acceptance, interior-point removal. Returns the indices (into cand) accepted.
+std::vector<size_t> selectInSlice(const FitContext& ctx, int s, const std::vector<Candidate>& cand,
+                                  const std::vector<double>& prior, const FitParams& prm, std::mt19937& rng,
+                                  double* best_kl_out = nullptr) {
+  std::vector<size_t> out;
+  if (cand.size() < 3) return out;
+  const int W = ctx.stack.width, H = ctx.stack.height;
+  const auto& img = ctx.images[s];
+  auto px = [&](const Candidate& c) { return V2(ctx.edges[c.edge].x, ctx.edges[c.edge].y); };
+  std::uniform_int_distribution<size_t> pick(0, cand.size() - 1);
+  double best_kl = 1e300;
+  std::array<size_t, 3> best_t{0, 0, 0};
+  for (int t = 0; t < prm.triplets; ++t) {
+    const size_t a = pick(rng), b = pick(rng), c = pick(rng);
+    if (a == b || b == c || a == c) continue;
+    const std::vector<V2> tri = convexHull({px(cand[a]), px(cand[b]), px(cand[c])});
+    if (tri.size() < 3) continue;
+    const auto vals = regionValues(img, W, H, tri);
+    if (vals.size() < 2) continue;  // CHOSEN: small regions are normal at 1 mm (Eqs 3.4–3.5 kernels)
+    const double kl = klDistance(ctx.kde.density(vals), prior);
+    if (kl < best_kl) best_kl = kl, best_t = {a, b, c};
+  }
+  if (best_kl_out) *best_kl_out = best_kl;
+  if (best_kl > prm.kl_threshold) return out;
+  std::vector<char> chosen(cand.size(), 0);
+  std::vector<V2> pts;
+  for (size_t q : best_t) chosen[q] = 1, pts.push_back(px(cand[q]));
+  std::vector<V2> hull = convexHull(pts);
+  std::vector<size_t> order(cand.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return cand[a].dist < cand[b].dist; });
+  for (size_t q : order) {
+    if (chosen[q]) continue;
+    const V2 c = px(cand[q]);
+    if (insideConvex(hull, c)) {  // hull unchanged: accepted, as in the original algorithm
+      chosen[q] = 1;
+      pts.push_back(c);
+      continue;
+    }
+    std::vector<V2> trial = pts;
+    trial.push_back(c);
+    std::vector<V2> th = convexHull(trial);
+    const auto vals = regionValues(img, W, H, th);
+    if (vals.size() < 2) continue;  // CHOSEN: small regions are normal at 1 mm (Eqs 3.4–3.5 kernels)
+    if (klDistance(ctx.kde.density(vals), prior) < prm.kl_threshold) {
+      chosen[q] = 1;
+      pts = std::move(trial);
+      hull = std::move(th);
+    }
+  }
+  // Step 16: interior points lie farther than 0.2 × the hull's minor axis from its boundary.
+  std::vector<V2> region;
+  regionValues(img, W, H, hull, &region);
+  double minor = 0;
+  if (region.size() >= 3) {
+    V2 m = V2::Zero();
+    for (const auto& r : region) m += r;
+    m /= double(region.size());
+    Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
+    for (const auto& r : region) C += (r - m) * (r - m).transpose();
+    C /= double(region.size());
+    // a filled ellipse with semi-axis b has variance b²/4 along it: minor axis 2b = 4√λ_min
+    minor = 4.0 * std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(C).eigenvalues()(0)));
+  }
+  for (size_t q = 0; q < cand.size(); ++q)
+    if (chosen[q] && distanceToBoundary(hull, px(cand[q])) <= prm.interior_fraction * minor) out.push_back(q);
+  return out;
+}
+
+struct FitState {
+  BSplineSurface surf;
+  Eigen::MatrixXd K;
+  std::vector<int> accepted;
+  std::vector<Eigen::Vector2d> accepted_uv;
+  std::vector<Eigen::Vector3d> S;   // dense samples of the current surface
+  std::vector<Eigen::Vector2d> SUV;
+  Eigen::Vector3d lo, hi;
+  bool active = true;
+  int iterations = 0;
+};
+
+}  // namespace
+
+std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::vector<BSplineSurface>& initial,
+                                              const std::vector<std::vector<double>>& priors, const FitParams& prm, const std::vector<std::string>& names,
+                                              const std::function<void(int, int)>& progress) {
+  std::vector<FitState> st;
+  for (size_t i = 0; i < initial.size(); ++i)
+    st.push_back({initial[i], initial[i].thinPlateMatrix(), {}, {}, {}, {}, {}, {}, true, 0});
+  const double d2max = prm.prune_distance_mm * prm.prune_distance_mm;
+  const int n_it = static_cast<int>(prm.omega.size());
+  for (int it = 0; it < n_it; ++it) {
+    // Steps 5–6: point-to-surface distances (dense samples), discard distant points. Each
+    // edge point goes to the structure it is nearest to (CHOSEN: exclusive assignment).
+    for (auto& f : st) {
+      const int su = 32, sv = 8 * (f.surf.nv() - 3) + 1;
+      f.S.clear(), f.SUV.clear();
+      f.lo = Eigen::Vector3d::Constant(1e300), f.hi = -f.lo;
+      for (int j = 0; j < sv; ++j)
+        for (int i = 0; i < su; ++i) {
+          const double u = double(i) / su, vv = double(j) / (sv - 1);
+          f.S.push_back(f.surf.evaluate(u, vv));
+          f.SUV.emplace_back(u, vv);
+          f.lo = f.lo.cwiseMin(f.S.back()), f.hi = f.hi.cwiseMax(f.S.back());
+        }
+      f.lo.array() -= prm.prune_distance_mm, f.hi.array() += prm.prune_distance_mm;
+    }
+    std::vector<std::vector<std::vector<Candidate>>> by_slice(st.size(), std::vector<std::vector<Candidate>>(ctx.stack.count));
+    for (size_t e = 0; e < ctx.edges.size(); ++e) {
+      const Eigen::Vector3d& p = ctx.edges[e].p_world;
+      double best_all = 1e300;
+      int best_i = -1;
+      Candidate best_c{};
+      for (size_t i = 0; i < st.size(); ++i) {
+        const FitState& f = st[i];
+        if ((p.array() < f.lo.array()).any() || (p.array() > f.hi.array()).any()) continue;
+        double best = 1e300;
+        size_t bi = 0;
+        for (size_t q = 0; q < f.S.size(); ++q) {
+          const double d = (f.S[q] - p).squaredNorm();
+          if (d < best) best = d, bi = q;
+        }
+        if (best < best_all) best_all = best, best_i = int(i), best_c = {int(e), std::sqrt(best), f.SUV[bi].x(), f.SUV[bi].y()};
+      }
+      if (best_i >= 0 && best_all < d2max && st[best_i].active) by_slice[best_i][ctx.edges[e].slice].push_back(best_c);
+    }
+    for (size_t i = 0; i < st.size(); ++i) {
+      FitState& f = st[i];
+      if (!f.active) continue;
+      std::vector<int> acc;
+      std::vector<Eigen::Vector2d> acc_uv;
+      int n_slices = 0, n_rejected = 0;
+      double kl_sum = 0;
+      for (int s = 0; s < ctx.stack.count; ++s) {
+        const auto& cand = by_slice[i][s];
+        if (cand.size() < 3) continue;
+        ++n_slices;
+        // Random triplets are seeded by the slice's world position (not its index), so a
+        // volume stored in the opposite slice order (DICOM vs NIfTI) gives the same result.
+        const Eigen::Vector3d p0 = ctx.stack.world(*ctx.volume, 0, 0, s);
+        uint64_t h = prm.seed * 1000003ull + 7919ull * i + 104729ull * it;
+        for (int c = 0; c < 3; ++c) h = h * 1469598103934665603ull ^ static_cast<uint64_t>(std::llround(p0(c) * 100.0) + (1ll << 40));
+        std::mt19937 rng(static_cast<uint32_t>(h ^ (h >> 32)));
+        double best_kl = 1e300;
+        const auto sel = selectInSlice(ctx, s, cand, priors.at(i), prm, rng, &best_kl);
+        if (best_kl > prm.kl_threshold) ++n_rejected;
+        if (best_kl < 1e300) kl_sum += best_kl;
+        for (size_t q : sel) {
+          acc.push_back(cand[q].edge);
+          acc_uv.emplace_back(cand[q].u, cand[q].v);
+        }
+      }
+      if (logLevel() >= LogLevel::Debug)
+        logDebug("fit " + (i < names.size() ? names[i] : std::to_string(i)) + " iteration " + std::to_string(it + 1) +
+                 ": " + std::to_string(n_slices) + " slices with candidates, " + std::to_string(n_rejected) +
+                 " rejected by texture (mean best KL " + std::to_string(n_slices ? kl_sum / n_slices : 0.0) + "), " +
+                 std::to_string(acc.size()) + " points");
+      if (acc.size() < 12) {
+        if (it == 0)
+          logWarning("reconstruction: only " + std::to_string(acc.size()) + " edge points were selected for " +
+                     (i < names.size() ? names[i] : std::string("a structure")) +
+                     "; it keeps its registered template shape (fitted: false)");
+        f.active = false;  // keep the last surface and its points
+        continue;
+      }
+      f.accepted = std::move(acc);
+      f.accepted_uv = std::move(acc_uv);
+      // Step 18 (Eqs 3.6–3.8): least squares with thin-plate smoothness, solved by SVD. The
+      // smoothness acts on the update D = P − P_prev (CHOSEN: on P itself it shrinks a closed
+      // cylinder), and β‖D‖² pins control points no data reaches.
+      const int N = f.surf.numControlPoints();
+      Eigen::MatrixXd A(f.accepted.size(), N), C(f.accepted.size(), 3), P0(N, 3);
+      for (int k = 0; k < N; ++k) P0.row(k) = f.surf.controlPoints()[k].transpose();
+      for (size_t r = 0; r < f.accepted.size(); ++r) {
+        const Eigen::Vector3d& c = ctx.edges[f.accepted[r]].p_world;
+        const Eigen::Vector2d uv = f.surf.refineClosestParameters(c, f.accepted_uv[r].x(), f.accepted_uv[r].y());
+        f.accepted_uv[r] = uv;
+        A.row(r) = f.surf.basisRow(uv.x(), uv.y());
+        C.row(r) = c.transpose();
+      }
+      const Eigen::MatrixXd M = A.transpose() * A + prm.alpha * f.K + prm.beta * Eigen::MatrixXd::Identity(N, N);
+      const Eigen::MatrixXd D = solveSvd(M, A.transpose() * (C - A * P0));
+      // Step 19 (Eq 3.9): P ← P_prev + (P_solved − P_prev)/ω.
+      std::vector<Eigen::Vector3d> P(N);
+      for (int k = 0; k < N; ++k) P[k] = (P0.row(k) + D.row(k) / prm.omega[it]).transpose();
+      f.surf.setControlPoints(std::move(P));
+      f.iterations = it + 1;
+    }
+    if (progress) progress(it + 1, n_it);
+  }
+  std::vector<StructureFitResult> out;
+  for (auto& f : st) {
+    StructureFitResult r{f.surf, {}, 0, f.iterations, f.iterations > 0};
+    double ss = 0;
+    for (size_t k = 0; k < f.accepted.size(); ++k) {
+      const Eigen::Vector3d& c = ctx.edges[f.accepted[k]].p_world;
+      const Eigen::Vector2d uv = f.surf.refineClosestParameters(c, f.accepted_uv[k].x(), f.accepted_uv[k].y());
+      ss += (f.surf.evaluate(uv.x(), uv.y()) - c).squaredNorm();
+      r.points.push_back(c);
+    }
+    r.rms_mm = f.accepted.empty() ? 0 : std::sqrt(ss / f.accepted.size());
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace strabo::recon

@@ -1,0 +1,93 @@
+// The iterative template fit of one structure (dissertation Algorithm 1, §3.3): pruning of
+// edge points by point-to-surface distance, per-slice texture selection by Kullback–Leibler
+// distance between kernel-density intensity distributions and a learned prior (Eqs 3.3–3.5),
+// triplet bootstrapping and convex-hull acceptance, interior-point removal, least-squares
+// B-spline fit with thin-plate smoothness (Eqs 3.6–3.8) solved by SVD, damped update (Eq 3.9).
+#pragma once
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/bspline.hpp"
+#include "edges.hpp"
+#include "volume/volume.hpp"
+
+namespace strabo::recon {
+
+struct FitParams {
+  double prune_distance_mm = 2.5;   ///< dissertation: 2.5 mm
+  int triplets = 100;               ///< dissertation: "a hundred" random triplets
+  double kl_threshold = 0.5;        ///< CHOSEN (the dissertation gives no value; its EOM regions
+                                    ///< scored 0.36–0.42 and a look-alike region 0.91, Fig 3.3)
+  double interior_fraction = 0.2;   ///< of the hull's minor axis (dissertation)
+  double alpha = 0.05;              ///< thin-plate weight (dissertation)
+  /// CHOSEN: Tikhonov weight pinning control points no data reaches (mm² per control point).
+  double beta = 1e-3;
+  /// Eq 3.9 damping ω per iteration (CHOSEN schedule: large first, 1 at the end).
+  std::vector<double> omega = {4, 3, 3, 2, 2, 1.5, 1.5, 1, 1, 1};
+  int bins = 96;                    ///< intensity bins of the kernel densities
+  double kde_sigma_fraction = 0.015;///< Gaussian kernel σ as a fraction of the 1–99 % intensity range (CHOSEN)
+  uint32_t seed = 1;
+};
+
+/// Kernel density of intensities (Eqs 3.4–3.5) on fixed bins over [lo, hi].
+struct IntensityDensity {
+  double lo = 0, hi = 1;
+  double sigma = 1;
+  int bins = 96;
+  /// Normalised density of `values` (Σ = 1). Empty input gives a uniform density.
+  std::vector<double> density(const std::vector<float>& values) const;
+};
+
+/// M_KL(f|g) = Σ f log(f/g) (Eq 3.3), with g floored at 1e-9.
+double klDistance(const std::vector<double>& f, const std::vector<double>& g);
+
+/// Per-image data the fit needs: slices, their images and the texture model.
+struct FitContext {
+  const Volume* volume = nullptr;
+  SliceStack stack;
+  std::vector<std::vector<float>> images;  ///< stack.count images
+  std::vector<EdgePoint> edges;
+  IntensityDensity kde;
+};
+
+/// Builds the context: slice images, Canny edges, and the kernel's range and σ.
+FitContext makeFitContext(const Volume& v, const SliceStack& stack, const FitParams& params);
+
+/// Learns a texture prior (kernel density) from the union of the sections of `structures`
+/// (initially registered) in slices depth_near–depth_far mm behind the globe centre (recti:
+/// 2–14 mm, the bellies away from the apex; optic nerve: 15–25 mm), shrunk to 50 % about
+/// their centroids; pixels brighter than halfway between the region's median and
+/// `fat_intensity` are excluded (partial volume with fat). The EOM prior is learned from the
+/// four recti ("the union of several EOM regions", §3.3); the optic nerve, whose texture
+/// differs, gets its own. *pixels (if given) receives the number of pixels used.
+/// @throws Error if no pixels.
+std::vector<double> learnTexturePrior(const FitContext& ctx, const std::vector<BSplineSurface>& structures,
+                                      const Eigen::Vector3d& globe_center, const Eigen::Vector3d& anterior,
+                                      double fat_intensity, double depth_near_mm, double depth_far_mm,
+                                      size_t* pixels = nullptr);
+
+struct StructureFitResult {
+  BSplineSurface surface;
+  std::vector<Eigen::Vector3d> points;  ///< edge points used in the last iteration (world mm)
+  double rms_mm = 0;                    ///< RMS point-to-surface distance of those points
+  int iterations = 0;
+  bool fitted = false;                  ///< false: too few edge points, template shape kept
+};
+
+/// Algorithm 1 for several structures from their registered templates, iterated in lockstep
+/// so that each edge point is offered only to the structure whose current surface is nearest
+/// (a deviation from the dissertation, which fits each EOM on its own: near the annulus the
+/// muscles touch). `names` only label error messages; progress(iteration, total) if given.
+/// A structure with fewer than 12 selected points in the first iteration keeps its template
+/// (fitted = false, with a warning).
+/// priors[i] is structure i's texture density.
+std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::vector<BSplineSurface>& initial,
+                                              const std::vector<std::vector<double>>& priors,
+                                              const FitParams& params, const std::vector<std::string>& names = {},
+                                              const std::function<void(int, int)>& progress = {});
+
+}  // namespace strabo::recon

@@ -1,0 +1,204 @@
+#include "globe.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+
+namespace strabo::recon {
+
+GlobeFit fitSphere(const std::vector<Eigen::Vector3d>& pts) {
+  if (pts.size() < 4) throw Error("sphere fit: need at least 4 points, got " + std::to_string(pts.size()));
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= double(pts.size());
+  Eigen::MatrixXd A(pts.size(), 4);
+  Eigen::VectorXd b(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d q = pts[i] - mean;
+    A.row(i) << 2 * q.x(), 2 * q.y(), 2 * q.z(), 1.0;
+    b(i) = q.squaredNorm();
+  }
+  const Eigen::Vector4d x = A.colPivHouseholderQr().solve(b);
+  GlobeFit f;
+  f.center_mm = mean + x.head<3>();
+  const double r2 = x(3) + x.head<3>().squaredNorm();
+  if (!(r2 > 0) || !std::isfinite(r2)) throw Error("sphere fit: degenerate point configuration");
+  f.radius_mm = std::sqrt(r2);
+  double ss = 0;
+  for (const auto& p : pts) ss += std::pow((p - f.center_mm).norm() - f.radius_mm, 2);
+  f.rms_mm = std::sqrt(ss / pts.size());
+  f.inliers = static_cast<int>(pts.size());
+  return f;
+}
+
+namespace {
+
+struct ShellSampler {
+  std::vector<Eigen::Vector3d> dirs;
+  ShellSampler() {
+    // 60 roughly uniform directions (Fibonacci sphere)
+    const int n = 60;
+    for (int i = 0; i < n; ++i) {
+      const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
+      dirs.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+    }
+  }
+};
+
+double meanAt(const Volume& v, const Eigen::Vector3d& c, double r, const std::vector<Eigen::Vector3d>& dirs, int& inside) {
+  double s = 0;
+  int n = 0;
+  for (const auto& d : dirs) {
+    const double val = v.sampleWorld(c + r * d, std::nan(""));
+    if (std::isnan(val)) continue;
+    s += val, ++n;
+  }
+  inside += n;
+  return n ? s / n : 0;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> coarseGlobeCandidates(const Volume& v, EyeSide eye, const std::optional<Eigen::Vector3d>& hint, int max_candidates) {
+  static const ShellSampler shell;
+  Eigen::Vector3d lo, hi;
+  if (hint) {
+    lo = *hint - Eigen::Vector3d::Constant(6.0);
+    hi = *hint + Eigen::Vector3d::Constant(6.0);
+  } else {
+    // foreground bounding box (voxels above 20 % of the 99th percentile), in world
+    std::vector<float> sorted = v.data;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() * 99 / 100, sorted.end());
+    const float thr = 0.2f * sorted[sorted.size() * 99 / 100];
+    lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double n = 0;
+    for (int k = 0; k < v.nz; k += 2)
+      for (int j = 0; j < v.ny; j += 2)
+        for (int i = 0; i < v.nx; i += 2)
+          if (v.at(i, j, k) > thr) {
+            const Eigen::Vector3d p = v.worldFromVoxel({double(i), double(j), double(k)});
+            lo = lo.cwiseMin(p), hi = hi.cwiseMax(p), sum += p, n += 1;
+          }
+    if (n == 0) throw Error("globe search: the image has no foreground");
+    // A foreground wider than 100 mm is a head holding both orbits: search the requested side
+    // of its midline (RAS: the right eye has the larger x). Narrower images hold one orbit.
+    const double mid_x = sum.x() / n;
+    if (hi.x() - lo.x() > 100.0) {
+      if (eye == EyeSide::Right) lo.x() = std::max(lo.x(), mid_x); else hi.x() = std::min(hi.x(), mid_x);
+    }
+    // the globe centre lies within ~55 mm of the most anterior foreground (nose tip)
+    lo.y() = std::max(lo.y(), hi.y() - 55.0);
+  }
+  std::vector<std::pair<double, Eigen::Vector3d>> scored;
+  const double step = 2.0;
+  for (double z = lo.z(); z <= hi.z(); z += step)
+    for (double y = lo.y(); y <= hi.y(); y += step)
+      for (double x = lo.x(); x <= hi.x(); x += step) {
+        const Eigen::Vector3d c(x, y, z);
+        double best = -1e300;
+        for (double R : {11.0, 12.0, 13.0}) {
+          int in_ball = 0, in_shell = 0;
+          double ball = 0;
+          for (double r : {0.0, 3.0, R - 3.0}) ball += meanAt(v, c, r, shell.dirs, in_ball) / 3.0;
+          double sh = 0;
+          for (double r : {R + 0.5, R + 1.5, R + 3.0}) sh += meanAt(v, c, r, shell.dirs, in_shell) / 3.0;
+          if (in_ball < 0.9 * 3 * 60 || in_shell < 0.7 * 3 * 60) continue;
+          best = std::max(best, sh - ball);
+        }
+        if (best > -1e300) scored.emplace_back(best, c);
+      }
+  if (scored.empty()) throw Error("globe search: no candidate globe position lies inside the image");
+  std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  // best-scoring positions at least 10 mm apart (local maxima)
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& sc : scored) {
+    bool far = true;
+    for (const auto& o : out) far &= (o - sc.second).norm() >= 10.0;
+    if (far) out.push_back(sc.second);
+    if (static_cast<int>(out.size()) >= max_candidates) break;
+  }
+  return out;
+}
+
+Eigen::Vector3d coarseGlobeCenter(const Volume& v, EyeSide eye, const std::optional<Eigen::Vector3d>& hint) {
+  return coarseGlobeCandidates(v, eye, hint, 1).front();
+}
+
+double sphereCoverage(const std::vector<EdgePoint>& edges, const GlobeFit& g, double tol_mm) {
+  static const ShellSampler dirs;  // 60 directions
+  std::vector<char> hit(dirs.dirs.size(), 0);
+  const double cos_lim = std::cos(0.25);  // ~14°: cells of the 60-direction sampling
+  for (const auto& e : edges) {
+    const Eigen::Vector3d d = e.p_world - g.center_mm;
+    const double r = d.norm();
+    if (std::abs(r - g.radius_mm) > tol_mm || r <= 0) continue;
+    const Eigen::Vector3d u = d / r;
+    for (size_t k = 0; k < dirs.dirs.size(); ++k)
+      if (!hit[k] && u.dot(dirs.dirs[k]) > cos_lim) hit[k] = 1;
+  }
+  return std::count(hit.begin(), hit.end(), 1) / double(hit.size());
+}
+
+GlobeFit findGlobe(const Volume& v, const std::vector<EdgePoint>& edges, EyeSide eye,
+                   const std::optional<Eigen::Vector3d>& hint) {
+  const auto cands = coarseGlobeCandidates(v, eye, hint, hint ? 3 : 12);
+  GlobeFit best;
+  double best_cov = -1, best_score = -1e300;
+  std::string last_error;
+  for (const auto& c : cands) {
+    try {
+      const GlobeFit g = fitGlobe(edges, c);
+      if (g.radius_mm < 10.0 || g.radius_mm > 14.5) continue;
+      if (hint && (g.center_mm - *hint).norm() > 10.0) continue;
+      // The vitreous is homogeneous: no edges in the central 40 % of the radius.
+      int core = 0;
+      for (const auto& e : edges) core += (e.p_world - g.center_mm).norm() < 0.4 * g.radius_mm;
+      const double core_fraction = core / std::max(1.0, double(g.inliers));
+      const double cov = sphereCoverage(edges, g, 1.0);
+      const double score = cov - 5.0 * core_fraction - 0.5 * g.rms_mm;
+      logDebug("globe candidate (" + std::to_string(g.center_mm.x()) + ", " + std::to_string(g.center_mm.y()) + ", " +
+               std::to_string(g.center_mm.z()) + ") r " + std::to_string(g.radius_mm) + " coverage " + std::to_string(cov) +
+               " core edges " + std::to_string(core) + " / " + std::to_string(g.inliers) + " rms " + std::to_string(g.rms_mm) +
+               " score " + std::to_string(score));
+      if (score > best_score) best_score = score, best_cov = cov, best = g;
+    } catch (const Error& e) {
+      last_error = e.what();
+    }
+  }
+  if (best_cov < 0)
+    throw Error("globe search: no sphere of radius 10–14.5 mm is supported by the image's edges" +
+                (last_error.empty() ? std::string() : " (" + last_error + ")") +
+                "; give --globe-center X,Y,Z (world mm)");
+  if (best_cov < 0.5)
+    logWarning("globe search: the best sphere is supported by edges over only " + std::to_string(int(100 * best_cov)) +
+               " % of its surface");
+  return best;
+}
+
+GlobeFit fitGlobe(const std::vector<EdgePoint>& edges, const Eigen::Vector3d& c0) {
+  Eigen::Vector3d c = c0;
+  double r = 12.0, band = 4.0;
+  GlobeFit f;
+  for (int it = 0; it < 8; ++it) {
+    std::vector<Eigen::Vector3d> pts;
+    for (const auto& e : edges) {
+      const double d = (e.p_world - c).norm();
+      if (std::abs(d - r) < band) pts.push_back(e.p_world);
+    }
+    if (pts.size() < 30)
+      throw Error("globe fit: only " + std::to_string(pts.size()) + " edge points near the expected globe (need 30)");
+    f = fitSphere(pts);
+    if (f.radius_mm < 9 || f.radius_mm > 16)
+      throw Error("globe fit: sphere radius " + std::to_string(f.radius_mm) + " mm is not a globe (expected 9–16 mm)");
+    c = f.center_mm, r = f.radius_mm;
+    band = std::max(0.75, band * 0.6);
+  }
+  return f;
+}
+
+}  // namespace strabo::recon

@@ -1,0 +1,147 @@
+#include "phantom.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "core/error.hpp"
+#include "section.hpp"
+
+namespace strabo::recon {
+
+OrbitAnatomy perturbedAnatomy(const OrbitAnatomy& base, uint32_t seed) {
+  OrbitAnatomy a = base;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> shift(-1.0, 1.0), scale(0.85, 1.2);
+  a.globe_radius_mm = 12.0;
+  for (auto& s : a.structures) {
+    const Eigen::Vector3d d(shift(rng), 0.5 * shift(rng), shift(rng));
+    for (size_t i = 0; i + 1 < s.path_mm.size(); ++i) s.path_mm[i] += d;
+    if (s.name == "ON") s.path_mm.back() = s.path_mm.back().normalized() * (a.globe_radius_mm + 0.5);
+    const double f = scale(rng);
+    s.area_posterior_globe_mm2 *= f;
+    s.area_7mm_behind_mm2 *= f;
+    s.area_origin_mm2 *= f;
+    s.area_insertion_mm2 *= f;
+  }
+  return a;
+}
+
+namespace {
+
+enum Tissue : unsigned char { Fat, Muscle, Nerve, Vitreous, Sclera, Bone, Sinus, Lookalike, NumTissues };
+
+// Orbital wall (right eye, head frame): elliptical cone from the apex (y = −38) to the rim
+// (y = 10). CHOSEN dimensions that contain the template and leave ~2 mm between the LR belly
+// and the lateral wall.
+Tissue backgroundAt(const Eigen::Vector3d& p, double x_sign) {
+  const double x = p.x() * x_sign, y = p.y(), z = p.z();
+  if (y > 10.0) return Fat;
+  const double t = std::clamp((y + 38.0) / 48.0, 0.0, 1.0);
+  const double cx = -9.0 + 11.0 * t, ax = 10.0 + 14.0 * t, az = 10.0 + 11.0 * t;
+  const double e = std::hypot((x - cx) / ax, z / az);
+  if (e < 1.0) return Fat;
+  const double e_bone = std::hypot((x - cx) / (ax + 1.5), z / (az + 1.5));
+  if (e_bone < 1.0) return Bone;
+  return x > cx ? Lookalike : Sinus;
+}
+
+}  // namespace
+
+Phantom makePhantom(const OrbitAnatomy& subject, const PhantomOptions& opt) {
+  if (opt.pixel_mm <= 0 || opt.slice_mm <= 0 || opt.fov_mm <= 0 || opt.y_front_mm <= opt.y_back_mm)
+    throw Error("phantom: pixel, slice and field of view must be positive and y_front > y_back");
+  Phantom ph;
+  ph.anatomy = subject;
+  ph.truth = placeAnatomy(subject, opt.eye, opt.placement);
+  const double x_sign = opt.eye == EyeSide::Right ? 1.0 : -1.0;
+  const double R = subject.globe_radius_mm;
+  const double tilt = opt.slice_tilt_deg * M_PI / 180.0;
+  const Eigen::Vector3d a_i(1, 0, 0), a_j(0, -std::sin(tilt), std::cos(tilt)), a_k(0, std::cos(tilt), std::sin(tilt));
+  const int nx = static_cast<int>(std::round(opt.fov_mm / opt.pixel_mm)), ny = nx;
+  const int nz = static_cast<int>(std::floor((opt.y_front_mm - opt.y_back_mm) / opt.slice_mm)) + 1;
+  const Eigen::Vector3d O = -0.5 * opt.fov_mm * (a_i + a_j) + opt.y_back_mm * a_k;  // head frame
+  Eigen::Matrix4d head = Eigen::Matrix4d::Identity();
+  head.block<3, 1>(0, 0) = a_i * opt.pixel_mm;
+  head.block<3, 1>(0, 1) = a_j * opt.pixel_mm;
+  head.block<3, 1>(0, 2) = a_k * opt.slice_mm;
+  head.block<3, 1>(0, 3) = O;
+  Eigen::Matrix4d world_head = Eigen::Matrix4d::Identity();
+  world_head.topLeftCorner<3, 3>() = opt.placement.scale * opt.placement.R_world_head;
+  world_head.topRightCorner<3, 1>() = opt.placement.globe_center_mm;
+  Volume& v = ph.volume;
+  v.nx = nx, v.ny = ny, v.nz = nz;
+  v.voxel_to_world = world_head * head;
+  v.data.assign(v.size(), 0.f);
+
+  std::vector<SurfaceSamples> samples;
+  for (const auto& s : ph.truth.surfaces) samples.push_back(sampleSurface(s, 64, 240));
+  const int ss = opt.supersample_in_plane, st = opt.supersample_through;
+  const int W = nx * ss, H = ny * ss;
+  std::vector<float> frac(static_cast<size_t>(nx) * ny * NumTissues);
+  std::vector<unsigned char> labels(static_cast<size_t>(W) * H), mask;
+  std::mt19937 rng(opt.seed);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  std::bernoulli_distribution coin(0.5);
+  const PhantomContrast& c = opt.contrast;
+  const double mean[NumTissues] = {c.fat, c.muscle, c.nerve, c.vitreous, c.sclera, c.bone, c.sinus, c.muscle};
+  const double sd[NumTissues] = {c.fat_sd, c.muscle_sd, c.nerve_sd, c.vitreous_sd, c.sclera_sd, c.bone_sd, c.sinus_sd, 0};
+  const Eigen::Matrix3d Rw = opt.placement.scale * opt.placement.R_world_head;
+  for (int k = 0; k < nz; ++k) {
+    std::fill(frac.begin(), frac.end(), 0.f);
+    for (int s = 0; s < st; ++s) {
+      const double kk = k + (s + 0.5) / st - 0.5;
+      // background and globe, analytic in the head frame
+      for (int q = 0; q < H; ++q)
+        for (int p = 0; p < W; ++p) {
+          const double fi = (p + 0.5) / ss - 0.5, fj = (q + 0.5) / ss - 0.5;
+          const Eigen::Vector3d h = O + fi * opt.pixel_mm * a_i + fj * opt.pixel_mm * a_j + kk * opt.slice_mm * a_k;
+          const double r = h.norm();
+          labels[static_cast<size_t>(q) * W + p] = r < R - 1.0 ? Vitreous : r < R ? Sclera : backgroundAt(h, x_sign);
+        }
+      // structures: their sections in this sub-plane, filled in sub-pixel coordinates
+      const Eigen::Vector3d plane_o = (v.voxel_to_world * Eigen::Vector4d(0, 0, kk, 1)).head<3>();
+      const Eigen::Vector3d plane_n = Rw * a_k;
+      for (size_t m = 0; m < samples.size(); ++m) {
+        const auto contours = sectionContours(samples[m], plane_o, plane_n);
+        if (contours.empty()) continue;
+        std::vector<std::vector<Eigen::Vector2d>> polys;
+        for (const auto& ctr : contours) {
+          std::vector<Eigen::Vector2d> poly;
+          for (const auto& pw : ctr) {
+            const Eigen::Vector3d ijk = v.voxelFromWorld(pw);
+            poly.emplace_back((ijk.x() + 0.5) * ss - 0.5, (ijk.y() + 0.5) * ss - 0.5);
+          }
+          polys.push_back(std::move(poly));
+        }
+        fillPolygons(polys, W, H, mask);
+        const Tissue t = ph.truth.names[m] == "ON" ? Nerve : Muscle;
+        for (size_t n = 0; n < mask.size(); ++n)
+          if (mask[n] && labels[n] != Vitreous && labels[n] != Sclera) labels[n] = t;
+      }
+      const float w = 1.0f / (ss * ss * st);
+      for (int q = 0; q < H; ++q)
+        for (int p = 0; p < W; ++p)
+          frac[(static_cast<size_t>(q / ss) * nx + p / ss) * NumTissues + labels[static_cast<size_t>(q) * W + p]] += w;
+    }
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const float* f = &frac[(static_cast<size_t>(j) * nx + i) * NumTissues];
+        double val = 0;
+        for (int t = 0; t < NumTissues; ++t) {
+          if (f[t] <= 0) continue;
+          double x;
+          if (t == Lookalike)
+            x = c.muscle + (coin(rng) ? c.lookalike_split : -c.lookalike_split) + c.lookalike_sd * N01(rng);
+          else
+            x = mean[t] + sd[t] * N01(rng);
+          val += f[t] * x;
+        }
+        v.at(i, j, k) = static_cast<float>(val + c.noise_sd * N01(rng));
+      }
+  }
+  return ph;
+}
+
+}  // namespace strabo::recon

@@ -1,0 +1,59 @@
+// A synthetic orbit phantom with known surfaces, for validating the reconstruction (issue 5):
+// T1-like contrast (bright fat, dark vitreous and bone, intermediate muscle), quasi-coronal
+// 2 mm slices with 0.3125 mm pixels, partial volume by supersampling, Gaussian noise, and a
+// look-alike tissue outside the lateral orbital wall whose intensity mean and spread match
+// muscle (but whose distribution is bimodal, as in the dissertation's Fig 3.2 "Region 2").
+#pragma once
+#include <Eigen/Core>
+
+#include <cstdint>
+
+#include "anatomy.hpp"
+#include "orbit.hpp"
+#include "volume/volume.hpp"
+
+namespace strabo::recon {
+
+/// Tissue intensity model (arbitrary units). All values CHOSEN to resemble a fat-bright T1.
+struct PhantomContrast {
+  double fat = 220, fat_sd = 10;
+  double muscle = 90, muscle_sd = 12;
+  double nerve = 120, nerve_sd = 8;
+  double vitreous = 25, vitreous_sd = 4;
+  double sclera = 45, sclera_sd = 4;
+  double bone = 15, bone_sd = 4;
+  double sinus = 8, sinus_sd = 3;  ///< medial to the orbit (ethmoid air)
+  /// look-alike tissue: 50/50 mixture of N(muscle ± lookalike_split, lookalike_sd): mean =
+  /// muscle, sd = sqrt(split² + sd²) ≈ muscle_sd with the defaults (11.6² + 3² = 11.98²); strongly
+  /// bimodal, so its kernel density differs from muscle's (Kullback–Leibler).
+  double lookalike_split = 11.6, lookalike_sd = 3.0;
+  double noise_sd = 4;  ///< acquisition noise added to every voxel
+};
+
+struct PhantomOptions {
+  EyeSide eye = EyeSide::Right;
+  HeadPlacement placement;              ///< subject's head frame in the world
+  double pixel_mm = 0.3125;             ///< in-plane
+  double slice_mm = 2.0;
+  double fov_mm = 64.0;                 ///< square field of view centred on the orbit
+  double y_front_mm = 10.0, y_back_mm = -34.0;  ///< slice range along head y
+  double slice_tilt_deg = 10.0;         ///< slices tilted about head x ("quasi-coronal")
+  int supersample_in_plane = 2, supersample_through = 4;  ///< partial volume
+  PhantomContrast contrast;
+  uint32_t seed = 1;
+};
+
+struct Phantom {
+  Volume volume;
+  OrbitSurfaces truth;  ///< world mm
+  OrbitAnatomy anatomy; ///< the subject's (right-eye) anatomy it was built from
+};
+
+/// A subject different from the template: globe radius 12.0 mm, each structure's path shifted
+/// by up to ~1 mm and its cross-sections scaled by 0.85–1.2 (seeded, deterministic).
+OrbitAnatomy perturbedAnatomy(const OrbitAnatomy& base, uint32_t seed);
+
+/// Builds the phantom volume of `subject` (right-eye numbers; mirrored for a left eye).
+Phantom makePhantom(const OrbitAnatomy& subject, const PhantomOptions& options);
+
+}  // namespace strabo::recon

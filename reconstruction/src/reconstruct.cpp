@@ -1,0 +1,291 @@
+#include "reconstruct.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <Eigen/Geometry>
+
+#include "core/error.hpp"
+#include "core/json.hpp"
+#include "core/log.hpp"
+#include "core/mesh.hpp"
+#include "section.hpp"
+
+namespace strabo::recon {
+
+namespace {
+
+double medianOf(std::vector<float> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+std::vector<Eigen::Vector3d> ring(const BSplineSurface& s, double v, int n = 64) {
+  std::vector<Eigen::Vector3d> r;
+  for (int i = 0; i < n; ++i) r.push_back(s.evaluate(double(i) / n, v));
+  return r;
+}
+
+}  // namespace
+
+double maxCrossSection_mm2(const BSplineSurface& s) {
+  double best = 0;
+  for (int j = 0; j <= 40; ++j) best = std::max(best, polygonArea(ring(s, j / 40.0)));
+  return best;
+}
+
+std::vector<Eigen::Vector3d> centroidPath(const BSplineSurface& s, int n) {
+  std::vector<Eigen::Vector3d> out;
+  for (int j = 0; j < n; ++j) {
+    const auto r = ring(s, double(j) / (n - 1));
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& p : r) c += p;
+    out.push_back(c / double(r.size()));
+  }
+  return out;
+}
+
+namespace {
+
+// Contrast of a placed template: mean intensity just outside the structures (orbital fat,
+// bright in T1) minus mean intensity in their cores (muscle / nerve). Sample points: rings at
+// v ∈ [0.15, 0.85] of each structure, cores at 40 % of the ring radius, outside 1.5 mm beyond it.
+struct ContrastSamples {
+  std::vector<Eigen::Vector3d> inside_head, outside_head;  // head frame (template, right/left)
+};
+
+ContrastSamples contrastSamples(const OrbitAnatomy& anatomy, EyeSide eye) {
+  const OrbitSurfaces o = placeAnatomy(anatomy, eye, HeadPlacement{});
+  ContrastSamples cs;
+  for (const auto& s : o.surfaces)
+    for (int j = 0; j <= 14; ++j) {
+      const double v = 0.15 + 0.7 * j / 14.0;
+      std::vector<Eigen::Vector3d> ring;
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (int i = 0; i < 16; ++i) ring.push_back(s.evaluate(i / 16.0, v)), c += ring.back();
+      c /= 16.0;
+      for (const auto& p : ring) {
+        const Eigen::Vector3d d = p - c;
+        const double r = d.norm();
+        if (r < 1e-6) continue;
+        cs.inside_head.push_back(c + 0.4 * d);
+        cs.outside_head.push_back(p + 1.5 * d / r);
+      }
+    }
+  return cs;
+}
+
+double templateContrast(const Volume& v, const ContrastSamples& cs, const HeadPlacement& pl) {
+  double in = 0, out = 0;
+  int ni = 0, no = 0;
+  for (const auto& p : cs.inside_head) {
+    const double x = v.sampleWorld(pl.toWorld(p), std::nan(""));
+    if (!std::isnan(x)) in += x, ++ni;
+  }
+  for (const auto& p : cs.outside_head) {
+    const double x = v.sampleWorld(pl.toWorld(p), std::nan(""));
+    if (!std::isnan(x)) out += x, ++no;
+  }
+  if (ni < 0.8 * cs.inside_head.size() || no < 0.8 * cs.outside_head.size()) return -1e300;
+  return out / no - in / ni;
+}
+
+// Orientation of the orbit about the globe centre: the rotation (±9° about each head axis,
+// 3° grid then 1° refinement) maximising the template's fat/structure contrast. This finds the
+// orbit's axis and the optic nerve's and muscles' directions from the image itself.
+Eigen::Matrix3d estimateOrbitRotation(const Volume& v, const ContrastSamples& cs, HeadPlacement pl) {
+  Eigen::Matrix3d best_R = Eigen::Matrix3d::Identity();
+  pl.R_world_head = best_R;
+  double best = templateContrast(v, cs, pl);
+  auto search = [&](const Eigen::Matrix3d& R0, double step_deg, int half) {
+    Eigen::Matrix3d bR = R0;
+    for (int a = -half; a <= half; ++a)
+      for (int b = -half; b <= half; ++b)
+        for (int c = -half; c <= half; ++c) {
+          const double k = step_deg * M_PI / 180.0;
+          const Eigen::Matrix3d R = R0 * (Eigen::AngleAxisd(a * k, Eigen::Vector3d::UnitX()) *
+                                          Eigen::AngleAxisd(b * k, Eigen::Vector3d::UnitY()) *
+                                          Eigen::AngleAxisd(c * k, Eigen::Vector3d::UnitZ())).toRotationMatrix();
+          pl.R_world_head = R;
+          const double sc = templateContrast(v, cs, pl);
+          if (sc > best) best = sc, bR = R;
+        }
+    return bR;
+  };
+  best_R = search(best_R, 3.0, 3);
+  best_R = search(best_R, 1.0, 1);
+  return best_R;
+}
+
+}  // namespace
+
+Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
+                           const std::function<void(int, int)>& progress) {
+  const int total = 3 + static_cast<int>(structureNames().size());
+  int done = 0;
+  auto step = [&] {
+    ++done;
+    if (progress) progress(done, total);
+  };
+  Reconstruction rec;
+  const Eigen::Vector3d anterior = Eigen::Vector3d::UnitY();  // RAS: +y anterior
+  rec.stack = makeSliceStack(volume, anterior);
+  FitContext ctx = makeFitContext(volume, rec.stack, opt.fit);
+  logInfo("reconstruct: " + std::to_string(ctx.edges.size()) + " Canny edge points on " +
+          std::to_string(rec.stack.count) + " slices");
+  step();
+  // Globe: coarse search, then robust least-squares sphere on the edges.
+  rec.globe = findGlobe(volume, ctx.edges, opt.eye, opt.globe_center_hint_mm);
+  // Edges for the fit: Canny again on the orbit's region only (45 mm around the globe centre),
+  // so its relative thresholds are not set by the scalp and skull of a whole-head image.
+  ctx.edges = detectEdges(volume, rec.stack, CannyParams{}, rec.globe.center_mm, 45.0);
+  logInfo("reconstruct: globe centre (" + std::to_string(rec.globe.center_mm.x()) + ", " +
+          std::to_string(rec.globe.center_mm.y()) + ", " + std::to_string(rec.globe.center_mm.z()) +
+          ") mm, radius " + std::to_string(rec.globe.radius_mm) + " mm");
+  step();
+  // Initial registration: template globe onto the fitted globe (translation + scale).
+  const OrbitAnatomy anatomy = defaultOrbitAnatomy();
+  HeadPlacement place;
+  place.globe_center_mm = rec.globe.center_mm;
+  place.scale = rec.globe.radius_mm / anatomy.globe_radius_mm;
+  if (opt.estimate_rotation) {
+    place.R_world_head = estimateOrbitRotation(volume, contrastSamples(anatomy, opt.eye), place);
+    const Eigen::AngleAxisd aa(place.R_world_head);
+    logInfo("reconstruct: orbit orientation " + std::to_string(aa.angle() * 180 / M_PI) + " deg from the world axes");
+  }
+  rec.initial = placeAnatomy(anatomy, opt.eye, place);
+  // Texture prior from the registered recti; fat intensity from the shell around the globe.
+  std::vector<float> shell;
+  for (int i = 0; i < 400; ++i) {
+    const double z = 1 - 2 * (i + 0.5) / 400, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
+    const Eigen::Vector3d d(r * std::cos(phi), r * std::sin(phi), z);
+    if (d.y() > -0.3) continue;  // posterior part: orbital fat behind the globe
+    const double val = volume.sampleWorld(rec.globe.center_mm + (rec.globe.radius_mm + 3.0) * d, std::nan(""));
+    if (!std::isnan(val)) shell.push_back(static_cast<float>(val));
+  }
+  const double fat = medianOf(shell);
+  std::vector<BSplineSurface> recti;
+  for (size_t i = 0; i < rec.initial.names.size(); ++i)
+    if (isRectus(rec.initial.names[i])) recti.push_back(rec.initial.surfaces[i]);
+  const std::vector<double> eom_prior = learnTexturePrior(ctx, recti, rec.globe.center_mm, anterior, fat, 2.0, 14.0);
+  size_t on_pixels = 0;
+  std::vector<double> on_prior;
+  try {
+    on_prior = learnTexturePrior(ctx, {rec.initial.surface("ON")}, rec.globe.center_mm, anterior, fat, 15.0, 25.0, &on_pixels);
+  } catch (const Error&) {
+    on_pixels = 0;
+  }
+  // A prior from a few pixels (coarse images: the nerve is 3–4 voxels wide at 1 mm) is a
+  // few spikes that nothing matches; CHOSEN: use the EOM prior for the nerve below 50 pixels.
+  if (on_pixels < 50) {
+    logInfo("reconstruct: optic-nerve texture prior from only " + std::to_string(on_pixels) +
+            " pixels; using the EOM prior for the optic nerve");
+    on_prior = eom_prior;
+  }
+  std::vector<std::vector<double>> priors;
+  for (const auto& name : rec.initial.names) priors.push_back(name == "ON" ? on_prior : eom_prior);
+  step();
+  rec.orbit = rec.initial;
+  rec.fits = fitStructures(ctx, rec.initial.surfaces, priors, opt.fit, rec.initial.names, [&](int it, int n) {
+    if (progress) progress(done + (it * static_cast<int>(structureNames().size())) / n, total);
+  });
+  for (size_t i = 0; i < rec.fits.size(); ++i) {
+    rec.orbit.surfaces[i] = rec.fits[i].surface;
+    logInfo("reconstruct: " + rec.initial.names[i] + ": " + std::to_string(rec.fits[i].points.size()) +
+            " edge points, RMS " + std::to_string(rec.fits[i].rms_mm) + " mm");
+  }
+  if (progress) progress(total, total);
+  rec.orbit.globe_radius_mm = rec.globe.radius_mm;
+  return rec;
+}
+
+namespace {
+
+Json vec(const Eigen::Vector3d& p) {
+  return Json::array({roundTo(p.x(), 4), roundTo(p.y(), 4), roundTo(p.z(), 4)});
+}
+
+}  // namespace
+
+void writeReconstruction(const std::string& dir, const Volume& volume, const Reconstruction& rec) {
+  namespace fs = std::filesystem;
+  const OrbitSurfaces& o = rec.orbit;
+  const Eigen::Matrix3d Rt = o.placement.R_world_head.transpose();
+  Json j;
+  j["eye"] = eyeSideName(o.eye);
+  j["globe"] = {{"center_mm", vec(rec.globe.center_mm)}, {"radius_mm", roundTo(rec.globe.radius_mm, 4)}};
+  // Check every mesh before writing anything.
+  std::vector<TriangleMesh> meshes;
+  for (size_t i = 0; i < o.names.size(); ++i) {
+    meshes.push_back(o.surfaces[i].tessellate(32, 60));
+    std::string why;
+    if (!isClosedManifold(meshes.back(), &why) || meshVolume(meshes.back()) <= 0)
+      throw Error("reconstruction of " + o.names[i] + " gave a mesh that is not closed and outward" +
+                  (why.empty() ? std::string() : ": " + why));
+  }
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "meshes", ec);
+  if (ec) throw Error("cannot create output directory '" + dir + "/meshes': " + ec.message());
+  Json st = Json::object();
+  for (size_t i = 0; i < o.names.size(); ++i) {
+    const BSplineSurface& s = o.surfaces[i];
+    const std::string rel = "meshes/" + o.names[i] + ".obj";
+    writeObj((fs::path(dir) / rel).string(), meshes[i]);
+    Json e;
+    e["mesh"] = rel;
+    Json cps = Json::array();
+    for (const auto& p : s.controlPoints()) cps.push_back(vec(p));
+    e["control_points"] = cps;
+    e["fitted"] = rec.fits[i].fitted;  // false: too few edge points; registered template shape
+    e["rms_fit_mm"] = roundTo(rec.fits[i].rms_mm, 4);
+    e["max_area_mm2"] = roundTo(maxCrossSection_mm2(s), 4);
+    Json path = Json::array();
+    for (const auto& c : centroidPath(s)) path.push_back(vec(Rt * (c - rec.globe.center_mm)));
+    e["centroid_path_mm"] = path;
+    st[o.names[i]] = e;
+  }
+  j["structures"] = st;
+  // Overlays: fitted sections (colour per structure) and the globe circle on every slice a
+  // structure crosses.
+  static const unsigned char colours[7][3] = {{255, 60, 60}, {60, 200, 255}, {80, 255, 80}, {255, 220, 40},
+                                              {255, 80, 255}, {255, 140, 0}, {200, 200, 200}};
+  const Eigen::Vector3d n = rec.stack.normal(volume);
+  std::vector<SurfaceSamples> samples;
+  for (const auto& s : o.surfaces) samples.push_back(sampleSurface(s, 64, 240));
+  for (int k = 0; k < rec.stack.count; ++k) {
+    const Eigen::Vector3d p0 = rec.stack.world(volume, 0, 0, k);
+    std::vector<OverlayCurve> curves;
+    for (size_t i = 0; i < samples.size(); ++i)
+      for (auto& c : sectionContours(samples[i], p0, n)) {
+        OverlayCurve oc;
+        oc.points_world = std::move(c);
+        oc.r = colours[i % 7][0], oc.g = colours[i % 7][1], oc.b = colours[i % 7][2];
+        curves.push_back(std::move(oc));
+      }
+    if (curves.empty()) continue;
+    const double d = (rec.globe.center_mm - p0).dot(n);
+    if (std::abs(d) < rec.globe.radius_mm) {
+      const double rr = std::sqrt(rec.globe.radius_mm * rec.globe.radius_mm - d * d);
+      const Eigen::Vector3d c = rec.globe.center_mm - d * n;
+      Eigen::Vector3d a = n.cross(Eigen::Vector3d::UnitX());
+      if (a.norm() < 0.1) a = n.cross(Eigen::Vector3d::UnitZ());
+      a.normalize();
+      const Eigen::Vector3d b = n.cross(a);
+      OverlayCurve g;
+      for (int q = 0; q < 90; ++q) g.points_world.push_back(c + rr * (std::cos(q * M_PI / 45) * a + std::sin(q * M_PI / 45) * b));
+      g.r = 255, g.g = 255, g.b = 255;
+      curves.push_back(std::move(g));
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "overlay_%03d.png", k);
+    // 35 mm around the globe centre, ~8 screen pixels per mm
+    const double px_mm = volume.spacing_mm()(rec.stack.axis_x);
+    const int zoom = std::max(1, static_cast<int>(std::lround(8.0 * px_mm)));
+    writeOverlayPng((fs::path(dir) / name).string(), volume, rec.stack, k, curves, zoom, rec.globe.center_mm, 35.0);
+  }
+  writeJsonAtomic((fs::path(dir) / "orbit.json").string(), j);
+}
+
+}  // namespace strabo::recon
