@@ -29,6 +29,11 @@ add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp control/tr
 add_library(strabo::control ALIAS strabo_control)
 target_link_libraries(strabo_control PUBLIC strabo_plant PRIVATE PkgConfig::IPOPT)
 
+# clinic: pathologies and surgeries (Model -> Model), binocular alignment and Hess charts.
+add_library(strabo_clinic STATIC clinic/clinic.cpp)
+add_library(strabo::clinic ALIAS strabo_clinic)
+target_link_libraries(strabo_clinic PUBLIC strabo_control)
+
 # results: one writer per result block (JSON/CSV field names and units live here).
 add_library(strabo_results STATIC results/results.cpp)
 target_link_libraries(strabo_results PUBLIC strabo_plant)
@@ -39,4 +44,4 @@ target_link_libraries(strabo_plot PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT)
 
 file(GLOB STRABO_CLI_COMMANDS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp")
 target_sources(strabo PRIVATE ${STRABO_CLI_COMMANDS})
-target_link_libraries(strabo PRIVATE strabo_control strabo_results strabo_plot)
+target_link_libraries(strabo PRIVATE strabo_control strabo_clinic strabo_results strabo_plot)

@@ -7,3 +7,8 @@ strabo_add_test(NAME test_physiology SOURCES test_physiology.cpp LIBS strabo_con
 strabo_add_test(NAME test_cli SOURCES test_cli.cpp LIBS strabo_core)
 add_dependencies(test_cli strabo)
 strabo_add_test(NAME test_control SOURCES test_control.cpp LIBS strabo_control)
+strabo_add_test(NAME test_clinic SOURCES test_clinic.cpp LIBS strabo_clinic)
+# Cross-check of the closed-form wrap against Simbody's CablePath (the one test that uses it).
+strabo_add_test(NAME test_cablepath SOURCES test_cablepath.cpp LIBS strabo_plant)
+target_link_libraries(test_cablepath PRIVATE ${Simbody_LIBRARIES})
+target_include_directories(test_cablepath SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})

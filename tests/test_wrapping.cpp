@@ -1,7 +1,6 @@
 // Path geometry: closed-form sphere wrapping (plant/sphere_wrap.hpp) against independent
-// oracles — a brute-force shortest taut path and finite differences. (A cross-check against
-// Simbody 3.7's CablePath was attempted; see README "Known limitations": as packaged it returns
-// NaN at path initialisation for a sphere obstacle even with exact contact-point hints.)
+// oracles — a brute-force shortest taut path and finite differences. The cross-check against
+// Simbody's CablePath is tests/test_cablepath.cpp.
 #include <cmath>
 
 #include "core/rotation.hpp"

@@ -54,6 +54,7 @@ int runFixate(int argc, char** argv) {
   std::string gaze, torsion = "listing", out;
   double pmax = 30;
   addModelArgs(app, margs);
+  addClinicalArgs(app, margs);
   app.add_option("--gaze", gaze, "H,V eye-relative Fick degrees (H + = abduction, V + = elevation)")->required();
   app.add_option("--torsion", torsion, "listing (default) | free | Fick torsion in degrees");
   app.add_option("--p-max", pmax, "off-direction position (deg) where the tonic floor reaches 0")->default_val(30);

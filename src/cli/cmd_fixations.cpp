@@ -45,6 +45,7 @@ int runFixations(int argc, char** argv) {
   double range = 20;
   int contour_n = 9;
   addModelArgs(app, margs);
+  addClinicalArgs(app, margs);
   app.add_option("--grid", grid, "NxM gazes (horizontal x vertical)")->default_val("3x3");
   app.add_option("--range", range, "half-range in degrees (gazes from -range to +range)")->default_val(20);
   app.add_option("--torsion", torsion, "listing | free | DEG")->default_val("listing");

@@ -1,5 +1,6 @@
 // strabo saccade: a saccade under inverse control or the abducens drive.
 #include <iostream>
+#include <memory>
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
@@ -26,6 +27,7 @@ int runSaccadeCmd(int argc, char** argv) {
   std::string from = "0,0", to, drive = "solver", out, plot, summary;
   SaccadeOptions opt;
   addModelArgs(app, margs);
+  addClinicalArgs(app, margs);
   app.add_option("--from", from, "start gaze H,V (eye-relative Fick deg)")->default_val("0,0");
   app.add_option("--to", to, "end gaze H,V")->required();
   app.add_option("--drive", drive, "solver | abducens")->default_val("solver");
@@ -34,7 +36,13 @@ int runSaccadeCmd(int argc, char** argv) {
   app.add_option("--out", out, "time series CSV")->required();
   app.add_option("--plot", plot, "PNG or SVG figure (position, speed, innervation)");
   app.add_option("--summary", summary, "JSON with the main-sequence metrics (default: stdout)");
+  std::string command = "self";
+  app.add_option("--command", command,
+                 "self: the solver controls this (possibly paretic) eye; normal: the eye receives the "
+                 "innervation a normal eye uses for the saccade (healthy fellow fixating, Hering)")
+      ->default_val("self");
   app.footer("Example:\n  strabo saccade models/normal_idealized.urdf --from 0,0 --to 20,0 --out sac.csv --plot sac.png\n"
+             "  strabo saccade models/normal_idealized.urdf --palsy SO=0 --command normal --from -10,0 --to -10,-20 --out sop.csv\n"
              "Columns: t_s,horizontal_deg,vertical_deg,torsion_deg,qw,qx,qy,qz,a_<strand>...,\n"
              "horizontal_dps,vertical_dps,torsion_dps,target_{horizontal,vertical,torsion}_deg.\n"
              "a_<strand> at t is the innervation applied from t to the next sample.");
@@ -45,6 +53,16 @@ int runSaccadeCmd(int argc, char** argv) {
     else throw Error("--drive must be solver or abducens, got '" + drive + "'");
     const auto f = parsePair(from, "--from"), t = parsePair(to, "--to");
     const Plant plant(model);
+    std::unique_ptr<Plant> normal;
+    if (command == "normal") {
+      ModelArgs plain = margs;
+      plain.palsy = plain.stiff = plain.weak = plain.surgery = "";
+      normal = std::make_unique<Plant>(loadModel(plain));
+      opt.normal_reference = normal.get();
+      if (opt.drive != SaccadeDrive::Solver) throw Error("--command normal needs --drive solver");
+    } else if (command != "self") {
+      throw Error("--command must be self or normal");
+    }
     const SaccadeRun run = runSaccade(plant, f[0], f[1], t[0], t[1], opt);
     if (run.controller.failures > 0)
       logWarning(std::to_string(run.controller.failures) + " of " + std::to_string(run.controller.solves) +

@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "clinic/clinic.hpp"
 #include "model/urdf.hpp"
 
 namespace strabo::cli {
@@ -18,12 +19,41 @@ void addModelArgs(CLI::App& app, ModelArgs& a) {
   app.add_option("--log-level", a.log_level, "error|warning|info|debug")->default_val("warning");
 }
 
+void addClinicalArgs(CLI::App& app, ModelArgs& a) {
+  app.add_option("--palsy", a.palsy, "palsy with residual innervation: SO=0, LR=0.3, CN3, CN4=0.2, CN6 (on the --eye eye)");
+  app.add_option("--stiff", a.stiff, "restriction/fibrosis, passive stiffness factor: IR=3");
+  app.add_option("--weak", a.weak, "weakness, strength factor: LR=0.5");
+  app.add_option("--surgery", a.surgery,
+                 "[EYE:]MUSCLE:OPERATION:MM,...: recess, advance, resect, tuck, plicate, "
+                 "transpose-<MUSCLE>, faden; EYE right|left|affected|fellow (default: the --eye eye)");
+}
+
+Model applyClinical(const Model& base, const ModelArgs& a, EyeSide affected) {
+  Model m = base;
+  if (base.eye == affected) {
+    if (!a.palsy.empty()) m = clinic::applyPalsy(m, a.palsy);
+    if (!a.stiff.empty()) m = clinic::applyStiffness(m, a.stiff);
+    if (!a.weak.empty()) m = clinic::applyWeakness(m, a.weak);
+  }
+  for (const auto& st : clinic::parseSurgery(a.surgery)) {
+    const EyeSide side = st.eye.empty() || st.eye == "affected" ? affected
+                         : st.eye == "fellow" ? (affected == EyeSide::Right ? EyeSide::Left : EyeSide::Right)
+                                              : parseEyeSide(st.eye);
+    if (side == base.eye) m = clinic::applySurgery(m, st.muscle, st.operation, st.mm);
+  }
+  return m;
+}
+
 Model loadModel(const ModelArgs& a) {
   setLogLevel(parseLogLevel(a.log_level));
   ReadOptions opt;
   opt.strict = a.strict;
   const EyeSide eye = parseEyeSide(a.eye);
-  return modelForEye(readModel(a.path, opt), eye);
+  for (const auto& st : clinic::parseSurgery(a.surgery))
+    if (st.eye == "fellow" || (!st.eye.empty() && st.eye != "affected" && parseEyeSide(st.eye) != eye))
+      throw Error("--surgery: '" + st.muscle + ":" + st.operation + "' names the other eye; this command "
+                  "simulates only the --eye eye (use strabo hess for both)");
+  return applyClinical(modelForEye(readModel(a.path, opt), eye), a, eye);
 }
 
 std::vector<double> parseInnervation(const Model& model, const std::string& spec,

@@ -15,12 +15,22 @@ struct ModelArgs {
   std::string eye = "right";
   bool strict = false;
   std::string log_level = "warning";
+  // Pathology (on the --eye eye) and surgery; see clinic/clinic.hpp and README "Clinic".
+  std::string palsy, stiff, weak, surgery;
 };
+
+/// Adds --palsy, --stiff, --weak, --surgery.
+void addClinicalArgs(CLI::App& app, ModelArgs& args);
+
+/// The model of `eye` with the pathology flags (if it is the affected eye, i.e. --eye) and
+/// the surgery steps that name it. `affected` is the --eye side.
+Model applyClinical(const Model& eye_model, const ModelArgs& args, EyeSide affected);
 
 void addModelArgs(CLI::App& app, ModelArgs& args);
 
 /// Applies --log-level, reads the model (strict if asked) and returns it for --eye
-/// (mirrored if the file describes the other eye). @throws Error.
+/// (mirrored if the file describes the other eye), with any pathology and surgery flags
+/// applied (surgery on the fellow eye is an error here: use strabo hess). @throws Error.
 Model loadModel(const ModelArgs& args);
 
 /// "LR=0.2,MR=+0.05,SO_=-0.01,LR_GL=0.3": `=x` sets, `=+x`/`=-x` offsets from `base`; a muscle

@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "plant/equilibrium.hpp"
 
 namespace strabo {
 
@@ -74,8 +75,9 @@ SaccadeRun runSaccade(const Plant& plant, double fh, double fv, double th, doubl
   a.vertical_deg = fv;
   b.horizontal_deg = th;
   b.vertical_deg = tv;
-  run.start = solveFixation(mech, a);
-  run.end = solveFixation(mech, b);
+  const OrbitMechanics& command_mech = opt.normal_reference ? opt.normal_reference->mechanics() : mech;
+  run.start = solveFixation(command_mech, a);
+  run.end = solveFixation(command_mech, b);
   const double amp = angleBetweenDeg(run.start.target_q, run.end.target_q);
   if (amp < 0.05) throw Error("saccade amplitude is zero: --from and --to are the same gaze");
   run.desired_duration_s = MainSequence::durationS(amp);
@@ -86,7 +88,31 @@ SaccadeRun runSaccade(const Plant& plant, double fh, double fv, double th, doubl
   s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
   SimulationOptions so;
   so.sample_interval_s = opt.control.control_interval_s;
-  if (opt.drive == SaccadeDrive::Solver) {
+  if (opt.drive == SaccadeDrive::Solver && opt.normal_reference) {
+    // Innervation of the normal eye's inverse control, replayed (held per step) on this plant,
+    // which starts where that innervation holds it.
+    const Plant& ref = *opt.normal_reference;
+    PlantState r0 = s0;
+    InnervationController ctl(ref.mechanics(), traj, opt.control);
+    const auto r = ref.simulateControlled([&](const PlantState& st, std::vector<double>& out) { ctl(st, out); },
+                                          r0, T, opt.control.control_interval_s, so);
+    run.controller = ctl.stats();
+    std::vector<double> times;
+    std::vector<std::vector<double>> values;
+    for (const auto& smp : r.samples) {
+      if (!times.empty()) {  // zero-order hold: step just before each new sample
+        times.push_back(smp.t_s - 1e-7);
+        values.push_back(values.back());
+      }
+      times.push_back(smp.t_s);
+      values.push_back(smp.innervation);
+    }
+    EquilibriumOptions eo;
+    eo.initial = run.start.target_q;
+    s0.pose = solveEquilibrium(mech, values.front(), eo).pose;
+    so.sample_interval_s = opt.control.control_interval_s;
+    run.samples = plant.simulate(PiecewiseLinearInnervation(times, values), s0, T, so).samples;
+  } else if (opt.drive == SaccadeDrive::Solver) {
     InnervationController ctl(mech, traj, opt.control);
     auto r = plant.simulateControlled([&](const PlantState& st, std::vector<double>& out) { ctl(st, out); },
                                       s0, T, opt.control.control_interval_s, so);

@@ -24,6 +24,10 @@ struct SaccadeOptions {
   // Abducens model (spikes/s, deg, deg/s): only the ratio r/k shapes the normalised drive.
   double abducens_k = 4.2;
   double abducens_r = 5.0;
+  /// If set (with drive Solver), the innervation is the one this *normal* plant's inverse
+  /// control uses for the same saccade, replayed on the simulated (e.g. paretic) plant: the
+  /// paretic eye when the healthy fellow eye fixates (Hering's law; Wei Figs 5.16–5.17).
+  const Plant* normal_reference = nullptr;
 };
 
 struct SaccadeMetrics {

@@ -159,6 +159,9 @@ void validateModel(const Model& m) {
     requirePositive(m, el, "cross_section_mm2", mu.cross_section_mm2);
     requirePositive(m, el, "max_force", mu.max_force_mN);
     requirePositive(m, el, "max_velocity", mu.max_velocity_L0_per_s);
+    requireNonNegative(m, el, "innervation_gain", mu.innervation_gain);
+    if (mu.innervation_gain > 1.0) throw Error(where(m, el) + ": innervation_gain must be in [0, 1]");
+    requirePositive(m, el, "passive_factor", mu.passive_factor);
     for (const auto& v : mu.via) {
       if (v.is_pulley) {
         if (m.pulleyIndex(v.name) < 0)

@@ -80,6 +80,11 @@ struct MuscleSpec {
   double cross_section_mm2 = 0;   ///< maximal cross-section
   double max_force_mN = 0;        ///< strength: active force at a = 1, f_l = 1, v = 0
   double max_velocity_L0_per_s = 0;  ///< unloaded shortening velocity (relaxed lengths/s)
+  /// Fraction of the commanded innervation that reaches the muscle: 1 normal, 0 a complete
+  /// palsy, 0.3 a 30 % residual (Model → Model pathologies set it).
+  double innervation_gain = 1.0;
+  /// Multiplies the passive force-length curve: > 1 a restriction or fibrosis.
+  double passive_factor = 1.0;
   std::vector<StrandSpec> strands;
 };
 

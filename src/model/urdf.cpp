@@ -221,7 +221,7 @@ Model readModelFromString(const std::string& xml, const std::string& source,
     } else if (tag == "muscle") {
       r.checkAttributes(el, {"name", "origin_mm", "insertion_mm", "relaxed_length_mm",
                              "tendon_length_mm", "cross_section_mm2", "max_force_gf",
-                             "max_velocity_per_s"});
+                             "max_velocity_per_s", "innervation_gain", "passive_factor"});
       MuscleSpec mu;
       mu.name = r.str(el, "name");
       if (!isMuscleName(mu.name))
@@ -234,6 +234,8 @@ Model readModelFromString(const std::string& xml, const std::string& source,
       mu.cross_section_mm2 = r.num(el, "cross_section_mm2");
       mu.max_force_mN = units::gfToMilliNewton(r.num(el, "max_force_gf"));
       mu.max_velocity_L0_per_s = r.num(el, "max_velocity_per_s");
+      mu.innervation_gain = r.num(el, "innervation_gain", false, 1.0);
+      mu.passive_factor = r.num(el, "passive_factor", false, 1.0);
       for (const TiXmlElement* c = el->FirstChildElement(); c; c = c->NextSiblingElement()) {
         const std::string ctag = c->Value();
         if (ctag == "via") {
@@ -354,7 +356,10 @@ std::string writeModelToString(const Model& m) {
       << fmt(mu.relaxed_length_mm) << "\" tendon_length_mm=\"" << fmt(mu.tendon_length_mm)
       << "\" cross_section_mm2=\"" << fmt(mu.cross_section_mm2) << "\" max_force_gf=\""
       << fmt(units::milliNewtonToGf(mu.max_force_mN)) << "\" max_velocity_per_s=\""
-      << fmt(mu.max_velocity_L0_per_s) << "\">\n";
+      << fmt(mu.max_velocity_L0_per_s) << "\""
+      << (mu.innervation_gain != 1.0 ? " innervation_gain=\"" + fmt(mu.innervation_gain) + "\"" : std::string())
+      << (mu.passive_factor != 1.0 ? " passive_factor=\"" + fmt(mu.passive_factor) + "\"" : std::string())
+      << ">\n";
     for (const auto& v : mu.via) {
       if (v.is_pulley) o << "      <via pulley=\"" << v.name << "\"/>\n";
       else o << "      <via name=\"" << v.name << "\" position_mm=\"" << fmt3(v.position_mm) << "\"/>\n";

@@ -113,10 +113,10 @@ OrbitEvaluation OrbitMechanics::evaluate(const OrbitPose& pose, const OrbitRates
     const double Ifp = muscle_law::passiveForceLengthIntegral(law, st.strain);
     for (const auto& s : mu.strands) {
       const double Fmax = s.area_fraction * mu.max_force_mN;
-      const double ai = a[strand++];
+      const double ai = mu.innervation_gain * a[strand++];
       st.active_mN += Fmax * ai * fl * fv;
-      st.passive_mN += Fmax * fp;
-      energy += Fmax * mu.relaxed_length_mm * (ai * Ifl + Ifp);
+      st.passive_mN += Fmax * mu.passive_factor * fp;
+      energy += Fmax * mu.relaxed_length_mm * (ai * Ifl + mu.passive_factor * Ifp);
     }
     st.tension_mN = st.active_mN + st.passive_mN;
     st.torque_H_mNmm = st.tension_mN * st.wrap.tangent_point.cross(st.wrap.pull_direction);
@@ -242,8 +242,8 @@ void OrbitMechanics::torqueAffine(const OrbitPose& pose, const OrbitRates& rates
     const double fv = opt.force_velocity ? muscle_law::forceVelocity(law, vn) : 1.0;
     for (const auto& s : mu.strands) {
       const double Fmax = s.area_fraction * mu.max_force_mN;
-      A.col(strand++) = Fmax * fl * fv * arm;
-      b += Fmax * fp * arm;
+      A.col(strand++) = mu.innervation_gain * Fmax * fl * fv * arm;
+      b += mu.passive_factor * Fmax * fp * arm;
     }
   }
   const auto& rs = model_.globe.restraint;

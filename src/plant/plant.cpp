@@ -210,6 +210,7 @@ SimulationResult Plant::simulate(const InnervationSource& source, const PlantSta
   auto& I = *impl_;
   State s = I.prepare(source, initial, opt);
   const auto integ = I.makeIntegrator(opt);
+  integ->setAllowInterpolation(false);  // restarts at breakpoints continue from the true state
   integ->initialize(s);
 
   // Output times, plus the source's breakpoints so kinks in the innervation are hit exactly.
@@ -268,6 +269,9 @@ SimulationResult Plant::simulateControlled(const Controller& controller, const P
   HeldInnervation held;
   State s = I.prepare(held, initial, opt);
   const auto integ = I.makeIntegrator(opt);
+  // Every control step must end exactly at its time: an interpolated report state would be
+  // discarded by reinitialize(), which continues from the integrator's advanced state.
+  integ->setAllowInterpolation(false);
   const long n = static_cast<long>(std::llround(duration / dt));
   SimulationResult result;
   PlantState ps;

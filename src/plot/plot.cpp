@@ -65,17 +65,19 @@ void writePanels(const std::string& path, const std::vector<Panel>& panels, int 
       if (p.equal_axes) pls->wind(x0, x1, y0, y1);
       pls->box("bcnstg", 0, 0, "bcnstvg", 0, 0);
       pls->lab(p.xlabel.c_str(), p.ylabel.c_str(), p.title.c_str());
+      int labelled = 0;
       for (std::size_t k = 0; k < p.series.size(); ++k) {
         const auto& s = p.series[k];
-        const auto* c = kColours[k % 10];
-        pls->scol0(static_cast<PLINT>(1 + k % 10), c[0], c[1], c[2]);
-        pls->col0(static_cast<PLINT>(1 + k % 10));
+        const std::size_t ci = s.colour >= 0 ? static_cast<std::size_t>(s.colour) % 10 : k % 10;
+        const auto* c = kColours[ci];
+        pls->scol0(static_cast<PLINT>(1 + ci), c[0], c[1], c[2]);
+        pls->col0(static_cast<PLINT>(1 + ci));
         pls->width(2);
         if (s.markers) pls->poin(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data(), 17);
         else pls->line(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data());
         pls->width(1);
         if (!s.label.empty())
-          pls->mtex("rv", 0.5, 0.98 - 0.07 * static_cast<double>(k), 0.0, s.label.c_str());
+          pls->mtex("rv", 0.5, 0.98 - 0.07 * static_cast<double>(labelled++), 0.0, s.label.c_str());
       }
     }
   }
