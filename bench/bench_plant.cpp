@@ -2,6 +2,7 @@
 //   build/bench/strabo_bench --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include "clinic/clinic.hpp"
 #include "control/dynamic.hpp"
 #include "control/fixation.hpp"
 #include "control/saccade.hpp"
@@ -98,5 +99,18 @@ static void BM_Saccade20deg(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(runSaccade(plant, 0, 0, 20, 0));
 }
 BENCHMARK(BM_Saccade20deg)->Unit(benchmark::kMillisecond);
+
+/// A 9-gaze Hess chart (right SO palsy, left eye fixing), one core.
+static void BM_Hess3x3(benchmark::State& state) {
+  clinic::BinocularSetup s;
+  s.right_normal = modelForEye(model(), EyeSide::Right);
+  s.left_normal = modelForEye(model(), EyeSide::Left);
+  s.right = clinic::applyPalsy(s.right_normal, "SO=0");
+  s.left = s.left_normal;
+  for (auto _ : state)
+    for (double r : {-20.0, 0.0, 20.0})
+      for (double u : {-20.0, 0.0, 20.0}) benchmark::DoNotOptimize(clinic::deviationAt(s, EyeSide::Left, r, u));
+}
+BENCHMARK(BM_Hess3x3)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

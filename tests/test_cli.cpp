@@ -126,7 +126,8 @@ TEST(Cli, EquilibriumAndInfoOutputsHaveTheDocumentedFields) {
 }
 
 TEST(Cli, EveryCommandHasHelpWithAnExample) {
-  for (const std::string c : {"info", "equilibrium", "simulate", "fixate", "tonic", "scene"}) {
+  for (const std::string c : {"info", "equilibrium", "simulate", "fixate", "tonic", "scene", "fixations",
+                              "saccade", "pursuit", "hess"}) {
     const std::string cmd = cliPath() + " " + c + " --help";
     FILE* p = popen(cmd.c_str(), "r");
     ASSERT_NE(p, nullptr);
@@ -136,4 +137,35 @@ TEST(Cli, EveryCommandHasHelpWithAnExample) {
     EXPECT_EQ(WEXITSTATUS(pclose(p)), 0) << c;
     EXPECT_NE(text.find("Example"), std::string::npos) << c;
   }
+}
+
+TEST(Cli, HessRejectsBadSurgeryAndWritesNothing) {
+  const fs::path out = tmp("hess.json");
+  fs::remove(out);
+  CliRun r = run("hess " + kModel + " --palsy SO=0 --surgery right:SO:staple:5 --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown operation 'staple'"), std::string::npos) << r.err;
+  r = run("hess " + kModel + " --palsy CN9 --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown muscle or nerve 'CN9'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  // Fellow-eye surgery is only meaningful binocularly.
+  r = run("fixate " + kModel + " --gaze 0,0 --surgery fellow:IR:recess:3 --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, HessWritesTheDocumentedFields) {
+  const fs::path out = tmp("hess.json"), svg = tmp("hess.svg");
+  ASSERT_EQ(run("hess " + kModel + " --eye right --palsy SO=0 --out " + out.string() + " --plot " + svg.string()).code, 0);
+  const auto j = strabo::readJsonFile(out.string());
+  EXPECT_EQ(j["fixing_eye"], "left");
+  ASSERT_EQ(j["points"].size(), 9u);
+  const auto& p = j["points"][4];
+  EXPECT_EQ(p["gaze"]["right_deg"], 0.0);
+  EXPECT_GT(p["deviation"]["vertical_deg"].get<double>(), 1.0);  // right hypertropia
+  EXPECT_TRUE(p["deviation"].contains("vertical_pd"));
+  EXPECT_TRUE(fs::exists(svg));
+  fs::remove(out);
+  fs::remove(svg);
 }
