@@ -14,7 +14,7 @@ add_library(strabo_strain STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/src/registration.cpp)
 add_library(strabo::strain ALIAS strabo_strain)
 target_include_directories(strabo_strain PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(strabo_strain PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT PkgConfig::IPOPT)
+target_link_libraries(strabo_strain PUBLIC strabo_core PRIVATE strabo_plot PkgConfig::IPOPT)
 # NIfTI masks through strabo_volume, which reconstruction/CMakeLists.txt defines after this
 # folder is processed: generator expressions resolve it at generate time, and without it
 # (STRABO_WITH_RECONSTRUCTION=OFF) mask input reports a clear error.
