@@ -50,7 +50,8 @@ add_library(strabo_reconstruction STATIC ${STRABO_RECON_SOURCES})
 add_library(strabo::reconstruction ALIAS strabo_reconstruction)
 target_include_directories(strabo_reconstruction PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_include_directories(strabo_reconstruction SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(strabo_reconstruction PUBLIC strabo_core strabo_volume PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(strabo_reconstruction PUBLIC strabo_core strabo_volume strabo_model strabo_plant
+                      PRIVATE strabo_control opencv_core opencv_imgproc opencv_imgcodecs)
 
 if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_phantom_test SOURCES tests/phantom_test.cpp LIBS strabo_reconstruction TIMEOUT 120)
@@ -60,7 +61,8 @@ if(BUILD_TESTING)
 endif()
 
 # CLI: strabo reconstruct
-target_sources(strabo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_reconstruct.cpp)
+target_sources(strabo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_reconstruct.cpp
+                              ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_build_model.cpp)
 target_link_libraries(strabo PRIVATE strabo_reconstruction)
 if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_cli_test SOURCES tests/cli_reconstruct_test.cpp LIBS strabo_core TIMEOUT 60)
@@ -74,4 +76,14 @@ if(BUILD_BENCHMARKS)
 endif()
 if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_strands_test SOURCES tests/strands_test.cpp LIBS strabo_reconstruction TIMEOUT 60)
+endif()
+if(BUILD_TESTING)
+  strabo_add_test(NAME reconstruction_build_model_test SOURCES tests/build_model_test.cpp
+                  LIBS strabo_reconstruction strabo_control TIMEOUT 240)
+  add_dependencies(reconstruction_build_model_test strabo)
+endif()
+if(BUILD_TESTING)
+  # End to end: reconstruct (phantom) -> strain -> register, through the CLI.
+  strabo_add_test(NAME reconstruction_pipeline_test SOURCES tests/pipeline_test.cpp LIBS strabo_reconstruction TIMEOUT 240)
+  add_dependencies(reconstruction_pipeline_test strabo)
 endif()

@@ -95,7 +95,11 @@ int runHess(int argc, char** argv) {
     s.affected = affected;
     const Model base = readModel(margs.path, ro);
     const Model fellow_base = fellow.empty() ? base : readModel(fellow, ro);
-    const Model aff0 = modelForEye(base, affected), fel0 = modelForEye(fellow_base, other);
+    Model aff0 = modelForEye(base, affected), fel0 = modelForEye(fellow_base, other);
+    if (!margs.pulleys.empty()) {
+      aff0 = withPulleyHypothesis(aff0, margs.pulleys);
+      fel0 = withPulleyHypothesis(fel0, margs.pulleys);
+    }
     const Model aff = applyClinical(aff0, margs, affected), fel = applyClinical(fel0, margs, affected);
     (affected == EyeSide::Right ? s.right : s.left) = aff;
     (affected == EyeSide::Right ? s.left : s.right) = fel;

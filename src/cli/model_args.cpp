@@ -17,6 +17,7 @@ void addModelArgs(CLI::App& app, ModelArgs& a) {
       ->default_val("right");
   app.add_flag("--strict", a.strict, "unknown model elements are errors, not warnings");
   app.add_option("--log-level", a.log_level, "error|warning|info|debug")->default_val("warning");
+  app.add_option("--pulleys", a.pulleys, "pulley hypothesis on this anatomy: fixed | idealized (default: the model's)");
 }
 
 void addClinicalArgs(CLI::App& app, ModelArgs& a) {
@@ -53,7 +54,9 @@ Model loadModel(const ModelArgs& a) {
     if (st.eye == "fellow" || (!st.eye.empty() && st.eye != "affected" && parseEyeSide(st.eye) != eye))
       throw Error("--surgery: '" + st.muscle + ":" + st.operation + "' names the other eye; this command "
                   "simulates only the --eye eye (use strabo hess for both)");
-  return applyClinical(modelForEye(readModel(a.path, opt), eye), a, eye);
+  Model m = modelForEye(readModel(a.path, opt), eye);
+  if (!a.pulleys.empty()) m = withPulleyHypothesis(m, a.pulleys);
+  return applyClinical(m, a, eye);
 }
 
 std::vector<double> parseInnervation(const Model& model, const std::string& spec,

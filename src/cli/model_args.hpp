@@ -15,6 +15,7 @@ struct ModelArgs {
   std::string eye = "right";
   bool strict = false;
   std::string log_level = "warning";
+  std::string pulleys;  ///< "", fixed, idealized
   // Pathology (on the --eye eye) and surgery; see clinic/clinic.hpp and README "Clinic".
   std::string palsy, stiff, weak, surgery;
 };

@@ -208,6 +208,22 @@ Model mirrorModel(const Model& in) {
   return out;
 }
 
+Model withPulleyHypothesis(const Model& model, const std::string& h) {
+  Model m = model;
+  PulleyKind kind;
+  if (h == "fixed") kind = PulleyKind::Fixed;
+  else if (h == "idealized") kind = PulleyKind::Idealized;
+  else
+    throw Error("unknown pulley hypothesis '" + h + "' (this version offers fixed and idealized; "
+                "the physiological pulley model of Wei §5.5 is not available yet)");
+  for (auto& p : m.pulleys) {
+    p.kind = kind;
+    if (kind == PulleyKind::Idealized && !(p.mass_kg > 0)) p.mass_kg = 1e-6;
+    if (kind == PulleyKind::Idealized && !(p.damping_mNs_per_mm > 0)) p.damping_mNs_per_mm = 5e-4;
+  }
+  return m;
+}
+
 Model modelForEye(const Model& model, EyeSide eye) {
   return model.eye == eye ? model : mirrorModel(model);
 }

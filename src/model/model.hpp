@@ -131,4 +131,10 @@ Model mirrorModel(const Model& model);
 /// The model for the requested eye: the model itself if it already is that eye, else its mirror.
 Model modelForEye(const Model& model, EyeSide eye);
 
+/// A pulley hypothesis on the same anatomy (Model → Model): "fixed" (pulleys immobile in the
+/// orbit, Robinson-style fixed via points) or "idealized" (prismatic, Wei §5.4). Idealized
+/// pulleys need a mass and damping: a model whose pulleys were fixed gets 1 mg and
+/// 0.5 mN·s/mm (the shipped model's values). @throws Error for other names.
+Model withPulleyHypothesis(const Model& model, const std::string& hypothesis);
+
 }  // namespace strabo

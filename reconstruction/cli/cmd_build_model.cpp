@@ -1,0 +1,82 @@
+// strabo build-model: a simulator model (URDF) from a reconstruction directory.
+#include <filesystem>
+#include <iostream>
+
+#include "build_model.hpp"
+#include "cli/command.hpp"
+#include "cli/common.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/units.hpp"
+#include "model/urdf.hpp"
+
+namespace strabo::cli {
+namespace {
+
+std::string fmtVec(const Eigen::Vector3d& v) {
+  char b[96];
+  std::snprintf(b, sizeof b, "(%.2f, %.2f, %.2f)", v.x(), v.y(), v.z());
+  return b;
+}
+
+int runBuildModel(int argc, char** argv) {
+  CLI::App app(
+      "Build a simulator model from a reconstruction directory written by `strabo reconstruct` "
+      "(DIR/orbit.json): the fitted globe radius; per muscle the origin (posterior end of its centroid "
+      "path), insertion (its globe end, projected radially onto the sphere), rectus pulley / SO trochlea "
+      "(the corner of the path by a two-line fit), cross-section (max_area_mm2) and strength (template "
+      "strength x cross-section ratio). Everything else (muscle law, restraint, strands, pulley mass and "
+      "damping, primary strains) comes from the template; the tonic innervation is recomputed.",
+      "strabo build-model");
+  std::string dir, out, tmpl = "models/normal_idealized.urdf", level;
+  double tonic_level = 0.08;
+  bool keep_tonic = false;
+  app.add_option("dir", dir, "reconstruction directory (contains orbit.json)")->required();
+  app.add_option("--out", out, "model file to write (URDF)")->required();
+  app.add_option("--template", tmpl, "template model")->default_val("models/normal_idealized.urdf");
+  app.add_option("--tonic-level", tonic_level, "uniform level for the recomputed tonic innervation")
+      ->default_val(0.08)
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_flag("--keep-tonic", keep_tonic, "keep the template's tonic innervations instead");
+  addLogLevelOption(app, level);
+  app.footer(
+      "Example:\n"
+      "  strabo reconstruct /usr/share/mricron/templates/ch2.nii.gz --eye right --out colin_right\n"
+      "  strabo build-model colin_right --out colin_right.urdf\n"
+      "  strabo info colin_right.urdf\n"
+      "  strabo reconstruct /usr/share/mricron/templates/ch2.nii.gz --eye left --out colin_left\n"
+      "  strabo build-model colin_left --out colin_left.urdf\n"
+      "  strabo fixate colin_left.urdf --eye left --gaze 20,0 --out fix.json\n"
+      "A left-eye reconstruction gives a model with eye=\"left\": pass --eye left to the simulator\n"
+      "commands (their default, --eye right, uses its mirror image).");
+  return runApp(app, argc, argv, [&] {
+    setLogLevel(parseLogLevel(level));
+    const Model t = readModel(tmpl);
+    recon::BuildModelOptions opt;
+    opt.name = std::filesystem::path(out).stem().string();
+    opt.keep_tonic = keep_tonic;
+    opt.tonic_level = tonic_level;
+    recon::BuildModelReport rep;
+    const Model m = recon::buildModel(dir, t, opt, &rep);
+    writeModel(out, m);
+    for (const auto& mu : rep.muscles) {
+      std::string line = mu.name + ": origin " + fmtVec(mu.origin_mm) + ", insertion " + fmtVec(mu.insertion_mm);
+      if (mu.has_corner)
+        line += std::string(mu.name == "SO" ? ", trochlea " : ", pulley ") + fmtVec(mu.corner_mm) +
+                " (fit RMS " + std::to_string(mu.corner_fit_rms_mm) + " mm)";
+      line += ", " + std::to_string(mu.cross_section_mm2) + " mm2, " +
+              std::to_string(units::milliNewtonToGf(mu.max_force_mN)) + " gf, primary strain " +
+              std::to_string(mu.primary_strain) + (mu.fitted ? "" : " [template]");
+      logInfo("build-model: " + line);
+    }
+    logInfo("build-model: wrote " + out + " (eye " + eyeSideName(m.eye) + ", globe radius " +
+            std::to_string(m.globe.radius_mm) + " mm)");
+    return 0;
+  });
+}
+
+}  // namespace
+
+STRABO_COMMAND("build-model", "a simulator model (URDF) from a reconstruction directory", &runBuildModel);
+
+}  // namespace strabo::cli
