@@ -51,7 +51,7 @@ add_library(strabo::reconstruction ALIAS strabo_reconstruction)
 target_include_directories(strabo_reconstruction PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_include_directories(strabo_reconstruction SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(strabo_reconstruction PUBLIC strabo_core strabo_volume strabo_model strabo_plant
-                      PRIVATE strabo_control opencv_core opencv_imgproc opencv_imgcodecs)
+                      PRIVATE strabo_control opencv_core opencv_imgproc opencv_imgcodecs PkgConfig::IPOPT)
 
 if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_phantom_test SOURCES tests/phantom_test.cpp LIBS strabo_reconstruction TIMEOUT 120)
@@ -76,6 +76,9 @@ if(BUILD_BENCHMARKS)
 endif()
 if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_strands_test SOURCES tests/strands_test.cpp LIBS strabo_reconstruction TIMEOUT 60)
+endif()
+if(BUILD_TESTING)
+  strabo_add_test(NAME reconstruction_strands2_test SOURCES tests/strands2_test.cpp LIBS strabo_reconstruction TIMEOUT 120)
 endif()
 if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_build_model_test SOURCES tests/build_model_test.cpp
