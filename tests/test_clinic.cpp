@@ -118,3 +118,21 @@ TEST(Clinic, SurgeryGeometry) {
   EXPECT_THROW(parseSurgery("right:MR:recess"), Error);
   EXPECT_THROW(applyPalsy(m, "CN7"), Error);
 }
+
+TEST(Clinic, LeftEyePalsyIsTheMirrorOfTheRight) {
+  // Equivalent-model oracle: a left SO palsy (right eye fixing) at head gaze (r, u) deviates
+  // exactly as a right SO palsy (left eye fixing) at (-r, u).
+  BinocularSetup L;
+  L.right_normal = L.right = modelForEye(base(), EyeSide::Right);
+  L.left_normal = modelForEye(base(), EyeSide::Left);
+  L.left = applyPalsy(L.left_normal, "SO=0");
+  L.affected = EyeSide::Left;
+  const BinocularSetup R = setup(soPalsy);
+  for (double r : {-20.0, 20.0})
+    for (double u : {-20.0, 0.0}) {
+      const Deviation dl = deviationAt(L, EyeSide::Right, r, u), dr = deviationAt(R, EyeSide::Left, -r, u);
+      EXPECT_TRUE(near(dl.horizontal_deg, dr.horizontal_deg, 1e-3));
+      EXPECT_TRUE(near(dl.vertical_deg, dr.vertical_deg, 1e-3));
+      EXPECT_TRUE(near(dl.torsion_deg, dr.torsion_deg, 1e-3));
+    }
+}

@@ -144,10 +144,13 @@ double achievedRadius(const ConvexContour& c, const std::vector<Eigen::Vector2d>
   return r;
 }
 
-/// Eq 3.13: variables (c_1x, c_1y, ..., c_nx, c_ny, r); minimise −r.
+/// Eq 3.13: variables (c_1x, c_1y, ..., c_nx, c_ny, r); minimise −r. With an anchor (stage
+/// two): minimise Σ|c_i − a_i|² / scale² subject to the same constraints and r ≥ r_lo.
 class PackingNlp : public Ipopt::TNLP {
  public:
-  PackingNlp(const ConvexContour& c, const std::vector<Eigen::Vector2d>& x0) : c_(c), x0_(x0) {}
+  PackingNlp(const ConvexContour& c, const std::vector<Eigen::Vector2d>& x0,
+             const std::vector<Eigen::Vector2d>* anchor = nullptr, double r_lo = 0, double r0 = -1)
+      : c_(c), x0_(x0), anchor_(anchor), r_lo_(r_lo), r0_(r0) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
     const Index ns = nc(), me = ne();
@@ -160,7 +163,7 @@ class PackingNlp : public Ipopt::TNLP {
   }
   bool get_bounds_info(Index n, Number* xl, Number* xu, Index m, Number* gl, Number* gu) override {
     for (Index i = 0; i + 1 < n; ++i) xl[i] = -kInf, xu[i] = kInf;
-    xl[n - 1] = 0, xu[n - 1] = kInf;
+    xl[n - 1] = r_lo_, xu[n - 1] = kInf;
     Index g = 0;
     for (Index i = 0; i < nc(); ++i)
       for (Index k = 0; k < ne(); ++k, ++g) gl[g] = c_.N[k].dot(c_.Q[k]), gu[g] = kInf;
@@ -170,16 +173,29 @@ class PackingNlp : public Ipopt::TNLP {
   bool get_starting_point(Index n, bool, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
     for (Index i = 0; i < nc(); ++i) x[2 * i] = x0_[i].x(), x[2 * i + 1] = x0_[i].y();
     // a start r just below what the start's centres achieve (at least a small positive value)
-    x[n - 1] = std::max(0.9 * achievedRadius(c_, x0_), 1e-3 * c_.scale);
+    x[n - 1] = r0_ >= 0 ? r0_ : std::max(0.9 * achievedRadius(c_, x0_), 1e-3 * c_.scale);
     return true;
   }
   bool eval_f(Index n, const Number* x, bool, Number& f) override {
-    f = -x[n - 1];
+    if (!anchor_) {
+      f = -x[n - 1];
+      return true;
+    }
+    f = 0;
+    for (Index i = 0; i < nc(); ++i)
+      f += (Eigen::Vector2d(x[2 * i], x[2 * i + 1]) - (*anchor_)[i]).squaredNorm() / (c_.scale * c_.scale);
     return true;
   }
-  bool eval_grad_f(Index n, const Number*, bool, Number* g) override {
+  bool eval_grad_f(Index n, const Number* x, bool, Number* g) override {
     for (Index i = 0; i < n; ++i) g[i] = 0;
-    g[n - 1] = -1;
+    if (!anchor_) {
+      g[n - 1] = -1;
+      return true;
+    }
+    for (Index i = 0; i < nc(); ++i) {
+      g[2 * i] = 2 * (x[2 * i] - (*anchor_)[i].x()) / (c_.scale * c_.scale);
+      g[2 * i + 1] = 2 * (x[2 * i + 1] - (*anchor_)[i].y()) / (c_.scale * c_.scale);
+    }
     return true;
   }
   bool eval_g(Index n, const Number* x, bool, Index, Number* g) override {
@@ -218,7 +234,7 @@ class PackingNlp : public Ipopt::TNLP {
       }
     return true;
   }
-  bool eval_h(Index n, const Number*, bool, Number, Index, const Number* lambda, bool, Index,
+  bool eval_h(Index n, const Number*, bool, Number obj_factor, Index, const Number* lambda, bool, Index,
               Index* iRow, Index* jCol, Number* v) override {
     if (!v) {
       Index q = 0;
@@ -228,6 +244,8 @@ class PackingNlp : public Ipopt::TNLP {
     }
     // the objective and the edge constraints are linear; pair (i, j): λ (|c_i − c_j|² − 4r²)
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+    if (anchor_)
+      for (Index i = 0; i + 1 < n; ++i) H(i, i) = obj_factor * 2 / (c_.scale * c_.scale);
     Index p = nc() * ne();
     for (Index i = 0; i < nc(); ++i)
       for (Index j = i + 1; j < nc(); ++j, ++p) {
@@ -244,12 +262,11 @@ class PackingNlp : public Ipopt::TNLP {
       for (Index c = 0; c <= r; ++c) v[q++] = H(r, c);
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*,
+  void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number*, const Number*,
                          Index, const Number*, const Number*, Number, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     x_.assign(nc(), Eigen::Vector2d::Zero());
     for (Index i = 0; i < nc(); ++i) x_[i] = Eigen::Vector2d(x[2 * i], x[2 * i + 1]);
-    (void)n;
   }
 
   std::vector<Eigen::Vector2d> x_;
@@ -259,6 +276,8 @@ class PackingNlp : public Ipopt::TNLP {
   Index ne() const { return static_cast<Index>(c_.Q.size()); }
   const ConvexContour& c_;
   std::vector<Eigen::Vector2d> x0_;
+  const std::vector<Eigen::Vector2d>* anchor_;
+  double r_lo_, r0_;
 };
 
 class Packer {
@@ -269,7 +288,7 @@ class Packer {
     o.SetIntegerValue("print_level", 0);
     o.SetStringValue("sb", "yes");
     o.SetStringValue("linear_solver", "mumps");  // the only one in Debian's Ipopt
-    o.SetStringValue("jac_d_constant", "no");
+    o.SetStringValue("mu_strategy", "adaptive");
     o.SetNumericValue("tol", 1e-10);
     o.SetIntegerValue("max_iter", 500);
     if (app_->Initialize() != Ipopt::Solve_Succeeded) throw Error("Ipopt failed to initialise");
@@ -293,10 +312,31 @@ class Packer {
     return ok;
   }
 
+  /// Stage two: among packings with radius ≥ (1 − 1e-6) r, the one nearest `anchor`, started
+  /// from the anchor itself (starting from stage one's solution would keep a jump to a mirror
+  /// image optimum: the barrier first centres the iterate, which can fall either side of a
+  /// symmetric saddle). Replaces out's centres if it converges without losing more than 1e-5 r.
+  void nearestToAnchor(const ConvexContour& c, const std::vector<Eigen::Vector2d>& anchor, CirclePacking& out) {
+    const double r = out.radius;
+    if (!(r > 0)) return;
+    Ipopt::SmartPtr<PackingNlp> nlp = new PackingNlp(c, anchor, &anchor, (1 - 1e-6) * r, (1 - 1e-6) * r);
+    const Ipopt::ApplicationReturnStatus st = app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(Ipopt::GetRawPtr(nlp)));
+    ++out.solves;
+    if (Ipopt::IsValid(app_->Statistics())) out.iterations += app_->Statistics()->IterationCount();
+    const bool ok = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
+    if (!ok || nlp->x_.size() != anchor.size()) return;
+    const double r2 = achievedRadius(c, nlp->x_);
+    if (r2 >= (1 - 1e-5) * r) out.centres = nlp->x_, out.radius = r2;
+  }
+
   /// The fixed multi-start set (see packCirclesInContour).
   void multiStart(const ConvexContour& c, int n, CirclePacking& out) {
     const Eigen::Vector2d h = 0.5 * (c.hi - c.lo), m = c.centroid;
     std::vector<std::vector<Eigen::Vector2d>> starts;
+    if (n == 1) {
+      solveOnce(c, {m}, out);
+      return;
+    }
     for (double alpha : {0.5, 0.75})
       for (int phase = 0; phase < 2; ++phase) {
         const int ring = n;
@@ -305,7 +345,6 @@ class Packer {
           const double t = 2 * M_PI * (i + 0.5 * phase) / ring;
           s.push_back(m + alpha * Eigen::Vector2d(h.x() * std::cos(t), h.y() * std::sin(t)));
         }
-        if (n == 1) s = {m};
         starts.push_back(s);
         if (n >= 3) {
           std::vector<Eigen::Vector2d> s2{m};
@@ -315,9 +354,8 @@ class Packer {
           }
           starts.push_back(s2);
         }
-        if (n == 1) break;
       }
-    if (n >= 2) {  // a row along the longer side of the box
+    {  // a row along the longer side of the box
       const int ax = h.x() >= h.y() ? 0 : 1;
       std::vector<Eigen::Vector2d> s;
       for (int i = 0; i < n; ++i) {
@@ -358,8 +396,12 @@ CirclePacking pack(Packer& packer, const ConvexContour& c, int n, const std::vec
   if (start) {
     if (static_cast<int>(start->size()) != n)
       throw Error("strands: start has " + std::to_string(start->size()) + " centres, expected " + std::to_string(n));
-    if (!packer.solveOnce(c, *start, out)) packer.multiStart(c, n, out);
+    if (!packer.solveOnce(c, *start, out)) {
+      packer.multiStart(c, n, out);
+      out.restarted = true;
+    }
     if (!out.centres.empty()) out.centres = matchOrder(*start, out.centres);
+    if (out.converged) packer.nearestToAnchor(c, *start, out);
   } else {
     packer.multiStart(c, n, out);
   }
@@ -461,7 +503,7 @@ VolumeStrands strandsInVolume(const BSplineSurface& s, int n_strands, int n_cont
       for (int i = 0; i < n_strands; ++i)
         start[i] = c.lo + ((prev_x[i] - prev.lo).cwiseQuotient(prev.hi - prev.lo)).cwiseProduct(c.hi - c.lo);
       p = pack(packer, c, n_strands, &start);
-      if (p.solves > 1) ++out.restarts;
+      if (p.restarted) ++out.restarts;
     }
     if (!p.converged) ++out.not_converged;
     if (p.centres.size() != size_t(n_strands))

@@ -33,6 +33,7 @@ struct CirclePacking {
   bool converged = false;   ///< Ipopt reported success (or acceptable level)
   int iterations = 0;       ///< Ipopt iterations, summed over every solve made
   int solves = 0;           ///< Ipopt solves made (multi-start tries included)
+  bool restarted = false;   ///< a start was given, Ipopt failed from it, multi-start was used
 };
 
 /// Method Two, one contour. The contour (≥ 3 points, any orientation) is replaced by its convex
@@ -42,9 +43,13 @@ struct CirclePacking {
 /// signed distance of c_i to the edge's line, which for a convex polygon is the distance to the
 /// polygon) and |c_i − c_j|² ≥ 4r² for i < j, with exact first and second derivatives.
 /// With `start` (n centres) only that start is solved; if Ipopt fails from it, or without a
-/// start, a fixed set of starts (ellipse-shaped rings of n, rings of n−1 plus the centroid, a
-/// row along the longer side; two sizes, two phases) is tried and the largest radius kept. With
-/// a start, the returned centres are put in the start's order (greedy nearest matching).
+/// start, a fixed set of starts is tried and the largest converged radius kept: rings of n and
+/// (n ≥ 3) rings of n−1 plus the hull centroid, on ellipses of 0.5 and 0.75 × the bounding box's
+/// half-extents, at two phases, and a row along the box's longer side (n = 1: the centroid). With
+/// a start, the returned centres are put in the start's order (greedy nearest matching) and a
+/// second solve picks, among packings of radius ≥ (1 − 1e-6) r*, the one nearest the start
+/// (min Σ|c_i − start_i|²): the optimum of Eq 3.13 is often not unique (rotations in a circle,
+/// "rattling" circles that touch nobody), and this keeps strands continuous along the muscle.
 /// @throws Error if n < 1, the contour has non-finite points, or its hull is degenerate (fewer
 /// than 3 vertices or area ≤ 1e-9 × squared diameter).
 CirclePacking packCirclesInContour(const std::vector<Eigen::Vector2d>& contour, int n,

@@ -42,7 +42,7 @@ bool insidePolygon(const std::vector<Eigen::Vector2d>& P, const Eigen::Vector2d&
 
 TEST(ReconStrands2, EqualCirclesInACircleMatchTheClosedForms) {
   const double R = 3.7;
-  const auto C = circle(R, 720, Eigen::Vector2d(1.5, -2.0));
+  const auto C = circle(R, 360, Eigen::Vector2d(1.5, -2.0));
   const double expected[] = {0, R, R / 2, R * (2 * std::sqrt(3.0) - 3), R * (std::sqrt(2.0) - 1)};
   for (int n = 1; n <= 4; ++n) {
     const CirclePacking p = packCirclesInContour(C, n);
@@ -54,11 +54,17 @@ TEST(ReconStrands2, EqualCirclesInACircleMatchTheClosedForms) {
     for (int i = 0; i < n; ++i)
       for (int j = i + 1; j < n; ++j) EXPECT_GE((p.centres[i] - p.centres[j]).norm(), 2 * p.radius - 1e-9);
   }
+  // beyond the brief's three: 5 circles, R / (1 + 1/sin 36°); 7 circles (hexagon + centre), R/3
+  for (const auto& [n, r] : {std::pair<int, double>{5, R / (1 + 1 / std::sin(M_PI / 5))}, {7, R / 3}}) {
+    const CirclePacking p = packCirclesInContour(C, n);
+    std::printf("n = %d: r = %.6f (closed form %.6f), %d solves\n", n, p.radius, r, p.solves);
+    EXPECT_TRUE(near(p.radius, r, 1e-3 * R)) << n;
+  }
   // a warm start is kept in its order
   const CirclePacking p4 = packCirclesInContour(C, 4);
   std::vector<Eigen::Vector2d> rev(p4.centres.rbegin(), p4.centres.rend());
   const CirclePacking q4 = packCirclesInContour(C, 4, &rev);
-  EXPECT_EQ(q4.solves, 1);
+  EXPECT_FALSE(q4.restarted);
   for (int i = 0; i < 4; ++i) EXPECT_LT((q4.centres[i] - rev[i]).norm(), 1e-4 * R);
 }
 
