@@ -13,3 +13,4 @@ strabo_add_test(NAME test_cablepath SOURCES test_cablepath.cpp LIBS strabo_plant
 target_link_libraries(test_cablepath PRIVATE ${Simbody_LIBRARIES})
 target_include_directories(test_cablepath SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 strabo_add_test(NAME test_pulleys SOURCES test_pulleys.cpp LIBS strabo_control)
+strabo_add_test(NAME test_segments SOURCES test_segments.cpp LIBS strabo_control strabo_results)

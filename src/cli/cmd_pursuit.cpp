@@ -30,7 +30,9 @@ int runPursuit(int argc, char** argv) {
   app.add_option("--out", out, "time series CSV")->required();
   app.add_option("--plot", plot, "PNG or SVG figure");
   app.add_option("--summary", summary, "JSON summary (default: stdout)");
-  app.footer("Example:\n  strabo pursuit models/normal_idealized.urdf --amplitude 20 --period 2 --out pursuit.csv --plot pursuit.png");
+  app.footer("Example:\n  strabo pursuit models/normal_idealized_segmented.urdf --amplitude 20 --period 2 --out pursuit.csv --plot pursuit.png\n"
+             "Adds LR_/MR_{posterior,middle,anterior}_stretch columns (segment length over its primary-position\n"
+             "length; with models/normal_idealized.urdf, whose strands are uniform, the three thirds stretch alike).");
   return runApp(app, argc, argv, [&] {
     const Model model = loadModel(margs);
     if (axis != "horizontal" && axis != "vertical") throw Error("--axis must be horizontal or vertical");
@@ -57,7 +59,8 @@ int runPursuit(int argc, char** argv) {
       desired.push_back(traj.orientation(smp.t_s));
       worst = std::max(worst, angleBetweenDeg(smp.q_HG, desired.back()));
     }
-    const CsvTable table = motionTable(model, r.samples, &desired);
+    CsvTable table = motionTable(model, r.samples, &desired);
+    appendThirdsStretch(plant.mechanics(), r.samples, {"LR", "MR"}, table);
     Json j;
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
@@ -66,6 +69,20 @@ int runPursuit(int argc, char** argv) {
     j["axis"] = axis;
     j["max_tracking_error_deg"] = roundTo(worst, 5);
     j["qp"] = {{"solves", ctl.stats().solves}, {"failures", ctl.stats().failures}};
+    // Stretch ratios of the thirds (Wei Fig 5.9; compare Piccirelli et al. 2007).
+    Json thirds = Json::object();
+    for (const std::string m : {"LR", "MR"}) {
+      Json mj = Json::object();
+      for (const std::string part : {"posterior", "middle", "anterior"}) {
+        const std::size_t c = table.column(m + "_" + part + "_stretch");
+        double lo = 1e9, hi = -1e9;
+        for (const auto& row : table.rows) { lo = std::min(lo, row[c]); hi = std::max(hi, row[c]); }
+        mj[part] = {{"min", roundTo(lo, 5)}, {"max", roundTo(hi, 5)}};
+      }
+      mj["segmented"] = model.muscle(m).segment_area.size() == 3;
+      thirds[m] = mj;
+    }
+    j["stretch_ratios"] = thirds;
     writeCsvAtomic(out, table);
     if (!plot.empty()) plotMotion(plot, table, "pursuit " + axis);
     writeOrPrint(summary, j.dump(2) + "\n");

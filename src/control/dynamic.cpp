@@ -33,7 +33,9 @@ struct InnervationController::Impl {
   /// Torque affine in the per-muscle innervation at a moving state.
   void affine(const OrbitPose& pose, const OrbitRates& rates, Eigen::MatrixXd& A, Eigen::Vector3d& b) const {
     Eigen::MatrixXd As;
-    mech.torqueAffine(pose, rates, EvaluationOptions{}, As, b);
+    const std::vector<double> am(a_prev.data(), a_prev.data() + a_prev.size());
+    const std::vector<double> aref = strandsFromMuscles(mech.model(), am);
+    mech.torqueAffine(pose, rates, EvaluationOptions{}, As, b, &aref);
     A.setZero(3, static_cast<Eigen::Index>(mech.model().muscles.size()));
     for (int s = 0; s < mech.strandCount(); ++s) A.col(mech.strandMuscle(s)) += As.col(s);
   }

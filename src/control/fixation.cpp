@@ -20,9 +20,11 @@ namespace {
 
 /// Per-muscle columns of the static torque: torque = A_m a_m + b.
 void muscleAffine(const OrbitMechanics& mech, const OrbitPose& pose, Eigen::MatrixXd& Am,
-                  Eigen::Vector3d& b) {
+                  Eigen::Vector3d& b, const std::vector<double>* a_muscle_ref = nullptr) {
   Eigen::MatrixXd As;
-  mech.staticTorqueAffine(pose, As, b);
+  std::vector<double> a_ref;
+  if (a_muscle_ref) a_ref = strandsFromMuscles(mech.model(), *a_muscle_ref);
+  mech.staticTorqueAffine(pose, As, b, a_muscle_ref ? &a_ref : nullptr);
   const auto& model = mech.model();
   Am.setZero(3, static_cast<Eigen::Index>(model.muscles.size()));
   for (int s = 0; s < mech.strandCount(); ++s) Am.col(mech.strandMuscle(s)) += As.col(s);
@@ -59,9 +61,12 @@ InnerSolution solveAt(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
   sol.pose.pulley_s_mm = mech.equilibratePulleys(q);
   Eigen::MatrixXd A;
   Eigen::Vector3d b;
-  muscleAffine(mech, sol.pose, A, b);
+  // First linearisation at the tonic innervation (exact for uniform strands whatever the point).
+  std::vector<double> a_first;
+  for (const auto& mu : model.muscles) a_first.push_back(mu.strands.front().tonic_innervation);
+  muscleAffine(mech, sol.pose, A, b, &a_first);
   // Scale the torque rows to O(1) so Ipopt's tolerances mean the same for every model.
-  const double scale = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
+  double scale = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
   QpProblem p;
   p.Q = 2.0 * Eigen::MatrixXd::Identity(n, n);
   p.c = Eigen::VectorXd::Zero(n);
@@ -80,6 +85,20 @@ InnerSolution solveAt(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
   }
   sol.lb = p.lb;
   sol.qp = solver.solve(p);
+  // Serial-segment strands: torque is only locally affine in a — re-linearise at the solution
+  // until it stops moving (sequential QP; one pass is exact for uniform strands).
+  for (int it = 0; mech.hasSegments() && sol.qp.converged && it < 30; ++it) {
+    const std::vector<double> aref(sol.qp.x.data(), sol.qp.x.data() + sol.qp.x.size());
+    muscleAffine(mech, sol.pose, A, b, &aref);
+    scale = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
+    p.A = A / scale;
+    p.b = -b / scale;
+    const QpResult prev = sol.qp;
+    const QpResult next = solver.solve(p, &prev.x);
+    if (!next.converged) break;  // keep the last converged linearisation; 'achieved' checks it
+    sol.qp = next;
+    if ((next.x - prev.x).cwiseAbs().maxCoeff() < 1e-10) break;
+  }
   return sol;
 }
 
@@ -169,7 +188,19 @@ std::vector<double> solveTonicInnervation(const OrbitMechanics& mech, double lev
   p.lb = Eigen::VectorXd::Zero(n);
   p.ub = Eigen::VectorXd::Ones(n);
   QpSolver solver;
-  const QpResult r = solver.solve(p);
+  QpResult r = solver.solve(p);
+  for (int it = 0; mech.hasSegments() && r.converged && it < 30; ++it) {
+    const std::vector<double> aref(r.x.data(), r.x.data() + r.x.size());
+    muscleAffine(mech, pose, A, b, &aref);
+    const double sc = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
+    p.A = A / sc;
+    p.b = -b / sc;
+    const QpResult prev = r;
+    const QpResult next = solver.solve(p, &prev.x);
+    if (!next.converged) break;
+    r = next;
+    if ((next.x - prev.x).cwiseAbs().maxCoeff() < 1e-10) break;
+  }
   if (!r.converged || r.constraint_violation > 1e-7)
     throw Error("no tonic innervation holds this model in primary position (Ipopt: " + r.status + ")");
   return std::vector<double>(r.x.data(), r.x.data() + r.x.size());

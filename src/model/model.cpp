@@ -162,6 +162,9 @@ void validateModel(const Model& m) {
     requireNonNegative(m, el, "innervation_gain", mu.innervation_gain);
     if (mu.innervation_gain > 1.0) throw Error(where(m, el) + ": innervation_gain must be in [0, 1]");
     requirePositive(m, el, "passive_factor", mu.passive_factor);
+    for (double c : mu.segment_area)
+      if (!(c > 0 && c <= 1.0) || !std::isfinite(c))
+        throw Error(where(m, el) + ": segment_area values must be in (0, 1]");
     for (const auto& v : mu.via) {
       if (v.is_pulley) {
         if (m.pulleyIndex(v.name) < 0)

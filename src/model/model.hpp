@@ -85,6 +85,10 @@ struct MuscleSpec {
   double innervation_gain = 1.0;
   /// Multiplies the passive force-length curve: > 1 a restriction or fibrosis.
   double passive_factor = 1.0;
+  /// Serial segments of every strand, posterior → anterior, of equal relaxed length: their
+  /// cross-sections relative to the maximal one (empty: one uniform segment). Internal nodes
+  /// are in force balance (plant/muscle_law.hpp, solveSerial).
+  std::vector<double> segment_area;
   std::vector<StrandSpec> strands;
 };
 

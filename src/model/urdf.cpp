@@ -221,7 +221,7 @@ Model readModelFromString(const std::string& xml, const std::string& source,
     } else if (tag == "muscle") {
       r.checkAttributes(el, {"name", "origin_mm", "insertion_mm", "relaxed_length_mm",
                              "tendon_length_mm", "cross_section_mm2", "max_force_gf",
-                             "max_velocity_per_s", "innervation_gain", "passive_factor"});
+                             "max_velocity_per_s", "innervation_gain", "passive_factor", "segment_area"});
       MuscleSpec mu;
       mu.name = r.str(el, "name");
       if (!isMuscleName(mu.name))
@@ -236,6 +236,17 @@ Model readModelFromString(const std::string& xml, const std::string& source,
       mu.max_velocity_L0_per_s = r.num(el, "max_velocity_per_s");
       mu.innervation_gain = r.num(el, "innervation_gain", false, 1.0);
       mu.passive_factor = r.num(el, "passive_factor", false, 1.0);
+      if (el->Attribute("segment_area")) {
+        std::istringstream is(r.str(el, "segment_area"));
+        std::string tok;
+        while (is >> tok) {
+          char* end = nullptr;
+          const double c = std::strtod(tok.c_str(), &end);
+          if (*end != '\0' || !std::isfinite(c))
+            r.fail(Reader::label(el), "segment_area must be a list of numbers, got '" + tok + "'");
+          mu.segment_area.push_back(c);
+        }
+      }
       for (const TiXmlElement* c = el->FirstChildElement(); c; c = c->NextSiblingElement()) {
         const std::string ctag = c->Value();
         if (ctag == "via") {
@@ -359,6 +370,12 @@ std::string writeModelToString(const Model& m) {
       << fmt(mu.max_velocity_L0_per_s) << "\""
       << (mu.innervation_gain != 1.0 ? " innervation_gain=\"" + fmt(mu.innervation_gain) + "\"" : std::string())
       << (mu.passive_factor != 1.0 ? " passive_factor=\"" + fmt(mu.passive_factor) + "\"" : std::string())
+      << [&] {
+           if (mu.segment_area.empty()) return std::string();
+           std::string v;
+           for (double c : mu.segment_area) v += (v.empty() ? "" : " ") + fmt(c);
+           return " segment_area=\"" + v + "\"";
+         }()
       << ">\n";
     for (const auto& v : mu.via) {
       if (v.is_pulley) o << "      <via pulley=\"" << v.name << "\"/>\n";

@@ -20,6 +20,12 @@ OrbitMechanics::OrbitMechanics(Model model) : model_(std::move(model)) {
     }
 }
 
+bool OrbitMechanics::hasSegments() const {
+  for (const auto& mu : model_.muscles)
+    if (mu.segment_area.size() > 1) return true;
+  return false;
+}
+
 Eigen::Vector3d OrbitMechanics::pulleyPosition(int i, double s) const {
   const auto& p = model_.pulleys[static_cast<std::size_t>(i)];
   return p.position_mm + s * p.axis;
@@ -114,6 +120,14 @@ OrbitEvaluation OrbitMechanics::evaluate(const OrbitPose& pose, const OrbitRates
     for (const auto& s : mu.strands) {
       const double Fmax = s.area_fraction * mu.max_force_mN;
       const double ai = mu.innervation_gain * a[strand++];
+      if (mu.segment_area.size() > 1) {
+        const auto ser = muscle_law::solveSerial(law, mu.segment_area, ai, fv, mu.passive_factor, st.strain);
+        st.active_mN += Fmax * ser.active;
+        st.passive_mN += Fmax * (ser.tension - ser.active);
+        energy += Fmax * mu.relaxed_length_mm * ser.energy;
+        if (st.segment_strain.empty()) st.segment_strain = ser.strain;
+        continue;
+      }
       st.active_mN += Fmax * ai * fl * fv;
       st.passive_mN += Fmax * mu.passive_factor * fp;
       energy += Fmax * mu.relaxed_length_mm * (ai * Ifl + mu.passive_factor * Ifp);
@@ -219,15 +233,15 @@ std::vector<double> OrbitMechanics::equilibratePulleys(const Eigen::Quaterniond&
 }
 
 void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A,
-                                        Eigen::Vector3d& b) const {
+                                        Eigen::Vector3d& b, const std::vector<double>* a_ref) const {
   OrbitRates rates;
   rates.pulley_v_mm_s.assign(model_.pulleys.size(), 0.0);
-  torqueAffine(pose, rates, EvaluationOptions{false, false, false}, A, b);
+  torqueAffine(pose, rates, EvaluationOptions{false, false, false}, A, b, a_ref);
 }
 
 void OrbitMechanics::torqueAffine(const OrbitPose& pose, const OrbitRates& rates,
                                   const EvaluationOptions& opt, Eigen::MatrixXd& A,
-                                  Eigen::Vector3d& b) const {
+                                  Eigen::Vector3d& b, const std::vector<double>* a_ref) const {
   const auto st = paths(pose, &rates);
   A.setZero(3, strand_count_);
   b.setZero();
@@ -242,6 +256,15 @@ void OrbitMechanics::torqueAffine(const OrbitPose& pose, const OrbitRates& rates
     const double fv = opt.force_velocity ? muscle_law::forceVelocity(law, vn) : 1.0;
     for (const auto& s : mu.strands) {
       const double Fmax = s.area_fraction * mu.max_force_mN;
+      if (mu.segment_area.size() > 1) {
+        // Serial segments: tension is not affine in a; linearise at the reference innervation.
+        const double aref = a_ref && static_cast<std::size_t>(strand) < a_ref->size() ? (*a_ref)[static_cast<std::size_t>(strand)] : 0.0;
+        const double g = mu.innervation_gain;
+        const auto ser = muscle_law::solveSerial(law, mu.segment_area, g * aref, fv, mu.passive_factor, st[m].strain);
+        A.col(strand++) = g * Fmax * ser.dtension_da * arm;
+        b += Fmax * (ser.tension - ser.dtension_da * g * aref) * arm;
+        continue;
+      }
       A.col(strand++) = mu.innervation_gain * Fmax * fl * fv * arm;
       b += mu.passive_factor * Fmax * fp * arm;
     }

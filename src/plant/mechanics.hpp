@@ -33,7 +33,8 @@ struct MusclePathState {
   double path_length_mm = 0;
   double path_rate_mm_s = 0;
   double muscle_length_mm = 0;  ///< path minus tendon
-  double strain = 0;            ///< muscle_length / L0 - 1
+  double strain = 0;            ///< muscle_length / L0 - 1 (mean over segments)
+  std::vector<double> segment_strain;  ///< per serial segment (first strand), if segmented
   double tension_mN = 0;        ///< sum of its strands' forces
   double active_mN = 0;         ///< active part (a·f_l·f_v) summed over strands
   double passive_mN = 0;        ///< passive part summed over strands
@@ -89,12 +90,17 @@ class OrbitMechanics {
   /// Torque on the globe per unit innervation of each strand at a static pose (f_v = 1),
   /// and the innervation-independent remainder (passive strands + restraint):
   /// torque(a) = A·a + b. Pulleys must already be in equilibrium in `pose`.
-  void staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A, Eigen::Vector3d& b) const;
+  /// For strands with serial segments the tension is not affine in a: the map is the
+  /// linearisation at `a_ref` (per strand; nullptr = 0), exact for uniform strands.
+  void staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A, Eigen::Vector3d& b,
+                          const std::vector<double>* a_ref = nullptr) const;
 
   /// The same at a moving state: torque(a) = A·a + b with force-velocity evaluated at `rates`
   /// and the restraint's damping included (as switched in `options`).
   void torqueAffine(const OrbitPose& pose, const OrbitRates& rates, const EvaluationOptions& options,
-                    Eigen::MatrixXd& A, Eigen::Vector3d& b) const;
+                    Eigen::MatrixXd& A, Eigen::Vector3d& b, const std::vector<double>* a_ref = nullptr) const;
+  /// True if any muscle has serial segments (its torque is then only locally affine in a).
+  bool hasSegments() const;
 
  private:
   double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q) const;

@@ -53,4 +53,127 @@ double forceVelocity(const MuscleLawSpec& L, double v) {
   return E - (E - 1.0) * std::exp(-c * v);
 }
 
+namespace {
+double passiveSlope(const MuscleLawSpec& L, double e) {
+  const double x = e - L.passive_slack_strain;
+  if (x <= 0) return 0.0;
+  double d = -std::expm1(-x / L.passive_toe_strain);  // 1 - e^{-x/t}
+  const double y = x - L.leash_strain;
+  if (y > 0) d += std::expm1(L.leash_exponent * y);
+  return L.passive_slope * d;
+}
+double activeSlope(const MuscleLawSpec& L, double e) {
+  const double w = L.active_width, x = (e - L.active_peak_strain) / w;
+  return -2.0 * x / w * std::exp(-x * x);
+}
+/// Normalised segment force c·(a·fv·f_l + pf·f_p) and its slope in e.
+void segmentForce(const MuscleLawSpec& L, double c, double a, double fv, double pf, double e, double& F, double& dF) {
+  F = c * (a * fv * activeForceLength(L, e) + pf * passiveForceLength(L, e));
+  dF = c * (a * fv * activeSlope(L, e) + pf * passiveSlope(L, e));
+}
+constexpr double kEmin = -0.95, kEmax = 1.5;
+/// Strain in [kEmin, kEmax] at which the segment carries tension t: safeguarded Newton on the
+/// bracket (the segment force rises with length over the physiological range; where the active
+/// curve's descent outweighs the passive rise, the root found is one of the branch's).
+double strainForTension(const MuscleLawSpec& L, double c, double a, double fv, double pf, double t, double guess) {
+  double lo = kEmin, hi = kEmax, F, dF;
+  segmentForce(L, c, a, fv, pf, lo, F, dF);
+  if (F >= t) return lo;
+  // Bracket on the ascending branch: the first coarse step where the force reaches t (the
+  // active curve falls again beyond its peak, so the upper end alone proves nothing).
+  const double step = 0.1;
+  bool found = false;
+  for (double e = lo + step; e <= kEmax + 1e-12; e += step) {
+    segmentForce(L, c, a, fv, pf, e, F, dF);
+    if (F >= t) { hi = e; found = true; break; }
+    lo = e;
+  }
+  if (!found) return kEmax;
+  double e = (guess > lo && guess < hi) ? guess : 0.5 * (lo + hi);
+  for (int it = 0; it < 80; ++it) {
+    segmentForce(L, c, a, fv, pf, e, F, dF);
+    if (std::abs(F - t) < 1e-14) break;
+    if (F > t) hi = e; else lo = e;
+    double en = dF > 0 ? e - (F - t) / dF : 0.5 * (lo + hi);
+    if (!(en > lo && en < hi)) en = 0.5 * (lo + hi);
+    if (std::abs(en - e) < 1e-14 || hi - lo < 1e-14) { e = en; break; }
+    e = en;
+  }
+  return e;
+}
+}  // namespace
+
+SerialSolution solveSerial(const MuscleLawSpec& L, const std::vector<double>& area, double a, double fv,
+                           double pf, double mean_strain) {
+  const std::size_t K = area.size();
+  SerialSolution s;
+  s.strain.assign(K, mean_strain);
+  double F, dF;
+  // Mean strain as a function of tension, and its derivative Σ(1/F'_k)/K.
+  auto meanAt = [&](double t, double& dmean) {
+    double m = 0;
+    dmean = 0;
+    for (std::size_t k = 0; k < K; ++k) {
+      s.strain[k] = strainForTension(L, area[k], a, fv, pf, t, s.strain[k]);
+      segmentForce(L, area[k], a, fv, pf, s.strain[k], F, dF);
+      m += s.strain[k];
+      dmean += 1.0 / std::max(dF, 1e-12);
+    }
+    dmean /= static_cast<double>(K);
+    return m / static_cast<double>(K);
+  };
+  // Tension bracket: up to the largest force any segment reaches on the strain range (the
+  // active curve peaks inside it).
+  double lo = 0, hi = 0;
+  for (std::size_t k = 0; k < K; ++k)
+    for (int i = 0; i <= 48; ++i) {
+      segmentForce(L, area[k], a, fv, pf, kEmin + (kEmax - kEmin) * i / 48.0, F, dF);
+      hi = std::max(hi, F);
+    }
+  // Start from the uniform strand's tension at this mean strain.
+  double t = std::clamp(area[0] * (a * fv * activeForceLength(L, mean_strain) + pf * passiveForceLength(L, mean_strain)), lo, hi);
+  for (int it = 0; it < 100; ++it) {
+    double dm;
+    const double m = meanAt(t, dm);
+    const double r = m - mean_strain;
+    if (std::abs(r) < 1e-13) break;
+    if (r > 0) hi = t; else lo = t;
+    double tn = dm > 0 ? t - r / dm : 0.5 * (lo + hi);
+    if (!(tn > lo && tn < hi)) tn = 0.5 * (lo + hi);
+    if (std::abs(tn - t) < 1e-15 * std::max(1.0, hi) || hi - lo < 1e-14) { t = tn; break; }
+    t = tn;
+  }
+  double dm;
+  const double achieved = meanAt(t, dm);
+  if (std::abs(achieved - mean_strain) > 1e-9) {
+    // Slack strand (no tension at any distribution, e.g. a = 0 below the passive slack):
+    // the segments share the length uniformly; the force appears only once a > 0, and its
+    // rate is the tension of the purely active series (a = 1, no passive force).
+    s.strain.assign(K, mean_strain);
+    s.tension = 0;
+    for (std::size_t k = 0; k < K; ++k)
+      s.energy += area[k] * (a * activeForceLengthIntegral(L, mean_strain) + pf * passiveForceLengthIntegral(L, mean_strain)) /
+                  static_cast<double>(K);
+    double cmin = area[0];
+    for (double c : area) cmin = std::min(cmin, c);
+    s.dtension_da = (a == 1.0 && pf == 0.0) ? cmin * fv * activeForceLength(L, mean_strain)  // no re-entry
+                                            : solveSerial(L, area, 1.0, fv, 0.0, mean_strain).tension;
+    s.active = 0;
+    return s;
+  }
+  s.tension = t;
+  double num = 0, den = 0;
+  for (std::size_t k = 0; k < K; ++k) {
+    segmentForce(L, area[k], a, fv, pf, s.strain[k], F, dF);
+    const double slope = std::max(dF, 1e-12);
+    num += fv * activeForceLength(L, s.strain[k]) * area[k] / slope;
+    den += 1.0 / slope;
+    s.energy += area[k] * (a * activeForceLengthIntegral(L, s.strain[k]) + pf * passiveForceLengthIntegral(L, s.strain[k])) /
+                static_cast<double>(K);
+  }
+  s.dtension_da = num / den;
+  s.active = area[0] * a * fv * activeForceLength(L, s.strain[0]);
+  return s;
+}
+
 }  // namespace strabo::muscle_law

@@ -20,4 +20,19 @@ double passiveForceLengthIntegral(const MuscleLawSpec& law, double strain);
 /// (f_v -> eccentric_max). f_v(0) = 1 and the curve is C1 at 0.
 double forceVelocity(const MuscleLawSpec& law, double v_norm);
 
+/// A strand of K serial segments of equal relaxed length L0/K and relative cross-sections c_k
+/// (posterior → anterior), with massless internal nodes in force balance: every segment carries
+/// the same tension. Segments share the strand's normalised velocity (uniform strain rate).
+struct SerialSolution {
+  double tension = 0;   ///< T / Fmax
+  double active = 0;    ///< active part of T / Fmax (as seen in the first segment)
+  double dtension_da = 0;  ///< ∂(T/Fmax)/∂a at fixed length
+  double energy = 0;    ///< W / (Fmax·L0) with f_v = 1 (series springs: dW/dl = T)
+  std::vector<double> strain;  ///< per segment
+};
+/// @param mean_strain strand length / L0 − 1; a innervation (after any gain); fv the force–
+/// velocity factor; passive_factor the passive multiplier.
+SerialSolution solveSerial(const MuscleLawSpec& law, const std::vector<double>& area, double a,
+                           double fv, double passive_factor, double mean_strain);
+
 }  // namespace strabo::muscle_law

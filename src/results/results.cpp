@@ -1,5 +1,8 @@
 #include "results/results.hpp"
 
+#include <array>
+
+#include "core/error.hpp"
 #include "core/rotation.hpp"
 #include "core/units.hpp"
 
@@ -132,6 +135,49 @@ CsvTable motionTable(const Model& model, const std::vector<TrajectorySample>& sa
     }
   }
   return t;
+}
+
+namespace {
+/// Lengths of the three thirds (mm) of muscle m at an evaluation.
+std::array<double, 3> thirds(const MuscleSpec& mu, const MusclePathState& st) {
+  std::array<double, 3> out{};
+  if (st.segment_strain.size() == 3) {
+    for (int k = 0; k < 3; ++k) out[static_cast<std::size_t>(k)] = mu.relaxed_length_mm / 3 * (1 + st.segment_strain[static_cast<std::size_t>(k)]);
+  } else {
+    out.fill(st.muscle_length_mm / 3);
+  }
+  return out;
+}
+}  // namespace
+
+void appendThirdsStretch(const OrbitMechanics& mech, const std::vector<TrajectorySample>& samples,
+                         const std::vector<std::string>& names, CsvTable& table) {
+  const auto& model = mech.model();
+  OrbitPose p0;
+  p0.pulley_s_mm = mech.equilibratePulleys(p0.q_HG);
+  const OrbitEvaluation ref = staticEvaluation(mech, p0, model.tonicInnervation());
+  std::vector<std::size_t> idx;
+  for (const auto& n : names) {
+    std::size_t m = 0;
+    while (m < model.muscles.size() && model.muscles[m].name != n) ++m;
+    if (m == model.muscles.size()) throw Error("no muscle '" + n + "' for the stretch ratios");
+    idx.push_back(m);
+    for (const char* part : {"_posterior_stretch", "_middle_stretch", "_anterior_stretch"}) table.columns.push_back(n + part);
+  }
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto& smp = samples[i];
+    OrbitPose pose;
+    pose.q_HG = smp.q_HG;
+    pose.pulley_s_mm = smp.pulley_s_mm;
+    OrbitRates rates;
+    rates.w_HG_H = smp.w_HG_H;
+    rates.pulley_v_mm_s = smp.pulley_v_mm_s;
+    const OrbitEvaluation ev = mech.evaluate(pose, rates, smp.innervation);
+    for (std::size_t m : idx) {
+      const auto now = thirds(model.muscles[m], ev.muscles[m]), base = thirds(model.muscles[m], ref.muscles[m]);
+      for (int k = 0; k < 3; ++k) table.rows[i].push_back(now[static_cast<std::size_t>(k)] / base[static_cast<std::size_t>(k)]);
+    }
+  }
 }
 
 }  // namespace strabo

@@ -42,4 +42,12 @@ CsvTable trajectoryTable(const Model& model, const std::vector<TrajectorySample>
 CsvTable motionTable(const Model& model, const std::vector<TrajectorySample>& samples,
                      const std::vector<Eigen::Quaterniond>* desired = nullptr);
 
+/// Stretch of the posterior, middle and anterior thirds of each named muscle over a run:
+/// columns <M>_posterior_stretch, <M>_middle_stretch, <M>_anterior_stretch (segment length
+/// over its length in primary position at tonic innervation). For a muscle without serial
+/// segments the three thirds stretch alike (its mean stretch). Appended to `table`, whose rows
+/// must be the samples'.
+void appendThirdsStretch(const OrbitMechanics& mech, const std::vector<TrajectorySample>& samples,
+                         const std::vector<std::string>& muscles, CsvTable& table);
+
 }  // namespace strabo
