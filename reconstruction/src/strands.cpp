@@ -28,6 +28,36 @@ double closestT(const BSplineCurve& c, const Eigen::Vector3d& p, double t) {
   return t;
 }
 
+/// Least-squares open cubic B-spline through points X (chord-length start, 5 rounds of
+/// closest-parameter refinement); rms is the fit's RMS distance.
+BSplineCurve fitOpenCurve(const std::vector<Eigen::Vector3d>& X, int n_control, double& rms) {
+  const int N = static_cast<int>(X.size());
+  std::vector<double> t(N, 0.0);
+  for (int j = 1; j < N; ++j) t[j] = t[j - 1] + (X[j] - X[j - 1]).norm();
+  if (t.back() > 0)
+    for (auto& x : t) x /= t.back();
+  else
+    for (int j = 0; j < N; ++j) t[j] = double(j) / (N - 1);
+  BSplineCurve curve(std::vector<Eigen::Vector3d>(n_control, X.front()), false);
+  for (int round = 0; round < 6; ++round) {
+    Eigen::MatrixXd A(N, n_control), B(N, 3);
+    for (int j = 0; j < N; ++j) {
+      A.row(j) = curve.basisRow(t[j]);
+      B.row(j) = X[j].transpose();
+    }
+    const Eigen::MatrixXd P = A.colPivHouseholderQr().solve(B);
+    std::vector<Eigen::Vector3d> cp(n_control);
+    for (int k = 0; k < n_control; ++k) cp[k] = P.row(k).transpose();
+    curve.setControlPoints(cp);
+    if (round < 5)
+      for (int j = 1; j + 1 < N; ++j) t[j] = closestT(curve, X[j], t[j]);
+  }
+  double ss = 0;
+  for (int j = 0; j < N; ++j) ss += (curve.evaluate(closestT(curve, X[j], t[j])) - X[j]).squaredNorm();
+  rms = std::sqrt(ss / N);
+  return curve;
+}
+
 }  // namespace
 
 SurfaceStrands strandsOnSurface(const BSplineSurface& s, int n_strands, int n_control, int samples) {
@@ -41,29 +71,10 @@ SurfaceStrands strandsOnSurface(const BSplineSurface& s, int n_strands, int n_co
     const double u = double(i) / n_strands;
     std::vector<Eigen::Vector3d> X(samples);
     for (int j = 0; j < samples; ++j) X[j] = s.evaluate(u, double(j) / (samples - 1));
-    // chord-length start
-    std::vector<double> t(samples, 0.0);
-    for (int j = 1; j < samples; ++j) t[j] = t[j - 1] + (X[j] - X[j - 1]).norm();
-    for (auto& x : t) x /= t.back();
-    BSplineCurve curve(std::vector<Eigen::Vector3d>(n_control, X.front()), false);
-    for (int round = 0; round < 6; ++round) {
-      Eigen::MatrixXd A(samples, n_control), B(samples, 3);
-      for (int j = 0; j < samples; ++j) {
-        A.row(j) = curve.basisRow(t[j]);
-        B.row(j) = X[j].transpose();
-      }
-      const Eigen::MatrixXd P = A.colPivHouseholderQr().solve(B);
-      std::vector<Eigen::Vector3d> cp(n_control);
-      for (int k = 0; k < n_control; ++k) cp[k] = P.row(k).transpose();
-      curve.setControlPoints(cp);
-      if (round < 5)
-        for (int j = 1; j + 1 < samples; ++j) t[j] = closestT(curve, X[j], t[j]);
-    }
-    double ss = 0;
-    for (int j = 0; j < samples; ++j) ss += (curve.evaluate(closestT(curve, X[j], t[j])) - X[j]).squaredNorm();
-    out.rms_mm.push_back(std::sqrt(ss / samples));
-    ss_all += ss, n_all += samples;
-    out.curves.push_back(std::move(curve));
+    double rms = 0;
+    out.curves.push_back(fitOpenCurve(X, n_control, rms));
+    out.rms_mm.push_back(rms);
+    ss_all += rms * rms * samples, n_all += samples;
   }
   out.rms_all_mm = std::sqrt(ss_all / n_all);
   return out;
@@ -409,33 +420,6 @@ CirclePacking pack(Packer& packer, const ConvexContour& c, int n, const std::vec
 }
 
 /// Open cubic B-spline fit to ordered points (the same procedure as Method One).
-BSplineCurve fitOpenCurve(const std::vector<Eigen::Vector3d>& X, int n_control, double& rms) {
-  const int N = static_cast<int>(X.size());
-  std::vector<double> t(N, 0.0);
-  for (int j = 1; j < N; ++j) t[j] = t[j - 1] + (X[j] - X[j - 1]).norm();
-  if (t.back() > 0)
-    for (auto& x : t) x /= t.back();
-  else
-    for (int j = 0; j < N; ++j) t[j] = double(j) / (N - 1);
-  BSplineCurve curve(std::vector<Eigen::Vector3d>(n_control, X.front()), false);
-  for (int round = 0; round < 6; ++round) {
-    Eigen::MatrixXd A(N, n_control), B(N, 3);
-    for (int j = 0; j < N; ++j) {
-      A.row(j) = curve.basisRow(t[j]);
-      B.row(j) = X[j].transpose();
-    }
-    const Eigen::MatrixXd P = A.colPivHouseholderQr().solve(B);
-    std::vector<Eigen::Vector3d> cp(n_control);
-    for (int k = 0; k < n_control; ++k) cp[k] = P.row(k).transpose();
-    curve.setControlPoints(cp);
-    if (round < 5)
-      for (int j = 1; j + 1 < N; ++j) t[j] = closestT(curve, X[j], t[j]);
-  }
-  double ss = 0;
-  for (int j = 0; j < N; ++j) ss += (curve.evaluate(closestT(curve, X[j], t[j])) - X[j]).squaredNorm();
-  rms = std::sqrt(ss / N);
-  return curve;
-}
 
 Eigen::Vector3d ringCentroid(const BSplineSurface& s, double v, int n_around) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
