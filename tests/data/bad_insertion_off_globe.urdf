@@ -32,17 +32,17 @@
        behind the globe centre, 13 mm off the antero-posterior axis). The axis of each is the
        muscle's tangent at the pulley in primary position, d ∝ û(next) - û(origin)
        (modeling-notes.md; checked by tests/test_model_files.cpp to 0.5°).
-       Pulley mass 1 mg and damping 0.002 N·s/m: CHOSEN. The idealized pulley is massless in
+       Pulley mass 1 mg and damping 0.0005 N·s/m: CHOSEN. The idealized pulley is massless in
        Wei's model; a Simbody Slider needs a mass. With these values the ring settles in
-       ~1 ms (m/c = 0.5 ms), far faster than a saccade, and holds < 0.001 % of the globe's
-       energy; tests/test_plant.cpp checks the pulleys track their static equilibrium.
+       ~2 ms (m/c = 2 ms), far faster than a saccade; tests/test_mechanics.cpp checks that
+       10x lighter, 10x less damped pulleys change a movement by < 0.02°.
        The limits are required by URDF for prismatic joints; strabo does not use them. -->
   <joint name="pulley_LR" type="prismatic">
     <parent link="head"/><child link="pulley_LR"/>
     <origin xyz="0.013 -0.006 0.0003" rpy="0 0 0"/>
     <axis xyz="0.32460 0.94583 0.00659"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.002"/>
+    <dynamics damping="0.0005"/>
   </joint>
   <link name="pulley_LR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -51,7 +51,7 @@
     <origin xyz="-0.013 -0.006 0.0001" rpy="0 0 0"/>
     <axis xyz="0.12567 0.99184 -0.02150"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.002"/>
+    <dynamics damping="0.0005"/>
   </joint>
   <link name="pulley_MR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -60,7 +60,7 @@
     <origin xyz="-0.0045 -0.006 0.013" rpy="0 0 0"/>
     <axis xyz="0.40058 0.90829 0.12062"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.002"/>
+    <dynamics damping="0.0005"/>
   </joint>
   <link name="pulley_SR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -69,7 +69,7 @@
     <origin xyz="-0.0045 -0.006 -0.013" rpy="0 0 0"/>
     <axis xyz="0.41623 0.89946 -0.13315"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.002"/>
+    <dynamics damping="0.0005"/>
   </joint>
   <link name="pulley_IR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -79,10 +79,13 @@
            Stiffness 0.5 g/deg at the globe surface [Wei §5.3.1 after Robinson 1981]
            (compare 0.45 gf/deg orbital tissue, Sklavos et al. 2005; 1.05/0.94 g/deg total
            horizontal restraint incl. muscles, Collins et al. 1981).
-           Time constant 0.224 s, i.e. damping = stiffness x 0.224 s: CHOSEN as the long time
-           constant of the classic two-time-constant plant (224 ms, Harris & Wolpert 1998
-           parameters; Robinson's T1 ~ 0.15-0.25 s; orbit_data.md §5). -->
-      <restraint stiffness_gf_per_deg="0.5" time_constant_s="0.224"/>
+           Time constant 0.013 s, i.e. damping = stiffness x 0.013 s: CHOSEN as the short time
+           constant of the classic two-time-constant plant (13 ms, Harris & Wolpert 1998
+           parameters; Robinson's T2 ~ 0.01 s; orbit_data.md §5). The long time constant
+           (~0.2 s) emerges from the muscles' force-velocity relation (step response:
+           examples/step_response.cpp); a 0.224 s orbital element would need ~45 gf of extra
+           agonist force at 400°/s and caps saccades near 280°/s. -->
+      <restraint stiffness_gf_per_deg="0.5" time_constant_s="0.013"/>
     </globe>
 
     <!-- One Hill-type law for all muscles, scaled by each muscle's strength (the Orbit/SEE++
@@ -95,18 +98,17 @@
            length in 50° abduction gives ~60 gf (Collins et al. 1981: 59.1 gf, range 48-103).
          passive_slope 0.42 Fmax per unit strain, toe 0.01: CHOSEN so the static antagonist
            tension follows Collins et al. 1975's parabolic locus: ~10-12 gf from primary to 30°
-           into the off direction (their minimum 8-12 gf ~15° off), ~17 gf at 45° off, which with
-           the 0.5 g/deg restraint makes the agonist ~32-40 gf at 45-50° (their ~40 gf).
-         leash_strain 0.30 above slack, leash_exponent 20: CHOSEN; Orbit/SEE++ steepen the
-           elastic curve beyond ~40 % stretch ("leash"); placed beyond ±45° of gaze so that the
-           Collins locus inside ±45° is not distorted.
+           into the off direction (their minimum 8-12 gf ~15° off), rising beyond (the leash).
+         leash_strain 0.20 above slack (strain 0.37), leash_exponent 15: Orbit/SEE++ steepen
+           the elastic curve beyond ~40 % stretch of L0 (the "leash") [R, SEE++ manual]; the
+           exponent is CHOSEN so the LR reaches ~38 gf at 45° abduction (Collins 1975: ~40 g).
            The Orbit 1.8 closed-form curves Wei used were not obtainable (orbit_data.md §8);
            tests/test_physiology.cpp checks both Collins data sets.
          hill_a 0.25: Hill's a/F0 (Hill 1938), the classic value; CHOSEN for the shortening branch.
          eccentric_max 1.5: lengthening force plateau (Katz 1939 ~1.5-1.8 F0); CHOSEN. -->
     <muscle_law active_peak_strain="0.45" active_width="0.6" passive_slack_strain="0.17"
                 passive_slope="0.42" passive_toe_strain="0.01"
-                leash_strain="0.3" leash_exponent="20" hill_a="0.25" eccentric_max="1.5"/>
+                leash_strain="0.2" leash_exponent="15" hill_a="0.25" eccentric_max="1.5"/>
 
     <pulley name="pulley_LR" joint="pulley_LR" kind="idealized"/>
     <pulley name="pulley_MR" joint="pulley_MR" kind="idealized"/>
@@ -123,8 +125,9 @@
          cross_section_mm2: maximal cross-section [MRI] (larger of the two planes measured);
          SR: the study gives only the SR+levator complex, so SR = 0.80 x LR (CHOSEN, from the
          relative strength); IO: not measured, 0.38 x LR (CHOSEN likewise).
-         max_velocity_per_s: unloaded shortening velocity in L0/s [UPAT] (chosen there so the
-         peak saccadic velocity can reach 900°/s).
+         max_velocity_per_s: unloaded shortening velocity, the same 188 mm/s for every muscle
+         [UPAT: v_max in optimal fibre lengths/s chosen so that v_max·l_opt = 15.7 rad/s x 12 mm,
+         a 900°/s peak; e.g. LR 3.8483 x 48.98 mm], expressed here per relaxed length L0 [X].
          Strands: each rectus has a global (GL) and an orbital (OL) layer strand of equal
          cross-section (radius 1/sqrt 2 of the muscle's), innervated equally in the idealized
          model [Wei §5.4]. tonic_innervation: the primary-position set computed by
@@ -133,28 +136,28 @@
          Collins et al. 1975) that balances the globe in primary position. -->
     <muscle name="LR" origin_mm="-13 -34 -1" insertion_mm="12 8 0"
             relaxed_length_mm="36.2" tendon_length_mm="8.7" cross_section_mm2="32.3"
-            max_force_gf="150" max_velocity_per_s="3.8483">
+            max_force_gf="150" max_velocity_per_s="5.207">
       <via pulley="pulley_LR"/>
       <strand name="GL" area_fraction="0.5" tonic_innervation="0.0847"/>
       <strand name="OL" area_fraction="0.5" tonic_innervation="0.0847"/>
     </muscle>
     <muscle name="MR" origin_mm="-17 -30 1" insertion_mm="-9.1628 8.3993 0"
             relaxed_length_mm="31.0" tendon_length_mm="4.0" cross_section_mm2="25.5"
-            max_force_gf="156" max_velocity_per_s="4.6155">
+            max_force_gf="156" max_velocity_per_s="6.081">
       <via pulley="pulley_MR"/>
       <strand name="GL" area_fraction="0.5" tonic_innervation="0.075207"/>
       <strand name="OL" area_fraction="0.5" tonic_innervation="0.075207"/>
     </muscle>
     <muscle name="SR" origin_mm="-15 -31.8 3.6" insertion_mm="1.501 6.3042 10.607"
             relaxed_length_mm="32.4" tendon_length_mm="5.7" cross_section_mm2="25.84"
-            max_force_gf="120" max_velocity_per_s="4.2009">
+            max_force_gf="120" max_velocity_per_s="5.818">
       <via pulley="pulley_SR"/>
       <strand name="GL" area_fraction="0.5" tonic_innervation="0.082554"/>
       <strand name="OL" area_fraction="0.5" tonic_innervation="0.082554"/>
     </muscle>
     <muscle name="IR" origin_mm="-17 -31.8 -2.4" insertion_mm="1.5061 7.0284 -10.1409"
             relaxed_length_mm="34.4" tendon_length_mm="5.4" cross_section_mm2="29.5"
-            max_force_gf="141" max_velocity_per_s="4.1437">
+            max_force_gf="141" max_velocity_per_s="5.48">
       <via pulley="pulley_IR"/>
       <strand name="GL" area_fraction="0.5" tonic_innervation="0.074884"/>
       <strand name="OL" area_fraction="0.5" tonic_innervation="0.074884"/>
@@ -163,7 +166,7 @@
          tendon over the globe. -->
     <muscle name="SO" origin_mm="-18 -31.5 5" insertion_mm="2.3285 -3.341 11.744"
             relaxed_length_mm="36.0" tendon_length_mm="20.0" cross_section_mm2="10.5"
-            max_force_gf="61.5" max_velocity_per_s="4.7648">
+            max_force_gf="61.5" max_velocity_per_s="5.236">
       <via name="trochlea" position_mm="-15.3 8 11.8"/>
       <strand area_fraction="1" tonic_innervation="0.065937"/>
     </muscle>
@@ -172,7 +175,7 @@
          for the other muscles): taken as published. -->
     <muscle name="IO" origin_mm="-13 8 -15.5" insertion_mm="9.3232 -7.0937 -4.1549"
             relaxed_length_mm="28.0" tendon_length_mm="1.0" cross_section_mm2="12.27"
-            max_force_gf="57" max_velocity_per_s="4.5863">
+            max_force_gf="57" max_velocity_per_s="6.732">
       <strand area_fraction="1" tonic_innervation="0.091525"/>
     </muscle>
   </strabo>
