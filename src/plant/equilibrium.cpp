@@ -9,17 +9,6 @@
 
 namespace strabo {
 
-Eigen::Vector3d staticGlobeTorque(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
-                                  const std::vector<double>& a, std::vector<double>* pulley_s) {
-  OrbitPose pose;
-  pose.q_HG = q;
-  pose.pulley_s_mm = mech.equilibratePulleys(q, pulley_s ? *pulley_s : std::vector<double>{});
-  if (pulley_s) *pulley_s = pose.pulley_s_mm;
-  OrbitRates rates;
-  rates.pulley_v_mm_s.assign(pose.pulley_s_mm.size(), 0.0);
-  return mech.evaluate(pose, rates, a, EvaluationOptions{false, false, false}).globe_torque_H_mNmm;
-}
-
 namespace {
 struct StaticEval {
   Eigen::Vector3d tau;
@@ -37,6 +26,13 @@ StaticEval evalStatic(const OrbitMechanics& mech, const Eigen::Quaterniond& q, c
   return {ev.globe_torque_H_mNmm, ev.potential_energy_uJ, pose.pulley_s_mm};
 }
 }  // namespace
+
+Eigen::Vector3d staticGlobeTorque(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
+                                  const std::vector<double>& a, std::vector<double>* pulley_s) {
+  StaticEval e = evalStatic(mech, q, a, pulley_s ? *pulley_s : std::vector<double>{});
+  if (pulley_s) *pulley_s = std::move(e.s);
+  return e.tau;
+}
 
 EquilibriumResult solveEquilibrium(const OrbitMechanics& mech, const std::vector<double>& a,
                                    const EquilibriumOptions& opt) {
