@@ -169,3 +169,33 @@ TEST(Cli, HessWritesTheDocumentedFields) {
   fs::remove(out);
   fs::remove(svg);
 }
+
+TEST(Cli, DeriveModelWritesAModelEveryCommandReadsAndRejectsBadOptions) {
+  // derive-model --pulleys physiological writes a URDF that reads back physiological; the
+  // pulleys command reports suspensions, couplings and bands; bad options exit non-zero and
+  // write nothing.
+  const fs::path m = tmp("phys.urdf"), p = tmp("pulleys.json");
+  ASSERT_EQ(run("derive-model " + kModel + " --pulleys physiological --set suspension_length_mm=9 --out " + m.string()).code, 0);
+  ASSERT_EQ(run("pulleys " + m.string() + " --gaze 20,0 --out " + p.string()).code, 0);
+  std::ifstream in(p);
+  const auto j = strabo::Json::parse(in);
+  EXPECT_EQ(j["pulleys"]["LR"]["kind"], "physiological");
+  EXPECT_EQ(j["suspensions"].size(), 8u);
+  EXPECT_EQ(j["couplings"].size(), 4u);
+  EXPECT_EQ(j["bands"].size(), 2u);
+  EXPECT_LT(j["pulleys"]["LR"]["ap_travel_mm"].get<double>(), -1.0);  // moves back with its insertion
+  fs::remove(m);
+  fs::remove(p);
+  CliRun r = run("derive-model " + kModel + " --pulleys physiological --set no_such=1 --out " + m.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown physiological option 'no_such'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(m));
+  r = run("derive-model " + kModel + " --lr-sag 0.1 --out " + m.string());  // idealized model
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("LR sag needs the physiological pulley model"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(m));
+  r = run("fixate " + kModel + " --pulleys springs --gaze 0,0 --out " + p.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown pulley hypothesis 'springs'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(p));
+}

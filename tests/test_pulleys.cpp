@@ -1,9 +1,15 @@
-// Pulley hypotheses on one anatomy (fixed vs idealized).
+// Pulley hypotheses on one anatomy (fixed, idealized, physiological).
 #include <cmath>
 
+#include "clinic/clinic.hpp"
+#include "control/dynamic.hpp"
 #include "control/fixation.hpp"
+#include "control/physiological.hpp"
+#include "control/qp.hpp"
 #include "core/error.hpp"
+#include "core/units.hpp"
 #include "model/urdf.hpp"
+#include "plant/plant.hpp"
 #include "strabo_test.hpp"
 
 using namespace strabo;
@@ -27,5 +33,280 @@ TEST(Pulleys, FixedPulleysStayPutAndIdealizedOnesSlide) {
   double diff = 0;
   for (std::size_t m = 0; m < 6; ++m) diff += std::abs(rf.muscle_innervation[m] - ri.muscle_innervation[m]);
   EXPECT_GT(diff, 1e-3);
-  EXPECT_THROW(withPulleyHypothesis(base, "physiological"), Error);
+  EXPECT_THROW(withPulleyHypothesis(base, "spring"), Error);
+  EXPECT_THROW(applyPulleyHypothesis(base, "spring"), Error);
+}
+
+// ------------------------------------------------------------ physiological pulley model
+namespace {
+
+const Model& physiological() {
+  static const Model m = readModel(test::sourcePath("models/normal_physiological.urdf"));
+  return m;
+}
+
+/// Position of a rectus's pulley and insertion when fixating (h, v) with Listing's torsion,
+/// and the primary-position ones.
+struct PulleyAt {
+  Eigen::Vector3d pulley, insertion, pulley0, insertion0, path_dir0;
+  FixationResult fix;
+};
+PulleyAt pulleyAt(const OrbitMechanics& mech, const std::string& muscle, double h, double v) {
+  const auto& m = mech.model();
+  std::size_t k = 0;
+  while (m.muscles[k].name != muscle) ++k;
+  const int i = m.pulleyIndex(m.muscles[k].via.front().name);
+  FixationTarget t;
+  t.horizontal_deg = h;
+  t.vertical_deg = v;
+  PulleyAt r;
+  r.fix = solveFixation(mech, t);
+  const OrbitPose p0 = mech.staticPose(Eigen::Quaterniond::Identity(), m.tonicInnervation());
+  r.pulley = mech.pulleyPosition(i, r.fix.achieved.pose);
+  r.pulley0 = mech.pulleyPosition(i, p0);
+  r.insertion = mech.paths(r.fix.achieved.pose)[k].insertion_H_mm;
+  const auto path0 = mech.paths(p0)[k];
+  r.insertion0 = path0.insertion_H_mm;
+  r.path_dir0 = (path0.points_mm[2] - path0.points_mm[0]).normalized();
+  return r;
+}
+
+}  // namespace
+
+TEST(PhysiologicalPulleys, ModelFileRoundTripsAndIsTheBuilderOutput) {
+  // The shipped file is makePhysiologicalModel(normal_idealized); writing and reading it back
+  // keeps every elastic strand and layer.
+  const Model& m = physiological();
+  ASSERT_TRUE(m.hasPhysiologicalPulleys());
+  EXPECT_EQ(m.elastics.size(), 4u /*couplings*/ + 8u /*suspensions*/ + 2u /*bands*/);
+  const Model built = makePhysiologicalModel(readModel(test::sourcePath("models/normal_idealized.urdf")));
+  const Model back = readModelFromString(writeModelToString(m), "round trip");
+  ASSERT_EQ(built.elastics.size(), m.elastics.size());
+  for (std::size_t k = 0; k < m.elastics.size(); ++k) {
+    EXPECT_EQ(back.elastics[k].name, m.elastics[k].name);
+    EXPECT_TRUE(test::near(back.elastics[k].rest_length_mm, m.elastics[k].rest_length_mm, 1e-9));
+    EXPECT_TRUE(test::near(built.elastics[k].rest_length_mm, m.elastics[k].rest_length_mm, 1e-6));
+    EXPECT_TRUE(test::near(built.elastics[k].scale_mN, m.elastics[k].scale_mN, 1e-6, 1e-6));
+    EXPECT_TRUE((back.elastics[k].a.position_mm - m.elastics[k].a.position_mm).norm() < 1e-9);
+  }
+  for (const auto& name : {"LR", "MR", "SR", "IR"}) {
+    const auto& mu = m.muscle(name);
+    EXPECT_TRUE(mu.strands[1].inserts_on_pulley) << name;
+    EXPECT_TRUE(back.muscle(name).strands[1].inserts_on_pulley) << name;
+    EXPECT_TRUE(test::near(mu.strands[1].area_fraction, 0.4, 1e-12));  // Wei §5.5.2
+  }
+  // Back to one layer: the other hypotheses on the same anatomy keep the GL's strength.
+  const Model ideal = withPulleyHypothesis(m, "idealized");
+  EXPECT_TRUE(ideal.elastics.empty());
+  EXPECT_TRUE(test::near(ideal.muscle("LR").max_force_mN,
+                         readModel(test::sourcePath("models/normal_idealized.urdf")).muscle("LR").max_force_mN, 1e-6, 1e-9));
+}
+
+TEST(PhysiologicalPulleys, PulleyForcesAreTheEnergyGradient) {
+  // Every force on a physiological pulley (OL pull, GL ring, suspensions, coupling, bands) is
+  // -dU/dx of the one potential energy: central differences in each coordinate, 1e-4 relative.
+  const OrbitMechanics mech(physiological());
+  OrbitPose pose;
+  pose.q_HG = listingQuaternion(15, -10, EyeSide::Right);
+  pose.pulley_d_mm.assign(mech.model().pulleys.size(), Eigen::Vector3d(0.3, -0.8, 0.2));
+  std::vector<double> a = mech.model().tonicInnervation();
+  for (std::size_t k = 0; k < a.size(); ++k) a[k] += 0.03 * static_cast<double>(k % 3);
+  const EvaluationOptions stat{false, false, false};
+  const auto ev = mech.evaluate(pose, OrbitRates{}, a, stat);
+  const double h = 1e-5;
+  for (std::size_t i = 0; i < mech.model().pulleys.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      OrbitPose p1 = pose, p2 = pose;
+      p1.pulley_d_mm[i][c] += h;
+      p2.pulley_d_mm[i][c] -= h;
+      const double dU = (mech.evaluate(p1, OrbitRates{}, a, stat).potential_energy_uJ -
+                         mech.evaluate(p2, OrbitRates{}, a, stat).potential_energy_uJ) / (2 * h);
+      EXPECT_TRUE(test::near(ev.pulley_force_H_mN[i][c], -dU, 1e-4, 1e-4)) << i << " " << c;
+    }
+  // The torque of muscles and elastic strands on the globe is -dU/dφ for a head-frame rotation
+  // φ (bands attached to the globe included); the restraint is switched off for this check.
+  Model free = mech.model();
+  free.globe.restraint.stiffness_mNmm_per_rad = 0;
+  const OrbitMechanics mf(free);
+  const auto evf = mf.evaluate(pose, OrbitRates{}, a, stat);
+  for (int c = 0; c < 3; ++c) {
+    Eigen::Vector3d dv = Eigen::Vector3d::Zero();
+    dv[c] = h;
+    OrbitPose p1 = pose, p2 = pose;
+    p1.q_HG = rotationVectorToQuaternion(dv) * pose.q_HG;
+    p2.q_HG = rotationVectorToQuaternion(-dv) * pose.q_HG;
+    const double dU = (mf.evaluate(p1, OrbitRates{}, a, stat).potential_energy_uJ -
+                       mf.evaluate(p2, OrbitRates{}, a, stat).potential_energy_uJ) / (2 * h);
+    EXPECT_TRUE(test::near(evf.globe_torque_H_mNmm[c], -dU, 1e-3, 1e-4)) << c;
+  }
+}
+
+TEST(PhysiologicalPulleys, PrimaryPositionIsTheRestingEquilibrium) {
+  // Built so: at the tonic innervation every pulley is in force balance at its primary place
+  // and the globe rests in primary position (< 0.01°), both as statics and after 50 ms of
+  // Simbody dynamics with the pulleys as 3-translation bodies.
+  const Model& m = physiological();
+  const OrbitMechanics mech(m);
+  const auto a = m.tonicInnervation();
+  const auto eq = solveEquilibrium(mech, a);
+  EXPECT_LT(angleBetweenDeg(eq.pose.q_HG, Eigen::Quaterniond::Identity()), 0.01);
+  for (const auto& d : eq.pose.pulley_d_mm) EXPECT_LT(d.norm(), 1e-3);
+  const Plant plant(m);
+  PlantState s0;
+  s0.pose = eq.pose;
+  const ConstantInnervation src(a);
+  const auto sim = plant.simulate(src, s0, 0.05);
+  EXPECT_LT(angleBetweenDeg(sim.samples.back().q_HG, Eigen::Quaterniond::Identity()), 0.01);
+  ASSERT_EQ(sim.samples.back().pulley_d_mm.size(), m.pulleys.size());
+  for (const auto& d : sim.samples.back().pulley_d_mm) EXPECT_LT(d.norm(), 1e-3);
+}
+
+TEST(PhysiologicalPulleys, FixationGridWithinTwoTenthsAndLayerOffsets) {
+  // Issue validation: 3×3 grid over ±20° reached within 0.2° (forward equilibrium of the
+  // solved 10 strand innervations); Eq 5.5: in each rectus's ON direction OL − GL ≥ Δa.
+  const OrbitMechanics mech(physiological());
+  const auto on = muscleOnDirections(mech);
+  const auto names = mech.model().strandNames();
+  const FixationOptions opt;
+  for (double h : {-20.0, 0.0, 20.0})
+    for (double v : {-20.0, 0.0, 20.0}) {
+      FixationTarget t;
+      t.horizontal_deg = h;
+      t.vertical_deg = v;
+      const auto r = solveFixation(mech, t);
+      EXPECT_LT(r.error_deg, 0.2) << h << "," << v;
+      ASSERT_EQ(r.strand_innervation.size(), 10u);
+      for (std::size_t m = 0; m < 4; ++m) {  // LR MR SR IR: strands 2m (GL), 2m+1 (OL)
+        const double along = Eigen::Vector2d(h, v).dot(on[m]);
+        if (along >= 2.0)
+          EXPECT_GE(r.strand_innervation[2 * m + 1] - r.strand_innervation[2 * m], opt.layer_offset - 1e-6)
+              << names[2 * m] << " at " << h << "," << v;
+      }
+    }
+}
+
+TEST(PhysiologicalPulleys, RectusPulleysTravelWithTheirInsertions) {
+  // Active-pulley hypothesis (Kono et al. 2002; Demer 2003; Wei Fig 5.28): over ±24° each
+  // rectus pulley moves antero-posteriorly in the same direction as its insertion, by at least
+  // half as much (measured 0.6–1.0), in its ON and its OFF direction.
+  const OrbitMechanics mech(physiological());
+  const std::vector<std::tuple<std::string, double, double>> cases{
+      {"LR", 24, 0}, {"LR", -24, 0}, {"MR", -24, 0}, {"MR", 24, 0},
+      {"SR", 0, 24}, {"SR", 0, -24}, {"IR", 0, -24}, {"IR", 0, 24}};
+  for (const auto& [mu, h, v] : cases) {
+    const PulleyAt p = pulleyAt(mech, mu, h, v);
+    const double dp = p.pulley.y() - p.pulley0.y(), di = p.insertion.y() - p.insertion0.y();
+    EXPECT_GT(std::abs(di), 2.5) << mu;  // the insertion really travels
+    EXPECT_GT(dp * di, 0) << mu << " at " << h << "," << v;
+    EXPECT_GT(dp / di, 0.5) << mu << " at " << h << "," << v << ": pulley " << dp << " insertion " << di;
+    EXPECT_LT(dp / di, 1.3) << mu << " at " << h << "," << v;
+  }
+  // The idealized model's rings do not do this (< 0.1 mm in horizontal gaze).
+  const OrbitMechanics ideal(withPulleyHypothesis(physiological(), "idealized"));
+  FixationTarget t;
+  t.horizontal_deg = 24;
+  const auto r = solveFixation(ideal, t);
+  EXPECT_LT(std::abs(r.achieved.pose.pulley_s_mm[0]), 0.5);
+}
+
+TEST(PhysiologicalPulleys, HorizontalRectusSideSlipInVerticalGaze) {
+  // Clark et al. 2000 (Wei Fig 5.27): in ±24° vertical gaze the MR pulley slips in the
+  // direction of gaze, and both horizontal rectus pulleys slip vertically by less than 1 mm.
+  // (Clark's LR slips opposite to gaze; this model does so only in elevation — see README.)
+  // The whole shift across the path, with the in-plane part toward the globe, stays < 1.5 mm
+  // (measured up to 1.34 mm, the LR).
+  const OrbitMechanics mech(physiological());
+  for (double v : {24.0, -24.0}) {
+    for (const std::string mu : {"LR", "MR"}) {
+      const PulleyAt p = pulleyAt(mech, mu, 0, v);
+      Eigen::Vector3d d = p.pulley - p.pulley0;
+      d -= d.dot(p.path_dir0) * p.path_dir0;
+      EXPECT_LT(std::abs(d.z()), 1.0) << mu << " at " << v;
+      EXPECT_LT(d.norm(), 1.5) << mu << " at " << v;
+      if (mu == "MR") EXPECT_GT(d.z() * v, 0) << "MR slips with the gaze";
+      if (mu == "LR" && v > 0) EXPECT_LT(d.z(), 0) << "LR slips against elevation";
+    }
+  }
+}
+
+TEST(PhysiologicalPulleys, SaggingLrGivesEsotropiaHypotropiaAndExcyclotorsion) {
+  // Rutar & Demer 2009 / Wei §5.5.4, Fig 5.31: with the LR-SR band and upper LR suspension
+  // degenerate and the LR 10 % longer, the LR pulley sits inferiorly (Wei 5.7 mm; here
+  // 4.6 mm at degeneration 0.01), and with the normal drive (left eye fixing, Hering's version
+  // command) the right eye is eso-, hypo- and excyclotropic in primary position.
+  const Model normal = physiological();
+  const Model sag = readModel(test::sourcePath("models/lr_sag_physiological.urdf"));
+  const OrbitMechanics ms(sag);
+  const auto eq = solveEquilibrium(ms, sag.tonicInnervation());
+  const int lr = sag.pulleyIndex("pulley_LR");
+  EXPECT_LT(eq.pose.pulley_d_mm[static_cast<std::size_t>(lr)].z(), -3.5);
+  clinic::BinocularSetup s;
+  s.right = sag;
+  s.left = mirrorModel(normal);
+  s.right_normal = normal;
+  s.left_normal = mirrorModel(normal);
+  const auto d = clinic::deviationAt(s, EyeSide::Left, 0, 0);
+  EXPECT_GT(d.horizontal_deg, 0.5);   // eso
+  EXPECT_LT(d.vertical_deg, -0.5);    // the sagging eye lower
+  EXPECT_GT(d.torsion_deg, 0.5);      // excyclo
+  // Larger in depression than in elevation (horizontal).
+  EXPECT_GT(clinic::deviationAt(s, EyeSide::Left, 0, -20).horizontal_deg,
+            clinic::deviationAt(s, EyeSide::Left, 0, 20).horizontal_deg);
+}
+
+TEST(PhysiologicalPulleys, SuperiorObliquePalsyPattern) {
+  // As in the clinic issue (Wei Fig 5.29): right SO palsy with the left eye fixing gives a
+  // right hypertropia that is larger in adduction-depression than abduction-depression.
+  const Model normal = physiological();
+  clinic::BinocularSetup s;
+  s.right = clinic::applyPalsy(normal, "SO=0");
+  s.left = mirrorModel(normal);
+  s.right_normal = normal;
+  s.left_normal = mirrorModel(normal);
+  const auto primary = clinic::deviationAt(s, EyeSide::Left, 0, 0);
+  const auto add_down = clinic::deviationAt(s, EyeSide::Left, -20, -20);
+  const auto abd_down = clinic::deviationAt(s, EyeSide::Left, 20, -20);
+  EXPECT_GT(primary.vertical_deg, 0.5);
+  EXPECT_GT(add_down.vertical_deg, abd_down.vertical_deg);
+  EXPECT_GT(add_down.vertical_deg, primary.vertical_deg);
+}
+
+TEST(PhysiologicalPulleys, ListingThicknessIsReportedForEveryHypothesis) {
+  // The least-effort (free) torsion is finite and bounded for each hypothesis on the same
+  // anatomy (values in the README: fixed 3.8°, idealized 2.9°, physiological 2.6° on 3×3).
+  const Model base = readModel(test::sourcePath("models/normal_idealized.urdf"));
+  for (const std::string h : {"fixed", "idealized", "physiological"}) {
+    const OrbitMechanics mech(applyPulleyHypothesis(base, h));
+    FixationTarget t;
+    t.horizontal_deg = 20;
+    t.vertical_deg = 20;
+    t.torsion = TorsionMode::Free;
+    const auto r = solveFixation(mech, t);
+    EXPECT_LT(std::abs(listingTorsionDeg(r.achieved.pose.q_HG, EyeSide::Right)), 10.0) << h;
+    EXPECT_LT(r.error_deg, 0.2) << h;
+  }
+}
+
+TEST(QpInequalities, HonoursGeneralLinearInequalities) {
+  // min ½|x|² s.t. x0 - x1 >= 1, 0 <= x <= 2: closed form x = (1, 0)... with the bound x1 >= 0
+  // the optimum is x0 = 1, x1 = 0 (objective 0.5).
+  QpProblem p;
+  p.Q = Eigen::Matrix2d::Identity();
+  p.c = Eigen::Vector2d::Zero();
+  p.A.resize(0, 2);
+  p.b.resize(0);
+  p.lb = Eigen::Vector2d::Zero();
+  p.ub = Eigen::Vector2d::Constant(2);
+  p.G = Eigen::RowVector2d(1, -1);
+  p.g_lb = Eigen::VectorXd::Constant(1, 1.0);
+  QpSolver solver;
+  const auto r = solver.solve(p);
+  ASSERT_TRUE(r.converged);
+  EXPECT_TRUE(test::near(r.x[0], 1.0, 1e-6));
+  EXPECT_TRUE(test::near(r.x[1], 0.0, 1e-6));
+  // Without the bound on x1 from below: x = (0.5, -0.5).
+  p.lb = Eigen::Vector2d::Constant(-2);
+  const auto r2 = solver.solve(p);
+  EXPECT_TRUE(test::near(r2.x[0], 0.5, 1e-6));
+  EXPECT_TRUE(test::near(r2.x[1], -0.5, 1e-6));
 }

@@ -22,16 +22,35 @@ int runReconstruct(int argc, char** argv) {
       "cylinders) and fits it to Canny edges selected by distance and texture (Wei 2010, Algorithm 1). "
       "Writes DIR/orbit.json, DIR/meshes/<NAME>.obj (closed, world mm, RAS) and DIR/overlay_<slice>.png.",
       "strabo reconstruct");
-  std::string image, eye = "right", globe, out, level;
+  std::string image, eye = "right", globe, out, level, strand_method = "one";
+  int strands = 0, strand_control = 0;
   app.add_option("image", image, "NIfTI file or DICOM series directory")->required();
   app.add_option("--eye", eye, "right|left: which orbit to reconstruct")->required();
   app.add_option("--globe-center", globe, "X,Y,Z: approximate globe centre in world mm (RAS), a hint for the search");
   app.add_option("--out", out, "output directory (created if needed)")->required();
+  auto* strands_opt = app.add_option("--strands", strands,
+                 "N: also model each of the six muscles as N strands (dissertation 3.4.4); writes "
+                 "DIR/strands/<NAME>.csv and lists the curves in orbit.json")
+      ->check(CLI::Range(1, 64));
+  app.add_option("--strand-method", strand_method,
+                 "one: strands on the fitted surface (Method One); two: strands inside the muscle from a "
+                 "maximum-radius circle packing of each cross-section (Method Two, Ipopt)")
+      ->check(CLI::IsMember({"one", "two"}))
+      ->default_val("one")
+      ->needs(strands_opt);
+  app.add_option("--strand-control", strand_control,
+                 "control points per strand curve (default: 8 for the recti and IO, 18 for the SO)")
+      ->check(CLI::Range(4, 64))
+      ->needs(strands_opt);
   addLogLevelOption(app, level);
   app.footer(
       "Example:\n"
       "  strabo reconstruct /usr/share/mricron/templates/ch2.nii.gz --eye right --out colin_right\n"
       "  strabo reconstruct dicom_series/ --eye left --globe-center -31,52,-38 --out subject_left\n"
+      "  strabo reconstruct ch2.nii.gz --eye right --strands 4 --strand-method two --out colin_right\n"
+      "Strands (--strands N): DIR/strands/<NAME>.csv has columns strand,t,x_mm,y_mm,z_mm (each curve\n"
+      "sampled at t = 0, 0.02, ..., 1 from the origin end to the insertion end, world mm);\n"
+      "orbit.json gets structures.<NAME>.strands (method, file, rms_fit_mm, curves[].control_points).\n"
       "World coordinates are the image's (sform/qform, or ImagePositionPatient/Orientation), RAS mm;\n"
       "the head's axes are taken to be the world axes (x right, y anterior, z superior).");
   return runApp(app, argc, argv, [&] {
@@ -49,7 +68,20 @@ int runReconstruct(int argc, char** argv) {
       progress.update(100L * done / std::max(1, total));
     });
     progress.finish();
-    recon::writeReconstruction(out, v, rec);
+    recon::Reconstruction result = rec;
+    if (strands > 0) {
+      recon::StrandOptions so;
+      so.count = strands;
+      so.method = strand_method == "two" ? recon::StrandMethod::InVolume : recon::StrandMethod::OnSurface;
+      so.control_points = strand_control;
+      Progress sp("strands", 6);
+      recon::computeStrands(result, so, [&](int done, int) { sp.update(done); });
+      sp.finish();
+      for (const auto& s : result.strands)
+        logInfo("reconstruct: " + s.name + ": " + std::to_string(s.curves.size()) + " strands (method " +
+                strand_method + "), RMS " + std::to_string(s.rms_all_mm) + " mm");
+    }
+    recon::writeReconstruction(out, v, result);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     logInfo("reconstruct: wrote " + out + "/orbit.json in " + std::to_string(secs) + " s");
     return 0;

@@ -7,10 +7,12 @@
 #include <Eigen/Geometry>
 
 #include "core/error.hpp"
+#include "core/csv.hpp"
 #include "core/json.hpp"
 #include "core/log.hpp"
 #include "core/mesh.hpp"
 #include "section.hpp"
+#include "strands.hpp"
 
 namespace strabo::recon {
 
@@ -201,11 +203,50 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
   return rec;
 }
 
+void computeStrands(Reconstruction& rec, const StrandOptions& opt, const std::function<void(int, int)>& progress) {
+  if (opt.count < 1) throw Error("strands: the number of strands must be >= 1 (got " + std::to_string(opt.count) + ")");
+  if (opt.control_points != 0 && opt.control_points < 4)
+    throw Error("strands: control points per strand must be >= 4 (got " + std::to_string(opt.control_points) + ")");
+  if (opt.method == StrandMethod::InVolume && opt.control_points > 20)
+    throw Error("strands: Method Two fits 40 contours per muscle, so at most 20 control points per strand (got " +
+                std::to_string(opt.control_points) + ")");
+  rec.strand_options = opt;
+  rec.strands.clear();
+  int done = 0;
+  for (size_t i = 0; i < rec.orbit.names.size(); ++i) {
+    const std::string& name = rec.orbit.names[i];
+    if (name == "ON") continue;
+    // the dissertation's control points per strand: 8 for the recti and the IO, 18 for the SO
+    const int nc = opt.control_points > 0 ? opt.control_points : (name == "SO" ? 18 : 8);
+    StructureStrands st;
+    st.name = name;
+    try {
+      if (opt.method == StrandMethod::OnSurface) {
+        const SurfaceStrands s = strandsOnSurface(rec.orbit.surfaces[i], opt.count, nc);
+        st.curves = s.curves, st.rms_mm = s.rms_mm, st.rms_all_mm = s.rms_all_mm;
+      } else {
+        const VolumeStrands s = strandsInVolume(rec.orbit.surfaces[i], opt.count, nc);
+        st.curves = s.curves, st.rms_mm = s.rms_mm, st.rms_all_mm = s.rms_all_mm;
+        st.radius_mm = s.radius_mm, st.restarts = s.restarts, st.not_converged = s.not_converged;
+        if (s.not_converged > 0)
+          logWarning("strands: " + name + ": the circle packing did not converge on " +
+                     std::to_string(s.not_converged) + " of " + std::to_string(s.radius_mm.size()) + " contours");
+      }
+    } catch (const Error& e) {
+      throw Error("strands of " + name + ": " + e.what());
+    }
+    rec.strands.push_back(std::move(st));
+    if (progress) progress(++done, 6);
+  }
+}
+
 namespace {
 
 Json vec(const Eigen::Vector3d& p) {
   return Json::array({roundTo(p.x(), 4), roundTo(p.y(), 4), roundTo(p.z(), 4)});
 }
+
+const char* strandMethodName(StrandMethod m) { return m == StrandMethod::OnSurface ? "one" : "two"; }
 
 }  // namespace
 
@@ -246,7 +287,47 @@ void writeReconstruction(const std::string& dir, const Volume& volume, const Rec
     e["centroid_path_mm"] = path;
     st[o.names[i]] = e;
   }
+  Json strands_index;
+  if (!rec.strands.empty()) {
+    fs::create_directories(fs::path(dir) / "strands", ec);
+    if (ec) throw Error("cannot create output directory '" + dir + "/strands': " + ec.message());
+    Json names = Json::array();
+    for (const auto& s : rec.strands) {
+      const std::string rel = "strands/" + s.name + ".csv";
+      CsvTable t;
+      t.columns = {"strand", "t", "x_mm", "y_mm", "z_mm"};
+      Json curves = Json::array();
+      for (size_t c = 0; c < s.curves.size(); ++c) {
+        for (int q = 0; q <= 50; ++q) {
+          const Eigen::Vector3d p = s.curves[c].evaluate(q / 50.0);
+          t.rows.push_back({double(c), q / 50.0, p.x(), p.y(), p.z()});
+        }
+        Json cps = Json::array();
+        for (const auto& p : s.curves[c].controlPoints()) cps.push_back(vec(p));
+        curves.push_back({{"control_points", cps}, {"rms_fit_mm", roundTo(s.rms_mm[c], 4)}});
+      }
+      writeCsvAtomic((fs::path(dir) / rel).string(), t, 8);
+      Json e;
+      e["method"] = strandMethodName(rec.strand_options.method);
+      e["file"] = rel;
+      e["count"] = s.curves.size();
+      e["rms_fit_mm"] = roundTo(s.rms_all_mm, 4);
+      if (!s.radius_mm.empty()) {
+        const auto [lo, hi] = std::minmax_element(s.radius_mm.begin(), s.radius_mm.end());
+        e["packing_radius_mm"] = {{"min", roundTo(*lo, 4)}, {"max", roundTo(*hi, 4)}};
+        e["packing_restarts"] = s.restarts;
+        e["packing_not_converged"] = s.not_converged;
+      }
+      e["curves"] = curves;
+      st[s.name]["strands"] = e;
+      names.push_back(s.name);
+    }
+    strands_index = {{"method", strandMethodName(rec.strand_options.method)},
+                     {"count", rec.strand_options.count},
+                     {"structures", names}};
+  }
   j["structures"] = st;
+  if (!strands_index.is_null()) j["strands"] = strands_index;
   // Overlays: fitted sections (colour per structure) and the globe circle on every slice a
   // structure crosses.
   static const unsigned char colours[7][3] = {{255, 60, 60}, {60, 200, 255}, {80, 255, 80}, {255, 220, 40},

@@ -26,13 +26,43 @@ struct ReconstructOptions {
   FitParams fit;
 };
 
+/// Strands of one muscle (§3.4.4), world mm, each from the surface's v = 0 end (the origin,
+/// at the orbital apex) to its v = 1 end (the insertion).
+struct StructureStrands {
+  std::string name;
+  std::vector<BSplineCurve> curves;
+  std::vector<double> rms_mm;         ///< per strand: RMS of its samples (Method One: surface
+                                      ///< points; Two: packing centres) to its curve
+  double rms_all_mm = 0;
+  std::vector<double> radius_mm;      ///< Method Two: packing radius per contour (empty for One)
+  int restarts = 0, not_converged = 0;  ///< Method Two: contours restarted / not converged
+};
+
+enum class StrandMethod { OnSurface, InVolume };  ///< Method One, Method Two
+
+struct StrandOptions {
+  int count = 0;                            ///< strands per muscle; 0: none
+  StrandMethod method = StrandMethod::OnSurface;
+  /// Control points per strand curve; 0: the dissertation's 8 (recti, IO) and 18 (SO).
+  int control_points = 0;
+};
+
 struct Reconstruction {
   OrbitSurfaces orbit;                       ///< fitted, world mm
   OrbitSurfaces initial;                     ///< registered template, world mm
   GlobeFit globe;
   std::vector<StructureFitResult> fits;      ///< orbit.names order
   SliceStack stack;
+  StrandOptions strand_options;              ///< what `strands` was computed with
+  std::vector<StructureStrands> strands;     ///< the six EOMs (not ON), if requested
 };
+
+/// Computes the strands of the six muscles of `rec` into rec.strands (Method One:
+/// strandsOnSurface with 80 samples per strand; Method Two: strandsInVolume with 40 contours of
+/// 64 points over the whole muscle). `progress(done, 6)` after each muscle.
+/// @throws Error on invalid options or a degenerate muscle surface.
+void computeStrands(Reconstruction& rec, const StrandOptions& options,
+                    const std::function<void(int, int)>& progress = {});
 
 /// Reconstructs one orbit. `progress(done, total)` is called after each stage if given.
 /// Registration: translation to the fitted globe centre, uniform scale by the globe radius
@@ -43,8 +73,11 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& optio
                            const std::function<void(int, int)>& progress = {});
 
 /// Writes orbit.json, meshes/<NAME>.obj (closed, world mm) and overlay_<slice>.png for every
-/// slice a structure crosses. Creates `dir` and `dir/meshes` if needed. Every file is written
-/// atomically. @throws Error on a write failure.
+/// slice a structure crosses, and, if rec.strands is not empty, strands/<NAME>.csv (columns
+/// strand, t, x_mm, y_mm, z_mm: each strand curve sampled at 51 values of t ∈ [0, 1], world mm)
+/// with the curves' control points and RMS in orbit.json (`strands` and
+/// `structures.<NAME>.strands`). Creates `dir`, `dir/meshes` (and `dir/strands`) if needed.
+/// Every file is written atomically, orbit.json last. @throws Error on a write failure.
 void writeReconstruction(const std::string& dir, const Volume& volume, const Reconstruction& rec);
 
 /// Largest area (mm²) of the ring curves S(·, v), v ∈ [0, 1] (41 rings, 64 points each).

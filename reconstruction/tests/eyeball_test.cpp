@@ -21,77 +21,14 @@
 #include "core/mesh.hpp"
 #include "eyeball.hpp"
 #include "strabo_test.hpp"
+#include "subdivision.hpp"
+#include "synthetic_globe.hpp"
 
 using namespace strabo::recon;
 
 namespace {
 
-const Eigen::Vector3d kCenter(0.3, -0.2, 0.4);
-
-Eigen::Matrix3d trueAxes() { return Eigen::AngleAxisd(15.0 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
-// local semi-axes: x 12.0, y 12.3 (antero-posterior, the longest), z 11.8; the ICP oracle test
-// switches to an exaggerated triaxial globe (see RegistrationOfAGlobeWithCornea)
-Eigen::Vector3d kLocalSemi(12.0, 12.3, 11.8);
-
-Ellipsoid trueEllipsoid() {
-  Ellipsoid e;
-  e.center = kCenter;
-  // ascending order: z (11.8), x (12.0), y (12.3)
-  const Eigen::Matrix3d Q = trueAxes();
-  e.axes.col(0) = Q.col(2);
-  e.axes.col(1) = Q.col(0);
-  e.axes.col(2) = Q.col(1);
-  e.semi_axes_mm = Eigen::Vector3d(11.8, 12.0, 12.3);
-  return e;
-}
-
-// optional cornea: a sphere of radius 7.8 mm whose apex lies 2.5 mm in front of the globe's
-// anterior pole (local +y), so only its cap protrudes
-bool kCornea = false;
-
-bool inside(const Eigen::Vector3d& p) {
-  const Eigen::Vector3d u = trueAxes().transpose() * (p - kCenter);
-  if ((u.array() / kLocalSemi.array()).square().sum() <= 1.0) return true;
-  return kCornea && (u - Eigen::Vector3d(0, kLocalSemi.y() + 2.5 - 7.8, 0)).norm() <= 7.8;
-}
-
-Eigen::Matrix3d misRotation() {
-  return Eigen::AngleAxisd(2.0 * M_PI / 180, Eigen::Vector3d(0.3, 0.5, 0.8).normalized()).toRotationMatrix();
-}
-const Eigen::Vector3d kMisT(0.6, -0.5, 0.6);
-
-// columns: world directions of voxel i, j, k
-strabo::Volume makeStack(const Eigen::Vector3d& di, const Eigen::Vector3d& dj, const Eigen::Vector3d& dk,
-                         bool moved, unsigned seed) {
-  strabo::Volume v;
-  v.nx = 72, v.ny = 72, v.nz = 17;
-  v.data.resize(v.size());
-  const double h = 0.5, s = 2.0;
-  v.voxel_to_world.setIdentity();
-  v.voxel_to_world.block<3, 1>(0, 0) = h * di;
-  v.voxel_to_world.block<3, 1>(0, 1) = h * dj;
-  v.voxel_to_world.block<3, 1>(0, 2) = s * dk;
-  v.voxel_to_world.block<3, 1>(0, 3) = -(h * 35.5) * (di + dj) - s * 8.0 * dk;
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, 0.03);
-  const Eigen::Matrix3d Rm = misRotation();
-  for (int k = 0; k < v.nz; ++k)
-    for (int j = 0; j < v.ny; ++j)
-      for (int i = 0; i < v.nx; ++i) {
-        int in = 0;
-        for (int a = 0; a < 4; ++a)
-          for (int b = 0; b < 4; ++b) {
-            const Eigen::Vector3d q = v.worldFromVoxel(Eigen::Vector3d(i + (a - 1.5) / 4, j + (b - 1.5) / 4, k));
-            const Eigen::Vector3d p = moved ? Eigen::Vector3d(Rm.transpose() * (q - kMisT)) : q;
-            in += inside(p);
-          }
-        v.at(i, j, k) = static_cast<float>(0.1 + 0.9 * in / 16.0 + noise(rng));
-      }
-  return v;
-}
-
-strabo::Volume coronal() { return makeStack(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(), false, 1); }
-strabo::Volume sagittal() { return makeStack(Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), true, 2); }
+using namespace strabo::recon::synth;
 
 double rmsToEllipsoid(const Ellipsoid& e, const std::vector<Eigen::Vector3d>& pts) {
   double s = 0;
@@ -177,9 +114,7 @@ TEST(ReconEyeball, SegmentRegisterAndFitRecoverTheKnownGlobe) {
 }
 
 TEST(ReconEyeball, RegistrationOfAGlobeWithCornea) {
-  kCornea = true;
-  const strabo::Volume vc = coronal(), vs = sagittal();
-  kCornea = false;
+  const strabo::Volume vc = synth::coronal(true), vs = synth::sagittal(true);
   const EyeballSegmentation bc = segmentEyeballStack(vc), bs = segmentEyeballStack(vs);
   const IcpResult icp = icpAlign(bs.points, bc.points);
   const Eigen::Matrix3d R_expected = misRotation().transpose();
@@ -232,3 +167,83 @@ TEST(ReconEyeball, BadInputThrows) {
   EXPECT_THROW(ellipsoidMesh(Ellipsoid{}, -1), strabo::Error);
 }
 
+
+namespace {
+
+struct SurfaceErrors {
+  double surface_to_truth_rms = 0;  ///< fitted surface samples → true surface
+  double cap_to_surface_rms = 0;    ///< true corneal cap samples → fitted surface
+  double cap_to_surface_max = 0;
+};
+
+// Samples of the true corneal cap: points of the corneal sphere outside the ellipsoid.
+std::vector<Eigen::Vector3d> corneaCapSamples() {
+  std::vector<Eigen::Vector3d> out;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
+    const Eigen::Vector3d p = corneaCenter() + kCorneaRadius * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+    if (!inside(p, false)) out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+// Algorithm 3 (Loop subdivision surface fit) against the ellipsoid on a globe with a corneal cap
+// (synthetic_globe.hpp): the cap (apex 2.5 mm proud of the ellipsoid, base radius ≈ 7.4 mm) is
+// a shape no ellipsoid has. Oracle: the true surface (ellipsoid ∪ corneal sphere). Measured
+// numbers are printed; asserted: the subdivision surface is closer to the truth than the
+// ellipsoid overall (RMS of the fitted surface to the truth) and on the cap (RMS of the true cap
+// to the fitted surface) by at least a factor 4, and within 0.1 mm RMS of the truth; without a
+// cornea (where the ellipsoid is the exact model) it is within 0.03 mm RMS of the ellipsoid's
+// accuracy. Measured (smoothness 0.02): with cornea, surface→truth 0.036 mm (ellipsoid 0.322),
+// cap→surface 0.057 mm RMS, max 0.25 (ellipsoid 0.650, max 1.26); without, 0.018 mm (0.009).
+TEST(ReconEyeball, LoopSurfaceCapturesTheCorneaTheEllipsoidCannot) {
+  for (const bool cornea : {true, false}) {
+    const strabo::Volume vc = synth::coronal(cornea), vs = synth::sagittal(cornea);
+    const EyeballSegmentation bc = segmentEyeballStack(vc), bs = segmentEyeballStack(vs);
+    const IcpResult icp = icpAlign(bs.points, bc.points);
+    std::vector<Eigen::Vector3d> merged = bc.points;
+    for (const auto& q : bs.points) merged.push_back(icp.R * q + icp.t);
+    const Ellipsoid ell = fitEllipsoid(merged);
+    const LoopFitOptions lo;
+    const LoopFit loop = fitLoopSurface(merged, ell, lo);
+    const strabo::TriangleMesh ell_mesh = ellipsoidMesh(ell, 5);
+    auto errors = [&](const strabo::TriangleMesh& m, bool is_ellipsoid) {
+      SurfaceErrors e;
+      double ss = 0;
+      for (const auto& v : m.vertices) ss += std::pow(distanceToTruth(v, cornea), 2);
+      e.surface_to_truth_rms = std::sqrt(ss / m.vertices.size());
+      if (cornea) {
+        const MeshClosestPoint q(m);
+        const auto cap = corneaCapSamples();
+        double sc = 0;
+        for (const auto& p : cap) {
+          const double d = is_ellipsoid ? distanceToEllipsoid(ell, p) : q.closest(p).distance;
+          sc += d * d, e.cap_to_surface_max = std::max(e.cap_to_surface_max, d);
+        }
+        e.cap_to_surface_rms = std::sqrt(sc / cap.size());
+      }
+      return e;
+    };
+    const SurfaceErrors ee = errors(ell_mesh, true), el = errors(loop.surface, false);
+    std::printf("%s: %zu points; ellipsoid: points RMS %.3f mm, surface→truth %.3f mm RMS, cap→surface %.3f RMS "
+                "(max %.3f); Loop (%zu control, %zu surface vertices, %d iterations, smoothness %.3g): points RMS "
+                "%.3f mm (max %.3f), surface→truth %.3f mm RMS, cap→surface %.3f RMS (max %.3f)\n",
+                cornea ? "with cornea" : "no cornea", merged.size(), ell.rms_mm, ee.surface_to_truth_rms,
+                ee.cap_to_surface_rms, ee.cap_to_surface_max, loop.control.vertices.size(),
+                loop.surface.vertices.size(), loop.iterations, lo.smoothness, loop.rms_mm, loop.max_mm,
+                el.surface_to_truth_rms, el.cap_to_surface_rms, el.cap_to_surface_max);
+    std::string why;
+    EXPECT_TRUE(strabo::isClosedManifold(loop.surface, &why)) << why;
+    EXPECT_GT(strabo::meshVolume(loop.surface), 0.0);
+    EXPECT_LT(el.surface_to_truth_rms, 0.1);
+    if (cornea) {
+      EXPECT_LT(4 * el.surface_to_truth_rms, ee.surface_to_truth_rms);
+      EXPECT_LT(4 * el.cap_to_surface_rms, ee.cap_to_surface_rms);
+    } else {
+      EXPECT_LT(el.surface_to_truth_rms, ee.surface_to_truth_rms + 0.03);
+    }
+  }
+}

@@ -8,6 +8,7 @@
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
 #include "control/fixation.hpp"
+#include "control/physiological.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
 #include "core/json.hpp"
@@ -19,7 +20,8 @@ namespace {
 
 int runComparePulleys(int argc, char** argv) {
   CLI::App app("Pulley hypotheses side by side on one anatomy: for each (fixed: pulleys immobile; "
-               "idealized: prismatic, Wei §5.4) over a gaze grid, the fixation effort Σa² with "
+               "idealized: prismatic, Wei §5.4; physiological: elastic suspensions, GL/OL layers, "
+               "Wei §5.5) over a gaze grid, the fixation effort Σ_strands (area fraction)·a² with "
                "Listing's torsion, the torsion the least effort chooses (--torsion free) and its "
                "spread — the thickness of Listing's plane (SD of the rotation vector's torsional "
                "component) — and the pulley positions.",
@@ -45,14 +47,14 @@ int runComparePulleys(int argc, char** argv) {
     res["range_deg"] = range;
     Json hyps = Json::object();
     std::ostringstream table;
-    table << std::left << std::setw(12) << "hypothesis" << std::setw(14) << "mean effort" << std::setw(14)
+    table << std::left << std::setw(15) << "hypothesis" << std::setw(14) << "mean effort" << std::setw(14)
           << "max effort" << std::setw(22) << "Listing thickness deg" << "max |torsion| deg\n";
     std::vector<plot::Panel> panels;
     plot::Panel pe{"fixation effort (Listing torsion)", "gaze index", "sum a^2", {}},
         pt{"least-effort torsion (free)", "gaze index", "Listing torsion (deg)", {}};
     int colour = 0;
-    for (const std::string h : {"fixed", "idealized"}) {
-      const Model m = withPulleyHypothesis(base, h);
+    for (const std::string h : {"fixed", "idealized", "physiological"}) {
+      const Model m = applyPulleyHypothesis(base, h);
       const OrbitMechanics mech(m);
       Json pts = Json::array();
       double sum = 0, mx = 0, tsum = 0, tsq = 0, tmax = 0;
@@ -64,8 +66,7 @@ int runComparePulleys(int argc, char** argv) {
           t.horizontal_deg = -range + 2 * range * i / (n - 1);
           t.vertical_deg = -range + 2 * range * j / (n - 1);
           const FixationResult r = solveFixation(mech, t);
-          double e = 0;
-          for (double a : r.muscle_innervation) e += a * a;
+          const double e = fixationEffort(m, r.strand_innervation);
           t.torsion = TorsionMode::Free;
           const FixationResult f = solveFixation(mech, t);
           const double lt = listingTorsionDeg(f.achieved.pose.q_HG, m.eye);
@@ -94,7 +95,7 @@ int runComparePulleys(int argc, char** argv) {
       hj["max_abs_free_torsion_deg"] = roundTo(tmax, 4);
       hj["fixations"] = pts;
       hyps[h] = hj;
-      table << std::setw(12) << h << std::setw(14) << roundTo(sum / N, 5) << std::setw(14) << roundTo(mx, 5)
+      table << std::setw(15) << h << std::setw(14) << roundTo(sum / N, 5) << std::setw(14) << roundTo(mx, 5)
             << std::setw(22) << roundTo(sd, 3) << roundTo(tmax, 3) << "\n";
       pe.series.push_back(se);
       pt.series.push_back(st);
@@ -109,5 +110,5 @@ int runComparePulleys(int argc, char** argv) {
 }
 
 }  // namespace
-STRABO_COMMAND("compare-pulleys", "pulley hypotheses (fixed, idealized) side by side on one anatomy", &runComparePulleys);
+STRABO_COMMAND("compare-pulleys", "pulley hypotheses (fixed, idealized, physiological) side by side on one anatomy", &runComparePulleys);
 }  // namespace strabo::cli

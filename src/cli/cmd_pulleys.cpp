@@ -17,7 +17,8 @@ int runPulleys(int argc, char** argv) {
                "eye fixates a gaze (static inverse, Listing's torsion), with their travel from "
                "primary position along the antero-posterior axis (y) — the quantity of the "
                "active-pulley hypothesis (Kono et al. 2002; Demer 2003: rectus pulleys travel about "
-               "as far as their insertions).",
+               "as far as their insertions). With physiological pulleys also the suspension, GL–OL "
+               "coupling and band lengths and forces.",
                "strabo pulleys");
   ModelArgs margs;
   std::string gaze, out;
@@ -25,23 +26,46 @@ int runPulleys(int argc, char** argv) {
   addClinicalArgs(app, margs);
   app.add_option("--gaze", gaze, "H,V eye-relative Fick degrees")->required();
   app.add_option("--out", out, "result JSON (default: standard output)");
-  app.footer("Example:\n  strabo pulleys models/normal_idealized.urdf --gaze 0,24 --pulleys idealized --out p.json");
+  app.footer("Examples:\n  strabo pulleys models/normal_idealized.urdf --gaze 0,24 --pulleys idealized --out p.json\n"
+             "  strabo pulleys models/normal_physiological.urdf --gaze 24,0 --out p.json");
   return runApp(app, argc, argv, [&] {
     const Model model = loadModel(margs);
     const OrbitMechanics mech(model);
     const FixationResult r = solveFixation(mech, parseFixationTarget(gaze, "listing"));
-    OrbitPose p0;
-    p0.pulley_s_mm = mech.equilibratePulleys(p0.q_HG);
+    const OrbitPose p0 = mech.staticPose(Eigen::Quaterniond::Identity(), model.tonicInnervation());
     const auto paths = mech.paths(r.achieved.pose), paths0 = mech.paths(p0);
+    const OrbitEvaluation ev = staticEvaluation(mech, r.achieved.pose, r.strand_innervation);
     Json j;
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
     j["achieved"] = orientationJson(r.achieved.pose.q_HG, model.eye);
-    Json pul = pulleysJson(mech, r.achieved.pose, nullptr), pul0 = pulleysJson(mech, p0, nullptr);
-    for (auto it = pul.begin(); it != pul.end(); ++it)
+    j["innervation"] = innervationJson(model, r.strand_innervation);
+    Json pul = pulleysJson(mech, r.achieved.pose, &ev), pul0 = pulleysJson(mech, p0, nullptr);
+    for (auto it = pul.begin(); it != pul.end(); ++it) {
       it.value()["ap_travel_mm"] =
           roundTo(it.value()["position_mm"][1].get<double>() - pul0[it.key()]["position_mm"][1].get<double>(), 4);
+      // Side-slip: the displacement across the antero-posterior axis (x nasal/temporal, z up).
+      Json shift = Json::array();
+      for (int c : {0, 2})
+        shift.push_back(roundTo(it.value()["position_mm"][c].get<double>() - pul0[it.key()]["position_mm"][c].get<double>(), 4));
+      it.value()["transverse_shift_xz_mm"] = shift;
+    }
+    // Shift across the muscle's primary-position path at its pulley (the side-slip of Clark et
+    // al. 2000 without the component along the path that antero-posterior travel brings).
+    for (std::size_t m = 0; m < model.muscles.size(); ++m) {
+      const auto& mu = model.muscles[m];
+      if (mu.via.empty() || !mu.via.front().is_pulley || !pul.contains(mu.name)) continue;
+      const int i = model.pulleyIndex(mu.via.front().name);
+      const Eigen::Vector3d t = (paths0[m].points_mm[2] - paths0[m].points_mm[0]).normalized();
+      Eigen::Vector3d d = mech.pulleyPosition(i, r.achieved.pose) - mech.pulleyPosition(i, p0);
+      d -= d.dot(t) * t;
+      pul[mu.name]["across_path_shift_mm"] = vec3Json(d);
+    }
     j["pulleys"] = pul;
+    if (!model.elastics.empty()) {
+      const Json el = elasticsJson(model, ev);
+      for (const char* k : {"suspensions", "couplings", "bands"}) j[k] = el[k];
+    }
     Json ins = Json::object();
     for (std::size_t m = 0; m < model.muscles.size(); ++m) {
       Json e;

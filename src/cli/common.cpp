@@ -91,5 +91,8 @@ std::array<double, 2> parsePair(const std::string& text, const std::string& opti
 std::array<double, 3> parseTriple(const std::string& text, const std::string& option) {
   return parseNumbers<3>(text, option);
 }
+double parseNumber(const std::string& text, const std::string& option) {
+  return parseNumbers<1>(text, option)[0];
+}
 
 }  // namespace strabo::cli

@@ -31,5 +31,6 @@ void writeOrPrint(const std::string& path, const std::string& text);
 /// "a,b" -> {a, b} and "x,y,z" -> {x, y, z}; finite numbers only. @throws Error.
 std::array<double, 2> parsePair(const std::string& text, const std::string& option);
 std::array<double, 3> parseTriple(const std::string& text, const std::string& option);
+double parseNumber(const std::string& text, const std::string& option);
 
 }  // namespace strabo::cli

@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "clinic/clinic.hpp"
+#include "control/physiological.hpp"
 #include "model/urdf.hpp"
 
 namespace strabo::cli {
@@ -17,13 +18,16 @@ void addModelArgs(CLI::App& app, ModelArgs& a) {
       ->default_val("right");
   app.add_flag("--strict", a.strict, "unknown model elements are errors, not warnings");
   app.add_option("--log-level", a.log_level, "error|warning|info|debug")->default_val("warning");
-  app.add_option("--pulleys", a.pulleys, "pulley hypothesis on this anatomy: fixed | idealized (default: the model's)");
+  app.add_option("--pulleys", a.pulleys, "pulley hypothesis on this anatomy: fixed | idealized | physiological (default: the model's)");
 }
 
 void addClinicalArgs(CLI::App& app, ModelArgs& a) {
   app.add_option("--palsy", a.palsy, "palsy with residual innervation: SO=0, LR=0.3, CN3, CN4=0.2, CN6 (on the --eye eye)");
   app.add_option("--stiff", a.stiff, "restriction/fibrosis, passive stiffness factor: IR=3");
   app.add_option("--weak", a.weak, "weakness, strength factor: LR=0.5");
+  app.add_option("--lr-sag", a.lr_sag, "sagging LR (Wei §5.5.4; physiological pulleys): the LR-SR band and upper LR "
+                 "suspension keep this fraction of their strength, LR relaxed length +10 % (on the --eye eye)")
+      ->check(CLI::Range(1e-6, 1.0));
   app.add_option("--surgery", a.surgery,
                  "[EYE:]MUSCLE:OPERATION:MM,...: recess, advance, resect, tuck, plicate, "
                  "transpose-<MUSCLE>, faden; EYE right|left|affected|fellow (default: the --eye eye)");
@@ -35,6 +39,7 @@ Model applyClinical(const Model& base, const ModelArgs& a, EyeSide affected) {
     if (!a.palsy.empty()) m = clinic::applyPalsy(m, a.palsy);
     if (!a.stiff.empty()) m = clinic::applyStiffness(m, a.stiff);
     if (!a.weak.empty()) m = clinic::applyWeakness(m, a.weak);
+    if (a.lr_sag > 0) m = applyLrSag(m, a.lr_sag);
   }
   for (const auto& st : clinic::parseSurgery(a.surgery)) {
     const EyeSide side = st.eye.empty() || st.eye == "affected" ? affected
@@ -55,7 +60,7 @@ Model loadModel(const ModelArgs& a) {
       throw Error("--surgery: '" + st.muscle + ":" + st.operation + "' names the other eye; this command "
                   "simulates only the --eye eye (use strabo hess for both)");
   Model m = modelForEye(readModel(a.path, opt), eye);
-  if (!a.pulleys.empty()) m = withPulleyHypothesis(m, a.pulleys);
+  if (!a.pulleys.empty()) m = applyPulleyHypothesis(m, a.pulleys);
   return applyClinical(m, a, eye);
 }
 

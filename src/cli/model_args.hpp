@@ -18,6 +18,7 @@ struct ModelArgs {
   std::string pulleys;  ///< "", fixed, idealized
   // Pathology (on the --eye eye) and surgery; see clinic/clinic.hpp and README "Clinic".
   std::string palsy, stiff, weak, surgery;
+  double lr_sag = 0;  ///< sagging LR (physiological pulleys): strength kept by its upper supports
 };
 
 /// Adds --palsy, --stiff, --weak, --surgery.

@@ -229,13 +229,26 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
     const Eigen::Quaterniond q_cmd = solveEquilibrium(F0, fix.strand_innervation, eo).pose.q_HG;
     a_nonfixing = holdOrientation(N0, q_cmd).strand_innervation;
   } else {
-    std::vector<double> am(N.model().muscles.size(), 0.0);
-    for (std::size_t i = 0; i < F.model().muscles.size(); ++i) {
-      const std::string y = yokeOf(F.model().muscles[i].name);
-      for (std::size_t j = 0; j < N.model().muscles.size(); ++j)
-        if (N.model().muscles[j].name == y) am[j] = fix.muscle_innervation[i];
+    // Strand by strand: a yoke muscle's layer gets the same layer's innervation (a muscle
+    // with one value per muscle gets its first strand's).
+    const auto& fm = F.model();
+    const auto& nm = N.model();
+    a_nonfixing.clear();
+    for (const auto& mu : nm.muscles) {
+      const std::string y = yokeOf(mu.name);
+      std::size_t k = 0;
+      for (const auto& fmu : fm.muscles) {
+        if (fmu.name == y) break;
+        k += fmu.strands.size();
+      }
+      const auto& fy = fm.muscle(y);
+      for (const auto& st : mu.strands) {
+        std::size_t off = 0;
+        for (std::size_t q = 0; q < fy.strands.size(); ++q)
+          if (fy.strands[q].name == st.name) off = q;
+        a_nonfixing.push_back(fix.strand_innervation[k + off]);
+      }
     }
-    a_nonfixing = strandsFromMuscles(N.model(), am);
   }
   EquilibriumOptions eo;
   eo.initial = q_target;

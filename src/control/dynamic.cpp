@@ -5,6 +5,7 @@
 
 #include "control/fixation.hpp"
 #include "control/qp.hpp"
+#include "core/error.hpp"
 #include "core/units.hpp"
 
 namespace strabo {
@@ -16,28 +17,28 @@ struct InnervationController::Impl {
   QpSolver qp;
   ControllerStats stats;
   std::vector<Eigen::Vector2d> on;
-  Eigen::VectorXd a_prev;  // per muscle
-  Eigen::VectorXd tonic;   // per muscle
+  InnervationUnknowns u;   // per muscle, or per strand with physiological pulleys
+  Eigen::VectorXd a_prev;  // per unknown
+  Eigen::VectorXd tonic;   // per unknown
   std::vector<double> last_lb;
 
   Impl(const OrbitMechanics& m, const Trajectory& d, const DynamicOptions& o)
-      : mech(m), desired(d), opt(o), on(muscleOnDirections(m)) {
+      : mech(m), desired(d), opt(o), on(muscleOnDirections(m)), u(innervationUnknowns(m)) {
     const auto& model = m.model();
-    const auto n = static_cast<Eigen::Index>(model.muscles.size());
+    const auto n = static_cast<Eigen::Index>(u.muscle.size());
     tonic.resize(n);
     for (Eigen::Index i = 0; i < n; ++i)
-      tonic[i] = model.muscles[static_cast<std::size_t>(i)].strands.front().tonic_innervation;
+      tonic[i] = model.muscles[static_cast<std::size_t>(u.muscle[static_cast<std::size_t>(i)])].strands.front().tonic_innervation;
     a_prev = tonic;
   }
 
-  /// Torque affine in the per-muscle innervation at a moving state.
+  /// Torque affine in the unknowns at a moving state (pulleys where the state has them).
   void affine(const OrbitPose& pose, const OrbitRates& rates, Eigen::MatrixXd& A, Eigen::Vector3d& b) const {
     Eigen::MatrixXd As;
-    const std::vector<double> am(a_prev.data(), a_prev.data() + a_prev.size());
-    const std::vector<double> aref = strandsFromMuscles(mech.model(), am);
+    const Eigen::VectorXd a = u.M * a_prev;
+    const std::vector<double> aref(a.data(), a.data() + a.size());
     mech.torqueAffine(pose, rates, EvaluationOptions{}, As, b, &aref);
-    A.setZero(3, static_cast<Eigen::Index>(mech.model().muscles.size()));
-    for (int s = 0; s < mech.strandCount(); ++s) A.col(mech.strandMuscle(s)) += As.col(s);
+    A = As * u.M;
   }
 };
 
@@ -52,7 +53,7 @@ const std::vector<double>& InnervationController::lastLowerBound() const { retur
 void InnervationController::operator()(const PlantState& state, std::vector<double>& strand_a) {
   auto& I = *impl_;
   const auto& model = I.mech.model();
-  const auto n = static_cast<Eigen::Index>(model.muscles.size());
+  const auto n = static_cast<Eigen::Index>(I.u.muscle.size());
   const double h = I.opt.control_interval_s;
   const DesiredState d = I.desired.at(state.t_s + h);
   const Eigen::Vector3d e = quaternionToRotationVector(d.q * state.pose.q_HG.inverse());
@@ -78,6 +79,24 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
   }
   const Eigen::Matrix3d Dinv = D.inverse();
   const Eigen::Vector3d Ia = model.globe.inertia_kgmm2 * d.alpha;
+  // Physiological pulleys settle within milliseconds: an innervation change moves them, and
+  // with them the torque (the OL acts on the globe only so). Add that quasi-static response,
+  // ΔA = ∂τ/∂a with the pulleys re-equilibrated minus ∂τ/∂a with them held, about a_prev.
+  if (model.hasPhysiologicalPulleys()) {
+    const Eigen::VectorXd a = I.u.M * I.a_prev;
+    const std::vector<double> aref(a.data(), a.data() + a.size());
+    Eigen::MatrixXd As, Af;
+    Eigen::Vector3d bs, bf;
+    try {
+      I.mech.staticTorqueAffine(state.pose, As, bs, &aref);
+      I.mech.torqueAffine(state.pose, OrbitRates{}, EvaluationOptions{false, false, false}, Af, bf, &aref);
+      const Eigen::MatrixXd dA = (As - Af) * I.u.M;
+      b -= dA * I.a_prev;
+      A += dA;
+    } catch (const Error&) {
+      // No static pulley equilibrium at this instant (far from rest): keep the held map.
+    }
+  }
   const Eigen::MatrixXd H = -Dinv * A;  // velocity per unit innervation
   // Velocity reached with a, minus the target: (ω_cur − D⁻¹(A a + b − Iα)) − ω_t.
   const Eigen::Vector3d f0 = state.rates.w_HG_H - Dinv * (b - Ia) - w_t;
@@ -93,18 +112,33 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
   const double cv = std::max(0.0, (I.opt.v_max_dps - speed_dps) / I.opt.v_max_dps);
   const FickAngles f = quaternionToFick(state.pose.q_HG, model.eye);
   const Eigen::Vector2d gaze(f.horizontal_deg, f.vertical_deg);
-  I.last_lb.resize(static_cast<std::size_t>(n));
-  for (Eigen::Index m = 0; m < n; ++m) {
-    const double p_off = std::max(0.0, -gaze.dot(I.on[static_cast<std::size_t>(m)]));
+  I.last_lb.assign(model.muscles.size(), 0.0);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const auto m = static_cast<std::size_t>(I.u.muscle[static_cast<std::size_t>(j)]);
+    const double p_off = std::max(0.0, -gaze.dot(I.on[m]));
     const double cp = std::max(0.0, (I.opt.p_max_deg - p_off) / I.opt.p_max_deg);
-    p.lb[m] = I.tonic[m] * cv * cp;
-    I.last_lb[static_cast<std::size_t>(m)] = p.lb[m];
+    p.lb[j] = I.tonic[j] * cv * cp;
+    I.last_lb[m] = p.lb[j];
+  }
+  // Eq 5.5: with layered recti, OL above GL by Δa while fixating or moving in the ON direction.
+  {
+    const FickAngles fd = quaternionToFick(d.q, model.eye);
+    const Eigen::Vector2d heading(fd.horizontal_deg - f.horizontal_deg, fd.vertical_deg - f.vertical_deg);
+    addLayerConstraints(model, I.on, {gaze, heading}, I.opt.layer_offset, p);
   }
   // Normalise the objective so Ipopt's tolerances are scale-free.
   const double scale = std::max(1.0, p.Q.cwiseAbs().maxCoeff());
   p.Q /= scale;
   p.c /= scale;
   Eigen::VectorXd warm = I.a_prev.cwiseMax(p.lb).cwiseMin(p.ub);
+  if (p.G.rows()) {  // a feasible warm start for the layer constraints
+    for (Eigen::Index k = 0; k < p.G.rows(); ++k) {
+      Eigen::Index ol = 0, gl = 0;
+      p.G.row(k).maxCoeff(&ol);
+      p.G.row(k).minCoeff(&gl);
+      warm[ol] = std::min(1.0, std::max(warm[ol], warm[gl] + p.g_lb[k]));
+    }
+  }
   const QpResult r = I.qp.solve(p, &warm);
   ++I.stats.solves;
   I.stats.max_iterations = std::max(I.stats.max_iterations, r.iterations);
@@ -114,8 +148,8 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
     ++I.stats.failures;
     I.a_prev = warm;
   }
-  std::vector<double> am(I.a_prev.data(), I.a_prev.data() + n);
-  strand_a = strandsFromMuscles(model, am);
+  const Eigen::VectorXd a = I.u.M * I.a_prev;
+  strand_a.assign(a.data(), a.data() + a.size());
 }
 
 }  // namespace strabo

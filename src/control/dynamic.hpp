@@ -31,6 +31,7 @@ struct DynamicOptions {
   double feedback_time_s = 0.02;    ///< τ_fb of the position feedback: CHOSEN (tracking error
                                     ///< 0.23° at 20°, vs 0.38° with 5 ms, which chatters)
   double control_interval_s = 1e-3;
+  double layer_offset = 0.05;       ///< Eq 5.5's Δa (physiological pulleys); see FixationOptions
 };
 
 struct ControllerStats {

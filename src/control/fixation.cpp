@@ -16,18 +16,121 @@ std::vector<double> strandsFromMuscles(const Model& model, const std::vector<dou
   return out;
 }
 
+QpProblem tonicProblem(const Eigen::MatrixXd& A, const Eigen::Vector3d& b, double level) {
+  const auto n = A.cols();
+  const double scale = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
+  QpProblem p;
+  p.Q = 2.0 * Eigen::MatrixXd::Identity(n, n);
+  p.c = -2.0 * level * Eigen::VectorXd::Ones(n);
+  p.A = A / scale;
+  p.b = -b / scale;
+  p.lb = Eigen::VectorXd::Zero(n);
+  p.ub = Eigen::VectorXd::Ones(n);
+  return p;
+}
+
+double fixationEffort(const Model& model, const std::vector<double>& a) {
+  double e = 0;
+  std::size_t k = 0;
+  for (const auto& mu : model.muscles)
+    for (const auto& s : mu.strands) {
+      e += s.area_fraction * a[k] * a[k];
+      ++k;
+    }
+  return e;
+}
+
 namespace {
 
-/// Per-muscle columns of the static torque: torque = A_m a_m + b.
-void muscleAffine(const OrbitMechanics& mech, const OrbitPose& pose, Eigen::MatrixXd& Am,
-                  Eigen::Vector3d& b, const std::vector<double>* a_muscle_ref = nullptr) {
+}  // namespace
+
+constexpr double kLayerRamp_deg = 2.0;
+
+InnervationUnknowns innervationUnknowns(const OrbitMechanics& mech) {
+  const auto& model = mech.model();
+  InnervationUnknowns u;
+  const int ns = mech.strandCount();
+  if (model.hasPhysiologicalPulleys()) {
+    u.M = Eigen::MatrixXd::Identity(ns, ns);
+    for (int s = 0; s < ns; ++s) u.muscle.push_back(mech.strandMuscle(s));
+  } else {
+    const auto nm = static_cast<Eigen::Index>(model.muscles.size());
+    u.M = Eigen::MatrixXd::Zero(ns, nm);
+    for (int s = 0; s < ns; ++s) u.M(s, mech.strandMuscle(s)) = 1.0;
+    for (Eigen::Index m = 0; m < nm; ++m) u.muscle.push_back(static_cast<int>(m));
+  }
+  return u;
+}
+
+void addLayerConstraints(const Model& model, const std::vector<Eigen::Vector2d>& on,
+                         const std::vector<Eigen::Vector2d>& directions, double offset, QpProblem& p) {
+  if (!model.hasPhysiologicalPulleys()) return;
+  const auto n = p.Q.rows();
+  std::vector<Eigen::RowVectorXd> rows;
+  std::vector<double> lbs;
+  int strand = 0;
+  for (std::size_t m = 0; m < model.muscles.size(); ++m) {
+    int gl = -1, ol = -1;
+    for (const auto& s : model.muscles[m].strands) {
+      if (s.inserts_on_pulley) ol = strand;
+      else gl = strand;
+      ++strand;
+    }
+    // CHOSEN: the offset ramps in over the first kLayerRamp_deg of the ON direction (Wei's
+    // switch is binary; at a binary switch the per-step controller chatters about primary).
+    double along = 0;
+    for (const auto& d : directions) along = std::max(along, d.dot(on[m]));
+    const double w = std::min(1.0, along / kLayerRamp_deg);
+    if (ol < 0 || gl < 0 || !(w > 0)) continue;
+    Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(n);
+    r[ol] = 1.0;
+    r[gl] = -1.0;
+    rows.push_back(r);
+    lbs.push_back(w * offset);
+  }
+  p.G.resize(static_cast<Eigen::Index>(rows.size()), n);
+  p.g_lb.resize(p.G.rows());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    p.G.row(static_cast<Eigen::Index>(k)) = rows[k];
+    p.g_lb[static_cast<Eigen::Index>(k)] = lbs[k];
+  }
+}
+
+namespace {
+
+using Unknowns = InnervationUnknowns;
+Unknowns unknownsOf(const OrbitMechanics& mech) { return innervationUnknowns(mech); }
+
+/// Static torque as an affine map of the unknowns: torque = A x + b (linearised at x_ref).
+void unknownAffine(const OrbitMechanics& mech, const Unknowns& u, const OrbitPose& pose,
+                   Eigen::MatrixXd& Ax, Eigen::Vector3d& b, const Eigen::VectorXd* x_ref = nullptr) {
   Eigen::MatrixXd As;
   std::vector<double> a_ref;
-  if (a_muscle_ref) a_ref = strandsFromMuscles(mech.model(), *a_muscle_ref);
-  mech.staticTorqueAffine(pose, As, b, a_muscle_ref ? &a_ref : nullptr);
-  const auto& model = mech.model();
-  Am.setZero(3, static_cast<Eigen::Index>(model.muscles.size()));
-  for (int s = 0; s < mech.strandCount(); ++s) Am.col(mech.strandMuscle(s)) += As.col(s);
+  if (x_ref) {
+    const Eigen::VectorXd a = u.M * *x_ref;
+    a_ref.assign(a.data(), a.data() + a.size());
+  }
+  mech.staticTorqueAffine(pose, As, b, x_ref ? &a_ref : nullptr);
+  Ax = As * u.M;
+}
+
+/// Re-linearise at the solution until it stops moving (sequential QP; one pass is exact for
+/// uniform strands with idealized or fixed pulleys).
+void refine(const OrbitMechanics& mech, const Unknowns& u, const OrbitPose& pose, QpProblem& p,
+            QpSolver& solver, QpResult& r) {
+  for (int it = 0; mech.staticTorqueIsNonAffine() && r.converged && it < 30; ++it) {
+    Eigen::MatrixXd A;
+    Eigen::Vector3d b;
+    unknownAffine(mech, u, pose, A, b, &r.x);
+    const double scale = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
+    p.A = A / scale;
+    p.b = -b / scale;
+    const QpResult prev = r;
+    const QpResult next = solver.solve(p, &prev.x);
+    if (!next.converged) break;  // keep the last converged linearisation; 'achieved' checks it
+    r = next;
+    if ((next.x - prev.x).cwiseAbs().maxCoeff() < 1e-10) break;
+  }
 }
 
 Eigen::Quaterniond targetOrientation(const FixationTarget& t, EyeSide side) {
@@ -50,23 +153,28 @@ struct InnerSolution {
   QpResult qp;
   Eigen::VectorXd lb;
   OrbitPose pose;
+  Eigen::MatrixXd x_to_strands;
 };
 
 InnerSolution solveAt(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
                       const FixationTarget& t, const FixationOptions& opt, QpSolver& solver) {
   const auto& model = mech.model();
-  const auto n = static_cast<Eigen::Index>(model.muscles.size());
+  const Unknowns u = unknownsOf(mech);
+  const auto n = static_cast<Eigen::Index>(u.muscle.size());
   InnerSolution sol;
-  sol.pose.q_HG = q;
-  sol.pose.pulley_s_mm = mech.equilibratePulleys(q);
+  // First linearisation at the tonic innervation (exact for uniform strands whatever the point).
+  Eigen::VectorXd x_first(n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    x_first[j] = model.muscles[static_cast<std::size_t>(u.muscle[static_cast<std::size_t>(j)])].strands.front().tonic_innervation;
+  {
+    const Eigen::VectorXd a = u.M * x_first;
+    sol.pose = mech.staticPose(q, std::vector<double>(a.data(), a.data() + a.size()));
+  }
   Eigen::MatrixXd A;
   Eigen::Vector3d b;
-  // First linearisation at the tonic innervation (exact for uniform strands whatever the point).
-  std::vector<double> a_first;
-  for (const auto& mu : model.muscles) a_first.push_back(mu.strands.front().tonic_innervation);
-  muscleAffine(mech, sol.pose, A, b, &a_first);
+  unknownAffine(mech, u, sol.pose, A, b, &x_first);
   // Scale the torque rows to O(1) so Ipopt's tolerances mean the same for every model.
-  double scale = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
+  const double scale = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
   QpProblem p;
   p.Q = 2.0 * Eigen::MatrixXd::Identity(n, n);
   p.c = Eigen::VectorXd::Zero(n);
@@ -74,31 +182,23 @@ InnerSolution solveAt(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
   p.b = -b / scale;
   p.lb = Eigen::VectorXd::Zero(n);
   p.ub = Eigen::VectorXd::Ones(n);
+  const auto on = muscleOnDirections(mech);
+  const Eigen::Vector2d gaze(t.horizontal_deg, t.vertical_deg);
   if (opt.use_tonic_floor) {
-    const auto on = muscleOnDirections(mech);
-    const Eigen::Vector2d gaze(t.horizontal_deg, t.vertical_deg);
-    for (Eigen::Index m = 0; m < n; ++m) {
-      const double a0 = model.muscles[static_cast<std::size_t>(m)].strands.front().tonic_innervation;
-      const double p_off = std::max(0.0, -gaze.dot(on[static_cast<std::size_t>(m)]));
-      p.lb[m] = a0 * std::max(0.0, (opt.p_max_deg - p_off) / opt.p_max_deg);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const auto m = static_cast<std::size_t>(u.muscle[static_cast<std::size_t>(j)]);
+      const double a0 = model.muscles[m].strands.front().tonic_innervation;
+      const double p_off = std::max(0.0, -gaze.dot(on[m]));
+      p.lb[j] = a0 * std::max(0.0, (opt.p_max_deg - p_off) / opt.p_max_deg);
     }
   }
+  // Eq 5.5: in a rectus's ON direction its orbital layer is innervated at least Δa above its
+  // global layer (Collins et al. 1975's nearly constant offset).
+  addLayerConstraints(model, on, {gaze}, opt.layer_offset, p);
   sol.lb = p.lb;
   sol.qp = solver.solve(p);
-  // Serial-segment strands: torque is only locally affine in a — re-linearise at the solution
-  // until it stops moving (sequential QP; one pass is exact for uniform strands).
-  for (int it = 0; mech.hasSegments() && sol.qp.converged && it < 30; ++it) {
-    const std::vector<double> aref(sol.qp.x.data(), sol.qp.x.data() + sol.qp.x.size());
-    muscleAffine(mech, sol.pose, A, b, &aref);
-    scale = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
-    p.A = A / scale;
-    p.b = -b / scale;
-    const QpResult prev = sol.qp;
-    const QpResult next = solver.solve(p, &prev.x);
-    if (!next.converged) break;  // keep the last converged linearisation; 'achieved' checks it
-    sol.qp = next;
-    if ((next.x - prev.x).cwiseAbs().maxCoeff() < 1e-10) break;
-  }
+  refine(mech, u, sol.pose, p, solver, sol.qp);
+  sol.x_to_strands = u.M;
   return sol;
 }
 
@@ -160,10 +260,23 @@ FixationResult solveFixation(const OrbitMechanics& mech, const FixationTarget& t
        << "[a0·c_p, 1] balances the globe there (Ipopt: " << sol.qp.status << ")";
     throw Error(os.str());
   }
-  r.lower_bound.assign(sol.lb.data(), sol.lb.data() + sol.lb.size());
-  r.muscle_innervation.assign(sol.qp.x.data(), sol.qp.x.data() + sol.qp.x.size());
-  for (auto& a : r.muscle_innervation) a = std::clamp(a, 0.0, 1.0);
-  r.strand_innervation = strandsFromMuscles(model, r.muscle_innervation);
+  const Eigen::VectorXd a = (sol.x_to_strands * sol.qp.x).cwiseMax(0.0).cwiseMin(1.0);
+  r.strand_innervation.assign(a.data(), a.data() + a.size());
+  // Per muscle: its first strand (the GL of a rectus; the value all its strands share otherwise).
+  r.muscle_innervation.assign(model.muscles.size(), 0.0);
+  r.lower_bound.assign(model.muscles.size(), 0.0);
+  {
+    std::vector<bool> seen(model.muscles.size(), false);
+    for (int s = 0; s < mech.strandCount(); ++s) {
+      const auto m = static_cast<std::size_t>(mech.strandMuscle(s));
+      if (seen[m]) continue;
+      seen[m] = true;
+      r.muscle_innervation[m] = a[s];
+    }
+    const Unknowns u = unknownsOf(mech);
+    for (std::size_t j = 0; j < u.muscle.size(); ++j)
+      r.lower_bound[static_cast<std::size_t>(u.muscle[j])] = sol.lb[static_cast<Eigen::Index>(j)];
+  }
   EquilibriumOptions eo;
   eo.initial = r.target_q;
   r.achieved = solveEquilibrium(mech, r.strand_innervation, eo);
@@ -172,35 +285,23 @@ FixationResult solveFixation(const OrbitMechanics& mech, const FixationTarget& t
 }
 
 std::vector<double> solveTonicInnervation(const OrbitMechanics& mech, double level) {
+  // One value per muscle (with physiological pulleys the two layers share it at rest).
   const auto& model = mech.model();
   const auto n = static_cast<Eigen::Index>(model.muscles.size());
-  OrbitPose pose;
-  pose.pulley_s_mm = mech.equilibratePulleys(Eigen::Quaterniond::Identity());
+  Unknowns u;
+  u.M = Eigen::MatrixXd::Zero(mech.strandCount(), n);
+  for (int s = 0; s < mech.strandCount(); ++s) u.M(s, mech.strandMuscle(s)) = 1.0;
+  for (Eigen::Index m = 0; m < n; ++m) u.muscle.push_back(static_cast<int>(m));
+  const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(n, level);
+  const Eigen::VectorXd a0 = u.M * x0;
+  const OrbitPose pose = mech.staticPose(Eigen::Quaterniond::Identity(), std::vector<double>(a0.data(), a0.data() + a0.size()));
   Eigen::MatrixXd A;
   Eigen::Vector3d b;
-  muscleAffine(mech, pose, A, b);
-  const double scale = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
-  QpProblem p;
-  p.Q = 2.0 * Eigen::MatrixXd::Identity(n, n);
-  p.c = -2.0 * level * Eigen::VectorXd::Ones(n);
-  p.A = A / scale;
-  p.b = -b / scale;
-  p.lb = Eigen::VectorXd::Zero(n);
-  p.ub = Eigen::VectorXd::Ones(n);
+  unknownAffine(mech, u, pose, A, b, &x0);
+  QpProblem p = tonicProblem(A, b, level);
   QpSolver solver;
   QpResult r = solver.solve(p);
-  for (int it = 0; mech.hasSegments() && r.converged && it < 30; ++it) {
-    const std::vector<double> aref(r.x.data(), r.x.data() + r.x.size());
-    muscleAffine(mech, pose, A, b, &aref);
-    const double sc = std::max(A.cwiseAbs().maxCoeff(), 1e-9);
-    p.A = A / sc;
-    p.b = -b / sc;
-    const QpResult prev = r;
-    const QpResult next = solver.solve(p, &prev.x);
-    if (!next.converged) break;
-    r = next;
-    if ((next.x - prev.x).cwiseAbs().maxCoeff() < 1e-10) break;
-  }
+  refine(mech, u, pose, p, solver, r);
   if (!r.converged || r.constraint_violation > 1e-7)
     throw Error("no tonic innervation holds this model in primary position (Ipopt: " + r.status + ")");
   return std::vector<double>(r.x.data(), r.x.data() + r.x.size());

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "control/qp.hpp"
 #include "core/rotation.hpp"
 #include "plant/equilibrium.hpp"
 #include "plant/mechanics.hpp"
@@ -28,6 +29,10 @@ struct FixationTarget {
 struct FixationOptions {
   double p_max_deg = 30.0;  ///< Eq 5.3: off-direction position where the tonic floor reaches 0
   bool use_tonic_floor = true;
+  /// Eq 5.5's Δa (physiological pulleys): OL − GL innervation in a rectus's ON direction.
+  /// CHOSEN 0.05: Collins et al. 1975 (Fig 5) show a nearly constant OL-over-GL offset, but
+  /// its size was not in our sources; 0.05 is about half the tonic level.
+  double layer_offset = 0.05;
 };
 
 struct FixationResult {
@@ -53,6 +58,30 @@ FixationResult solveFixation(const OrbitMechanics& mech, const FixationTarget& t
 /// Tonic innervation: the per-muscle set closest (least squares) to a uniform `level` that
 /// holds the eye in primary position, a in [0, 1]. @throws Error if infeasible.
 std::vector<double> solveTonicInnervation(const OrbitMechanics& mech, double level);
+
+/// The unknowns of an innervation problem: one per muscle (its strands share it) or, with
+/// physiological pulleys, one per strand (GL and OL innervated independently, Eq 5.5):
+/// strand innervation = M · unknowns.
+struct InnervationUnknowns {
+  Eigen::MatrixXd M;
+  std::vector<int> muscle;  ///< muscle index of each unknown
+};
+InnervationUnknowns innervationUnknowns(const OrbitMechanics& mech);
+
+/// Eq 5.5's layer constraints a_OL − a_GL ≥ offset for every rectus with an orbital layer
+/// whose ON direction (unit (H, V), muscleOnDirections) has a positive component along any of
+/// `directions` (degrees: the gaze; in motion also the heading to the target). The offset
+/// ramps from 0 to `offset` over the first 2° along the ON direction (CHOSEN, against
+/// chattering). Sets p.G, p.g_lb over the strand unknowns; no-op without physiological pulleys.
+void addLayerConstraints(const Model& model, const std::vector<Eigen::Vector2d>& on,
+                         const std::vector<Eigen::Vector2d>& directions, double offset, QpProblem& p);
+
+/// The tonic QP: min Σ (x − level)² s.t. A x + b = 0 (rows scaled to O(1)), 0 ≤ x ≤ 1.
+QpProblem tonicProblem(const Eigen::MatrixXd& A, const Eigen::Vector3d& b, double level);
+
+/// Effort of a strand innervation: Σ over strands of (area fraction)·a² — Σ_m a_m² when the
+/// strands of each muscle share one value.
+double fixationEffort(const Model& model, const std::vector<double>& strand_a);
 
 /// Strand innervation from per-muscle values (every strand of a muscle gets its value).
 std::vector<double> strandsFromMuscles(const Model& model, const std::vector<double>& muscle_a);

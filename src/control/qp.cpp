@@ -3,6 +3,7 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -16,11 +17,15 @@ using Ipopt::Number;
 
 class QpNlp : public Ipopt::TNLP {
  public:
-  QpNlp(const QpProblem& p, const Eigen::VectorXd& x0) : p_(p), x0_(x0) {}
+  QpNlp(const QpProblem& p, const Eigen::VectorXd& x0) : p_(p), x0_(x0) {
+    C_.resize(p.A.rows() + p.G.rows(), p.Q.rows());
+    if (p.A.rows()) C_.topRows(p.A.rows()) = p.A;
+    if (p.G.rows()) C_.bottomRows(p.G.rows()) = p.G;
+  }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
     n = static_cast<Index>(p_.Q.rows());
-    m = static_cast<Index>(p_.A.rows());
+    m = static_cast<Index>(C_.rows());
     nnz_jac = n * m;
     nnz_h = n * (n + 1) / 2;
     style = C_STYLE;
@@ -28,7 +33,9 @@ class QpNlp : public Ipopt::TNLP {
   }
   bool get_bounds_info(Index n, Number* xl, Number* xu, Index m, Number* gl, Number* gu) override {
     for (Index i = 0; i < n; ++i) { xl[i] = p_.lb[i]; xu[i] = p_.ub[i]; }
-    for (Index j = 0; j < m; ++j) { gl[j] = p_.b[j]; gu[j] = p_.b[j]; }
+    const Index me = static_cast<Index>(p_.A.rows());
+    for (Index j = 0; j < me; ++j) { gl[j] = p_.b[j]; gu[j] = p_.b[j]; }
+    for (Index j = me; j < m; ++j) { gl[j] = p_.g_lb[j - me]; gu[j] = 2e19; }  // Ipopt's +inf
     return true;
   }
   bool get_starting_point(Index n, bool, Number* x, bool, Number*, Number*, Index, bool,
@@ -48,7 +55,7 @@ class QpNlp : public Ipopt::TNLP {
   }
   bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
     Eigen::Map<const Eigen::VectorXd> X(x, n);
-    if (m > 0) Eigen::Map<Eigen::VectorXd>(g, m) = p_.A * X;
+    if (m > 0) Eigen::Map<Eigen::VectorXd>(g, m) = C_ * X;
     return true;
   }
   bool eval_jac_g(Index n, const Number*, bool, Index m, Index, Index* iRow, Index* jCol,
@@ -56,7 +63,7 @@ class QpNlp : public Ipopt::TNLP {
     Index k = 0;
     for (Index j = 0; j < m; ++j)
       for (Index i = 0; i < n; ++i) {
-        if (values) values[k] = p_.A(j, i);
+        if (values) values[k] = C_(j, i);
         else { iRow[k] = j; jCol[k] = i; }
         ++k;
       }
@@ -86,6 +93,7 @@ class QpNlp : public Ipopt::TNLP {
  private:
   const QpProblem& p_;
   Eigen::VectorXd x0_;
+  Eigen::MatrixXd C_;  // [A; G]
 };
 
 const char* statusText(Ipopt::ApplicationReturnStatus s) {
@@ -128,7 +136,8 @@ QpSolver::~QpSolver() = default;
 QpResult QpSolver::solve(const QpProblem& p, const Eigen::VectorXd* warm) {
   const auto n = p.Q.rows();
   if (p.Q.cols() != n || p.c.size() != n || p.lb.size() != n || p.ub.size() != n ||
-      (p.A.rows() > 0 && p.A.cols() != n) || p.b.size() != p.A.rows())
+      (p.A.rows() > 0 && p.A.cols() != n) || p.b.size() != p.A.rows() ||
+      (p.G.rows() > 0 && p.G.cols() != n) || p.g_lb.size() != p.G.rows())
     throw Error("internal: QP dimensions are inconsistent");
   for (Eigen::Index i = 0; i < n; ++i)
     if (!(p.lb[i] <= p.ub[i])) throw Error("internal: QP bounds cross (lb > ub)");
@@ -146,6 +155,8 @@ QpResult QpSolver::solve(const QpProblem& p, const Eigen::VectorXd* warm) {
     r.x = nlp->x_;
     r.objective = nlp->obj_;
     r.constraint_violation = p.A.rows() ? (p.A * r.x - p.b).cwiseAbs().maxCoeff() : 0.0;
+    if (p.G.rows())
+      r.constraint_violation = std::max(r.constraint_violation, (p.g_lb - p.G * r.x).cwiseMax(0.0).maxCoeff());
     if (Ipopt::IsValid(impl_->app->Statistics())) r.iterations = impl_->app->Statistics()->IterationCount();
     if (r.converged) impl_->last = r.x;
   }

@@ -1,5 +1,5 @@
 // Dense bounded quadratic programs solved with Ipopt (MUMPS):
-//   minimise ½ xᵀQx + cᵀx  subject to  A x = b,  lb <= x <= ub.
+//   minimise ½ xᵀQx + cᵀx  subject to  A x = b,  G x >= g_lb,  lb <= x <= ub.
 // Used for static fixation (min Σa² with torque balance) and the per-step innervation QP.
 #pragma once
 #include <Eigen/Core>
@@ -15,12 +15,14 @@ struct QpProblem {
   Eigen::VectorXd b;   ///< m
   Eigen::VectorXd lb;  ///< n
   Eigen::VectorXd ub;  ///< n
+  Eigen::MatrixXd G;   ///< k×n inequality constraints G x >= g_lb (k may be 0)
+  Eigen::VectorXd g_lb;
 };
 
 struct QpResult {
   Eigen::VectorXd x;
   double objective = 0;
-  double constraint_violation = 0;  ///< max |A x - b|
+  double constraint_violation = 0;  ///< max |A x - b| and max(g_lb - G x, 0)
   int iterations = 0;
   bool converged = false;
   std::string status;  ///< Ipopt's status in words

@@ -56,6 +56,12 @@ std::vector<double> Model::tonicInnervation() const {
   return out;
 }
 
+bool Model::hasPhysiologicalPulleys() const {
+  for (const auto& p : pulleys)
+    if (p.kind == PulleyKind::Physiological) return true;
+  return false;
+}
+
 namespace {
 
 // Insertions are attachment points on the globe surface: allowed radial tolerance (mm).
@@ -131,7 +137,7 @@ void validateModel(const Model& m) {
     requireFinite(m, el, "axis", p.axis);
     if (std::abs(p.axis.norm() - 1.0) > 1e-6)
       throw Error(where(m, el) + ": axis must be a unit vector");
-    if (p.kind == PulleyKind::Idealized) {
+    if (p.kind != PulleyKind::Fixed) {
       requirePositive(m, el, "mass", p.mass_kg);
       requirePositive(m, el, "damping", p.damping_mNs_per_mm);
     }
@@ -177,6 +183,16 @@ void validateModel(const Model& m) {
     double frac = 0;
     for (const auto& s : mu.strands) {
       const std::string sel = el + " strand '" + s.name + "'";
+      requireNonNegative(m, sel, "relaxed_length_mm", s.relaxed_length_mm);
+      if (s.inserts_on_pulley) {
+        if (mu.via.empty() || !mu.via.front().is_pulley ||
+            m.pulley(mu.via.front().name).kind != PulleyKind::Physiological)
+          throw Error(where(m, sel) + ": inserts on its pulley, but the muscle's first via point "
+                      "is not a physiological pulley");
+        if (mu.segment_area.size() > 1)
+          throw Error(where(m, sel) + ": serial segments are not available with a layer that "
+                      "inserts on its pulley");
+      }
       requirePositive(m, sel, "area_fraction", s.area_fraction);
       frac += s.area_fraction;
       if (!std::isfinite(s.tonic_innervation) || s.tonic_innervation < 0 ||
@@ -190,6 +206,26 @@ void validateModel(const Model& m) {
   for (const auto& name : muscleNames())
     if (std::find(seen.begin(), seen.end(), name) == seen.end())
       throw Error(where(m, "<strabo>") + ": required muscle '" + name + "' is missing");
+  for (const auto& e : m.elastics) {
+    const std::string el = "elastic '" + e.name + "'";
+    requirePositive(m, el, "rest_length_mm", e.rest_length_mm);
+    requireNonNegative(m, el, "scale", e.scale_mN);
+    requireNonNegative(m, el, "exponent", e.exponent);
+    for (const ElasticEnd* end : {&e.a, &e.b}) {
+      if (e.kind == ElasticSpec::Kind::Coupling && end == &e.b) break;
+      requireFinite(m, el, "end position", end->position_mm);
+      if (end->kind == ElasticEnd::Kind::Pulley &&
+          (m.pulleyIndex(end->pulley) < 0 || m.pulley(end->pulley).kind != PulleyKind::Physiological))
+        throw Error(where(m, el) + ": end pulley '" + end->pulley + "' is not a physiological pulley");
+    }
+    if (e.kind == ElasticSpec::Kind::Coupling) {
+      if (!isMuscleName(e.muscle)) throw Error(where(m, el) + ": unknown muscle '" + e.muscle + "'");
+      const auto& mu = m.muscle(e.muscle);
+      requirePositive(m, el, "attach_mm", e.attach_mm);
+      if (e.a.kind != ElasticEnd::Kind::Pulley || mu.via.empty() || mu.via.front().name != e.a.pulley)
+        throw Error(where(m, el) + ": a GL-OL coupling joins a muscle's first pulley to its GL");
+    }
+  }
 }
 
 namespace {
@@ -208,6 +244,10 @@ Model mirrorModel(const Model& in) {
     p.position_mm = mirrorPoint(p.position_mm);
     p.axis = mirrorPoint(p.axis);  // a polar vector: reflects like a point
   }
+  for (auto& e : out.elastics) {
+    e.a.position_mm = mirrorPoint(e.a.position_mm);
+    e.b.position_mm = mirrorPoint(e.b.position_mm);
+  }
   return out;
 }
 
@@ -216,14 +256,31 @@ Model withPulleyHypothesis(const Model& model, const std::string& h) {
   PulleyKind kind;
   if (h == "fixed") kind = PulleyKind::Fixed;
   else if (h == "idealized") kind = PulleyKind::Idealized;
+  else if (h == "physiological")
+    throw Error("internal: the physiological hypothesis is built by makePhysiologicalModel");
   else
-    throw Error("unknown pulley hypothesis '" + h + "' (this version offers fixed and idealized; "
-                "the physiological pulley model of Wei §5.5 is not available yet)");
+    throw Error("unknown pulley hypothesis '" + h + "' (expected fixed, idealized or physiological)");
   for (auto& p : m.pulleys) {
     p.kind = kind;
     if (kind == PulleyKind::Idealized && !(p.mass_kg > 0)) p.mass_kg = 1e-6;
     if (kind == PulleyKind::Idealized && !(p.damping_mNs_per_mm > 0)) p.damping_mNs_per_mm = 5e-4;
   }
+  // One layer: every strand runs to the globe with the muscle's relaxed length, in equal
+  // parts; the strength is the GL's (the part that reached the globe).
+  for (auto& mu : m.muscles) {
+    bool layered = false;
+    for (auto& s : mu.strands)
+      if (s.inserts_on_pulley) {
+        mu.max_force_mN *= 1.0 - s.area_fraction;
+        layered = true;
+      }
+    for (auto& s : mu.strands) {
+      s.inserts_on_pulley = false;
+      s.relaxed_length_mm = 0;
+      if (layered) s.area_fraction = 1.0 / static_cast<double>(mu.strands.size());
+    }
+  }
+  m.elastics.clear();
   return m;
 }
 

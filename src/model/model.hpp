@@ -58,6 +58,12 @@ struct StrandSpec {
   std::string name;               ///< "GL", "OL", or "" for single-strand muscles
   double area_fraction = 0;       ///< of the muscle's cross-section (and strength)
   double tonic_innervation = 0;   ///< a0 in [0, 1]
+  /// Relaxed length of this strand's contractile part; 0: the muscle's relaxed_length_mm.
+  double relaxed_length_mm = 0;
+  /// The orbital layer of the physiological pulley model (Wei §5.5.2): the strand runs from
+  /// the origin to the muscle's first via pulley and inserts on it (it does not reach the
+  /// globe). false: the strand runs the whole path to the insertion.
+  bool inserts_on_pulley = false;
 };
 
 /// A point the muscle path passes through before the globe: a pulley (a ring on a mobile
@@ -92,7 +98,11 @@ struct MuscleSpec {
   std::vector<StrandSpec> strands;
 };
 
-enum class PulleyKind { Idealized /* prismatic: slides along axis */, Fixed /* immobile */ };
+enum class PulleyKind {
+  Idealized,     ///< prismatic: a ring sliding along `axis` (Wei §5.4)
+  Fixed,         ///< immobile in the orbit (Robinson-style via point)
+  Physiological  ///< a point body free in 3 translations, held by elastic strands (Wei §5.5)
+};
 
 struct PulleySpec {
   std::string name;  ///< e.g. "pulley_LR"
@@ -100,18 +110,49 @@ struct PulleySpec {
   Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  ///< head frame, primary position
   Eigen::Vector3d axis = Eigen::Vector3d::UnitY();        ///< unit, head frame
   double mass_kg = 0;
-  double damping_mNs_per_mm = 0;  ///< viscous damping along the axis
+  double damping_mNs_per_mm = 0;  ///< viscous damping along the axis (isotropic if physiological)
+};
+
+/// One end of a passive elastic strand.
+struct ElasticEnd {
+  enum class Kind { Orbit /* fixed in the head */, Pulley /* a pulley body */, Globe /* on the globe */ };
+  Kind kind = Kind::Orbit;
+  std::string pulley;                                      ///< Kind::Pulley
+  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();   ///< head frame (Orbit), globe frame (Globe)
+};
+
+/// Passive elastic strands of the physiological pulley model (Wei §5.5.2): pulley suspensions
+/// to the orbital wall and intermuscular bands between two ends, and GL–OL couplings.
+/// Stretch λ = l / rest_length. Tension (tension only, zero for λ <= 1):
+///   exponent > 0:  T = scale·(exp(exponent·(λ-1)) - 1)   (the suspensions' stiffening curve)
+///   exponent = 0:  T = scale·(λ - 1)                       (linear: bands; scale = E·A)
+/// A GL–OL coupling (kind Coupling) joins the OL's insertional end (its pulley) to the GL
+/// material point that lies `attach_mm` anterior of it along the path in primary position;
+/// the GL's stretch is taken as uniform, so that point moves with the GL's strain. It acts
+/// both ways (a shear between the layers): T = scale·(l/rest - 1), l its length along the path.
+struct ElasticSpec {
+  enum class Kind { Suspension, Band, Coupling };
+  std::string name;
+  Kind kind = Kind::Band;
+  ElasticEnd a, b;                 ///< Coupling: a = the pulley, b unused
+  std::string muscle;              ///< Coupling: the rectus whose GL it holds
+  double rest_length_mm = 0;
+  double scale_mN = 0;
+  double exponent = 0;
+  double attach_mm = 0;            ///< Coupling: its length in primary position
 };
 
 struct Model {
   int format_version = kModelFormatVersion;
   std::string name;
   std::string source;  ///< file it was read from (for messages)
+  std::string notes;   ///< written as a comment by writeModel (how a derived model was made)
   EyeSide eye = EyeSide::Right;
   GlobeSpec globe;
   MuscleLawSpec law;
   std::vector<MuscleSpec> muscles;  ///< in muscleNames() order after reading
   std::vector<PulleySpec> pulleys;
+  std::vector<ElasticSpec> elastics;  ///< physiological pulley model only
 
   const MuscleSpec& muscle(const std::string& name) const;  ///< @throws Error
   MuscleSpec& updMuscle(const std::string& name);           ///< @throws Error
@@ -121,6 +162,8 @@ struct Model {
   std::vector<std::string> strandNames() const;
   /// Tonic innervation per strand, in strandNames() order.
   std::vector<double> tonicInnervation() const;
+  /// True if any pulley is physiological (layers innervated independently, Eq 5.5).
+  bool hasPhysiologicalPulleys() const;
 };
 
 /// Checks every physical constraint (positive lengths, finite values, insertions on the globe,
@@ -138,7 +181,10 @@ Model modelForEye(const Model& model, EyeSide eye);
 /// A pulley hypothesis on the same anatomy (Model → Model): "fixed" (pulleys immobile in the
 /// orbit, Robinson-style fixed via points) or "idealized" (prismatic, Wei §5.4). Idealized
 /// pulleys need a mass and damping: a model whose pulleys were fixed gets 1 mg and
-/// 0.5 mN·s/mm (the shipped model's values). @throws Error for other names.
+/// 0.5 mN·s/mm (the shipped model's values). A physiological model becomes a one-layer
+/// model: every strand runs to the globe, the elastic strands are dropped, the pulleys
+/// take their primary-position place and the axis d ∝ û(next) − û(origin).
+/// "physiological" needs the plant (control/physiological.hpp). @throws Error for other names.
 Model withPulleyHypothesis(const Model& model, const std::string& hypothesis);
 
 }  // namespace strabo

@@ -193,13 +193,14 @@ Model readModelFromString(const std::string& xml, const std::string& source,
       m.law.hill_a = r.num(el, "hill_a");
       m.law.eccentric_max = r.num(el, "eccentric_max");
     } else if (tag == "pulley") {
-      r.checkAttributes(el, {"name", "joint", "kind"});
+      r.checkAttributes(el, {"name", "joint", "kind", "axis"});
       PulleySpec p;
       p.name = r.str(el, "name");
       const std::string kind = r.str(el, "kind", false, "idealized");
       if (kind == "idealized") p.kind = PulleyKind::Idealized;
       else if (kind == "fixed") p.kind = PulleyKind::Fixed;
-      else r.fail(Reader::label(el), "kind must be \"idealized\" or \"fixed\", got '" + kind + "'");
+      else if (kind == "physiological") p.kind = PulleyKind::Physiological;
+      else r.fail(Reader::label(el), "kind must be \"idealized\", \"fixed\" or \"physiological\", got '" + kind + "'");
       const std::string jname = r.str(el, "joint");
       const auto joint = urdf_model->getJoint(jname);
       if (!joint) r.fail(Reader::label(el), "joint '" + jname + "' is not a URDF joint");
@@ -209,6 +210,13 @@ Model readModelFromString(const std::string& xml, const std::string& source,
       p.position_mm = toMm(X.position);
       const urdf::Vector3 ax = X.rotation * joint->axis;
       p.axis = Eigen::Vector3d(ax.x, ax.y, ax.z);
+      // A physiological pulley is a floating URDF joint (strabo uses its 3 translations); its
+      // idealized axis (for the other hypotheses) is an attribute of the extension.
+      if (p.kind == PulleyKind::Physiological) {
+        if (joint->type != urdf::Joint::FLOATING)
+          r.fail(Reader::label(el), "a physiological pulley needs a floating joint; '" + jname + "' is not");
+        p.axis = r.vec(el, "axis");
+      }
       if (p.axis.norm() < 1e-12) r.fail(Reader::label(el), "joint axis is zero");
       p.axis.normalize();
       if (p.kind == PulleyKind::Idealized && joint->type != urdf::Joint::PRISMATIC)
@@ -261,17 +269,53 @@ Model readModelFromString(const std::string& xml, const std::string& source,
           }
           mu.via.push_back(v);
         } else if (ctag == "strand") {
-          r.checkAttributes(c, {"name", "area_fraction", "tonic_innervation"});
+          r.checkAttributes(c, {"name", "area_fraction", "tonic_innervation", "relaxed_length_mm", "inserts_on"});
           StrandSpec s;
           s.name = r.str(c, "name", false, "");
           s.area_fraction = r.num(c, "area_fraction");
           s.tonic_innervation = r.num(c, "tonic_innervation");
+          s.relaxed_length_mm = r.num(c, "relaxed_length_mm", false, 0.0);
+          const std::string on = r.str(c, "inserts_on", false, "globe");
+          if (on == "pulley") s.inserts_on_pulley = true;
+          else if (on != "globe") r.fail(Reader::label(c), "inserts_on must be \"globe\" or \"pulley\", got '" + on + "'");
           mu.strands.push_back(s);
         } else {
           r.unknown("element <" + ctag + "> in <muscle name=\"" + mu.name + "\">");
         }
       }
       m.muscles.push_back(mu);
+    } else if (tag == "elastic") {
+      r.checkAttributes(el, {"name", "kind", "muscle", "a", "a_position_mm", "b", "b_position_mm",
+                             "rest_length_mm", "scale_gf", "exponent", "attach_mm"});
+      ElasticSpec e;
+      e.name = r.str(el, "name");
+      const std::string kind = r.str(el, "kind");
+      if (kind == "suspension") e.kind = ElasticSpec::Kind::Suspension;
+      else if (kind == "band") e.kind = ElasticSpec::Kind::Band;
+      else if (kind == "coupling") e.kind = ElasticSpec::Kind::Coupling;
+      else r.fail(Reader::label(el), "kind must be suspension, band or coupling, got '" + kind + "'");
+      auto end = [&](const char* which, const char* pos) {
+        ElasticEnd x;
+        const std::string v = r.str(el, which);
+        if (v == "orbit" || v == "globe") {
+          x.kind = v == "orbit" ? ElasticEnd::Kind::Orbit : ElasticEnd::Kind::Globe;
+          x.position_mm = r.vec(el, pos);
+        } else {
+          x.kind = ElasticEnd::Kind::Pulley;
+          x.pulley = v;
+        }
+        return x;
+      };
+      e.a = end("a", "a_position_mm");
+      if (e.kind == ElasticSpec::Kind::Coupling) {
+        e.muscle = r.str(el, "muscle");
+        e.attach_mm = r.num(el, "attach_mm");
+      }
+      else e.b = end("b", "b_position_mm");
+      e.rest_length_mm = r.num(el, "rest_length_mm");
+      e.scale_mN = units::gfToMilliNewton(r.num(el, "scale_gf"));
+      e.exponent = r.num(el, "exponent", false, 0.0);
+      m.elastics.push_back(e);
     } else {
       r.unknown("element <" + tag + "> in <strabo>");
     }
@@ -310,6 +354,7 @@ std::string writeModelToString(const Model& m) {
   o << "<?xml version=\"1.0\"?>\n"
     << "<!-- strabo model (format " << m.format_version << "), written by strabo. SI units in the\n"
     << "     URDF part; the <strabo> extension uses the units in its attribute names. -->\n"
+    << (m.notes.empty() ? std::string() : "<!--\n" + m.notes + "\n-->\n")
     << "<robot name=\"" << m.name << "\">\n"
     << "  <link name=\"head\"/>\n"
     << "  <!-- Fick gimbal for URDF viewers; strabo itself mobilizes the globe with a ball joint. -->\n"
@@ -329,10 +374,12 @@ std::string writeModelToString(const Model& m) {
     << "  </link>\n";
   for (const auto& p : m.pulleys) {
     const bool slide = p.kind == PulleyKind::Idealized;
-    o << "  <joint name=\"" << p.name << "\" type=\"" << (slide ? "prismatic" : "fixed") << "\">\n"
+    const bool phys = p.kind == PulleyKind::Physiological;
+    o << "  <joint name=\"" << p.name << "\" type=\"" << (slide ? "prismatic" : phys ? "floating" : "fixed") << "\">\n"
       << "    <parent link=\"head\"/><child link=\"" << p.name << "\"/>\n"
-      << "    <origin xyz=\"" << fmt3m(p.position_mm) << "\" rpy=\"0 0 0\"/>\n"
-      << "    <axis xyz=\"" << fmt3(p.axis) << "\"/>\n";
+      << "    <origin xyz=\"" << fmt3m(p.position_mm) << "\" rpy=\"0 0 0\"/>\n";
+    if (!phys) o << "    <axis xyz=\"" << fmt3(p.axis) << "\"/>\n";
+    if (phys) o << "    <dynamics damping=\"" << fmt(p.damping_mNs_per_mm) << "\"/>\n";
     if (slide)
       o << "    <limit lower=\"-0.01\" upper=\"0.01\" effort=\"1\" velocity=\"1\"/>\n"
         << "    <dynamics damping=\"" << fmt(p.damping_mNs_per_mm) << "\"/>\n";
@@ -358,9 +405,12 @@ std::string writeModelToString(const Model& m) {
     << fmt(L.passive_toe_strain) << "\" leash_strain=\"" << fmt(L.leash_strain)
     << "\" leash_exponent=\"" << fmt(L.leash_exponent) << "\" hill_a=\"" << fmt(L.hill_a) << "\" eccentric_max=\""
     << fmt(L.eccentric_max) << "\"/>\n";
-  for (const auto& p : m.pulleys)
+  for (const auto& p : m.pulleys) {
     o << "    <pulley name=\"" << p.name << "\" joint=\"" << p.name << "\" kind=\""
-      << (p.kind == PulleyKind::Idealized ? "idealized" : "fixed") << "\"/>\n";
+      << (p.kind == PulleyKind::Idealized ? "idealized" : p.kind == PulleyKind::Fixed ? "fixed" : "physiological") << "\"";
+    if (p.kind == PulleyKind::Physiological) o << " axis=\"" << fmt3(p.axis) << "\"";
+    o << "/>\n";
+  }
   for (const auto& mu : m.muscles) {
     o << "    <muscle name=\"" << mu.name << "\" origin_mm=\"" << fmt3(mu.origin_mm)
       << "\" insertion_mm=\"" << fmt3(mu.insertion_mm) << "\" relaxed_length_mm=\""
@@ -384,8 +434,27 @@ std::string writeModelToString(const Model& m) {
     for (const auto& s : mu.strands)
       o << "      <strand" << (s.name.empty() ? std::string() : " name=\"" + s.name + "\"")
         << " area_fraction=\"" << fmt(s.area_fraction) << "\" tonic_innervation=\""
-        << fmt(s.tonic_innervation) << "\"/>\n";
+        << fmt(s.tonic_innervation) << "\""
+        << (s.relaxed_length_mm > 0 ? " relaxed_length_mm=\"" + fmt(s.relaxed_length_mm) + "\"" : std::string())
+        << (s.inserts_on_pulley ? " inserts_on=\"pulley\"" : "") << "/>\n";
     o << "    </muscle>\n";
+  }
+  auto endText = [](const char* which, const ElasticEnd& e) {
+    const std::string w(which);
+    switch (e.kind) {
+      case ElasticEnd::Kind::Pulley: return " " + w + "=\"" + e.pulley + "\"";
+      case ElasticEnd::Kind::Orbit: return " " + w + "=\"orbit\" " + w + "_position_mm=\"" + fmt3(e.position_mm) + "\"";
+      case ElasticEnd::Kind::Globe: return " " + w + "=\"globe\" " + w + "_position_mm=\"" + fmt3(e.position_mm) + "\"";
+    }
+    return std::string();
+  };
+  for (const auto& e : m.elastics) {
+    const bool coupling = e.kind == ElasticSpec::Kind::Coupling;
+    o << "    <elastic name=\"" << e.name << "\" kind=\""
+      << (e.kind == ElasticSpec::Kind::Suspension ? "suspension" : coupling ? "coupling" : "band") << "\""
+      << (coupling ? " muscle=\"" + e.muscle + "\" attach_mm=\"" + fmt(e.attach_mm) + "\"" : std::string()) << endText("a", e.a)
+      << (coupling ? std::string() : endText("b", e.b)) << " rest_length_mm=\"" << fmt(e.rest_length_mm)
+      << "\" scale_gf=\"" << fmt(units::milliNewtonToGf(e.scale_mN)) << "\" exponent=\"" << fmt(e.exponent) << "\"/>\n";
   }
   o << "  </strabo>\n</robot>\n";
   return o.str();

@@ -13,24 +13,20 @@ namespace {
 struct StaticEval {
   Eigen::Vector3d tau;
   double energy;  // potential energy (µJ): forward statics minimises it
-  std::vector<double> s;
+  OrbitPose pose;
 };
 StaticEval evalStatic(const OrbitMechanics& mech, const Eigen::Quaterniond& q, const std::vector<double>& a,
-                      const std::vector<double>& s0) {
-  OrbitPose pose;
-  pose.q_HG = q;
-  pose.pulley_s_mm = mech.equilibratePulleys(q, s0);
-  OrbitRates rates;
-  rates.pulley_v_mm_s.assign(pose.pulley_s_mm.size(), 0.0);
-  const auto ev = mech.evaluate(pose, rates, a, EvaluationOptions{false, false, false});
-  return {ev.globe_torque_H_mNmm, ev.potential_energy_uJ, pose.pulley_s_mm};
+                      const OrbitPose* hint) {
+  OrbitPose pose = mech.staticPose(q, a, hint);
+  const auto ev = mech.evaluate(pose, OrbitRates{}, a, EvaluationOptions{false, false, false});
+  return {ev.globe_torque_H_mNmm, ev.potential_energy_uJ, std::move(pose)};
 }
 }  // namespace
 
 Eigen::Vector3d staticGlobeTorque(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
-                                  const std::vector<double>& a, std::vector<double>* pulley_s) {
-  StaticEval e = evalStatic(mech, q, a, pulley_s ? *pulley_s : std::vector<double>{});
-  if (pulley_s) *pulley_s = std::move(e.s);
+                                  const std::vector<double>& a, OrbitPose* pose) {
+  StaticEval e = evalStatic(mech, q, a, pose);
+  if (pose) *pose = std::move(e.pose);
   return e.tau;
 }
 
@@ -44,7 +40,7 @@ EquilibriumResult solveEquilibrium(const OrbitMechanics& mech, const std::vector
   // line search on U (falling back to the steepest-descent direction where the Newton step is
   // not a descent direction, e.g. across a wrap's lift-off).
   Eigen::Quaterniond q = opt.initial.normalized();
-  StaticEval cur = evalStatic(mech, q, a, {});
+  StaticEval cur = evalStatic(mech, q, a, nullptr);
   EquilibriumResult r;
   const double h = 1e-6;  // rad, finite-difference step for the Jacobian
   const double maxStep = 10.0 * M_PI / 180.0;
@@ -55,7 +51,7 @@ EquilibriumResult solveEquilibrium(const OrbitMechanics& mech, const std::vector
     for (int j = 0; j < 3; ++j) {
       Eigen::Vector3d dv = Eigen::Vector3d::Zero();
       dv[j] = h;
-      J.col(j) = (evalStatic(mech, rotationVectorToQuaternion(dv) * q, a, cur.s).tau - cur.tau) / h;
+      J.col(j) = (evalStatic(mech, rotationVectorToQuaternion(dv) * q, a, &cur.pose).tau - cur.tau) / h;
     }
     Eigen::Vector3d step = J.fullPivLu().solve(-cur.tau);
     const double jn = std::max(J.norm(), 1e-9);
@@ -65,7 +61,7 @@ EquilibriumResult solveEquilibrium(const OrbitMechanics& mech, const std::vector
     bool improved = false;
     for (int ls = 0; ls < 40; ++ls) {
       const Eigen::Quaterniond qn = (rotationVectorToQuaternion(lambda * step) * q).normalized();
-      const StaticEval nx = evalStatic(mech, qn, a, cur.s);
+      const StaticEval nx = evalStatic(mech, qn, a, &cur.pose);
       const bool energy_down = nx.energy < cur.energy - 1e-4 * lambda * cur.tau.dot(step);
       if (energy_down || nx.tau.norm() < std::min(cur.tau.norm(), opt.torque_tolerance_mNmm)) {
         q = qn;
@@ -78,7 +74,7 @@ EquilibriumResult solveEquilibrium(const OrbitMechanics& mech, const std::vector
     if (!improved) {
       // Energy no longer resolves the step (round-off at the minimum): accept a torque decrease.
       const Eigen::Quaterniond qn = (rotationVectorToQuaternion(1e-3 * step) * q).normalized();
-      const StaticEval nx = evalStatic(mech, qn, a, cur.s);
+      const StaticEval nx = evalStatic(mech, qn, a, &cur.pose);
       if (nx.tau.norm() < cur.tau.norm()) { q = qn; cur = nx; continue; }
       break;
     }
@@ -91,8 +87,7 @@ EquilibriumResult solveEquilibrium(const OrbitMechanics& mech, const std::vector
        << "equilibrium within the orbit)";
     throw Error(os.str());
   }
-  r.pose.q_HG = q;
-  r.pose.pulley_s_mm = cur.s;
+  r.pose = cur.pose;
   return r;
 }
 

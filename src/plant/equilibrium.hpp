@@ -28,7 +28,8 @@ EquilibriumResult solveEquilibrium(const OrbitMechanics& mech, const std::vector
                                    const EquilibriumOptions& options = {});
 
 /// Static torque on the globe at orientation q with pulleys in equilibrium (f_v = 1).
+/// `pose` (optional) warm-starts the pulleys and receives the equilibrated pose.
 Eigen::Vector3d staticGlobeTorque(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
-                                  const std::vector<double>& a, std::vector<double>* pulley_s = nullptr);
+                                  const std::vector<double>& a, OrbitPose* pose = nullptr);
 
 }  // namespace strabo

@@ -1,6 +1,8 @@
 #include "plant/mechanics.hpp"
 
+#include <Eigen/LU>
 #include <cmath>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/rotation.hpp"
@@ -18,6 +20,27 @@ OrbitMechanics::OrbitMechanics(Model model) : model_(std::move(model)) {
       strand_muscle_.push_back(static_cast<int>(m));
       ++strand_count_;
     }
+  for (std::size_t i = 0; i < model_.pulleys.size(); ++i)
+    if (model_.pulleys[i].kind == PulleyKind::Physiological) phys_.push_back(static_cast<int>(i));
+  // GL–OL couplings: the GL material point `attach` anterior of the pulley in primary position
+  // sits at the fraction ξ = (d_op + rest) / l_GL of the GL's contractile length.
+  coupling_fraction_.assign(model_.elastics.size(), 0.0);
+  if (!model_.elastics.empty()) {
+    const auto st = paths(OrbitPose{});
+    for (std::size_t e = 0; e < model_.elastics.size(); ++e) {
+      const auto& el = model_.elastics[e];
+      if (el.kind != ElasticSpec::Kind::Coupling) continue;
+      const int m = [&] {
+        for (std::size_t k = 0; k < model_.muscles.size(); ++k)
+          if (model_.muscles[k].name == el.muscle) return static_cast<int>(k);
+        return -1;
+      }();
+      const auto& mu = model_.muscles[static_cast<std::size_t>(m)];
+      const auto& ps = st[static_cast<std::size_t>(m)];
+      coupling_fraction_[e] = (ps.pre_pulley_length_mm + el.attach_mm) /
+                              (ps.path_length_mm - mu.tendon_length_mm);
+    }
+  }
 }
 
 bool OrbitMechanics::hasSegments() const {
@@ -29,6 +52,14 @@ bool OrbitMechanics::hasSegments() const {
 Eigen::Vector3d OrbitMechanics::pulleyPosition(int i, double s) const {
   const auto& p = model_.pulleys[static_cast<std::size_t>(i)];
   return p.position_mm + s * p.axis;
+}
+
+Eigen::Vector3d OrbitMechanics::pulleyPosition(int i, const OrbitPose& pose) const {
+  const auto k = static_cast<std::size_t>(i);
+  const auto& p = model_.pulleys[k];
+  if (p.kind == PulleyKind::Physiological)
+    return k < pose.pulley_d_mm.size() ? Eigen::Vector3d(p.position_mm + pose.pulley_d_mm[k]) : p.position_mm;
+  return p.position_mm + (k < pose.pulley_s_mm.size() ? pose.pulley_s_mm[k] : 0.0) * p.axis;
 }
 
 namespace {
@@ -58,9 +89,15 @@ std::vector<MusclePathState> OrbitMechanics::paths(const OrbitPose& pose,
     for (const auto& v : mu.via) {
       if (v.is_pulley) {
         const int i = model_.pulleyIndex(v.name);
-        PathPoint pp{pulleyPosition(i, sAt(pose.pulley_s_mm, i))};
+        const auto k = static_cast<std::size_t>(i);
+        PathPoint pp{pulleyPosition(i, pose)};
         pp.pulley = i;
-        if (rates) pp.v = sAt(rates->pulley_v_mm_s, i) * model_.pulleys[static_cast<std::size_t>(i)].axis;
+        if (rates) {
+          if (model_.pulleys[k].kind == PulleyKind::Physiological)
+            pp.v = k < rates->pulley_vel_mm_s.size() ? rates->pulley_vel_mm_s[k] : Eigen::Vector3d::Zero();
+          else
+            pp.v = sAt(rates->pulley_v_mm_s, i) * model_.pulleys[k].axis;
+        }
         pts.push_back(pp);
       } else {
         pts.push_back({v.position_mm});
@@ -69,12 +106,21 @@ std::vector<MusclePathState> OrbitMechanics::paths(const OrbitPose& pose,
     MusclePathState st;
     st.insertion_H_mm = R_HG * mu.insertion_mm;
     double L = 0, Ldot = 0;
+    bool before_pulley = true;
     for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
       const Eigen::Vector3d d = pts[k + 1].p - pts[k].p;
       const double len = d.norm();
       L += len;
       if (rates && len > 0) Ldot += d.dot(pts[k + 1].v - pts[k].v) / len;
+      if (before_pulley && pts[k + 1].pulley >= 0) {
+        st.pre_pulley_length_mm = L;
+        st.pre_pulley_rate_mm_s = Ldot;
+        before_pulley = false;
+      }
     }
+    if (pts.back().p.norm() <= R)
+      throw Error("muscle " + mu.name + ": its path point before the globe lies inside the globe (" +
+                  std::to_string(pts.back().p.norm()) + " mm from the centre): a pulley moved into the globe");
     st.wrap = wrapOverSphere(pts.back().p, st.insertion_H_mm, R);
     L += st.wrap.length_mm;
     if (rates) {
@@ -120,6 +166,27 @@ OrbitEvaluation OrbitMechanics::evaluate(const OrbitPose& pose, const OrbitRates
     for (const auto& s : mu.strands) {
       const double Fmax = s.area_fraction * mu.max_force_mN;
       const double ai = mu.innervation_gain * a[strand++];
+      if (s.inserts_on_pulley || s.relaxed_length_mm > 0) {
+        // A layer with its own relaxed length; the OL ends on the pulley.
+        const double L0 = s.relaxed_length_mm > 0 ? s.relaxed_length_mm : mu.relaxed_length_mm;
+        const double len = s.inserts_on_pulley ? st.pre_pulley_length_mm : st.muscle_length_mm;
+        const double rate = s.inserts_on_pulley ? st.pre_pulley_rate_mm_s : st.path_rate_mm_s;
+        const double e = len / L0 - 1.0;
+        const double v = rate / (L0 * mu.max_velocity_L0_per_s);
+        const double act = Fmax * ai * muscle_law::activeForceLength(law, e) *
+                           (opt.force_velocity ? muscle_law::forceVelocity(law, v) : 1.0);
+        const double pas = Fmax * mu.passive_factor * muscle_law::passiveForceLength(law, e);
+        energy += Fmax * L0 * (ai * muscle_law::activeForceLengthIntegral(law, e) +
+                               mu.passive_factor * muscle_law::passiveForceLengthIntegral(law, e));
+        if (s.inserts_on_pulley) {
+          st.ol_strain = e;
+          st.ol_tension_mN += act + pas;
+        } else {
+          st.active_mN += act;
+          st.passive_mN += pas;
+        }
+        continue;
+      }
       if (mu.segment_area.size() > 1) {
         const auto ser = muscle_law::solveSerial(law, mu.segment_area, ai, fv, mu.passive_factor, st.strain);
         st.active_mN += Fmax * ser.active;
@@ -133,6 +200,75 @@ OrbitEvaluation OrbitMechanics::evaluate(const OrbitPose& pose, const OrbitRates
       energy += Fmax * mu.relaxed_length_mm * (ai * Ifl + mu.passive_factor * Ifp);
     }
     st.tension_mN = st.active_mN + st.passive_mN;
+    if (st.ol_tension_mN != 0) {
+      // The OL pulls its pulley (the first via point) toward the previous path point.
+      const int i = model_.pulleyIndex(mu.via.front().name);
+      ev.pulley_force_H_mN[static_cast<std::size_t>(i)] +=
+          st.ol_tension_mN * (st.points_mm[0] - st.points_mm[1]).normalized();
+    }
+  }
+  // Elastic strands: suspensions, bands, GL–OL couplings (forces on pulleys and the globe).
+  const Eigen::Matrix3d R_HG = pose.q_HG.normalized().toRotationMatrix();
+  ev.elastic_length_mm.assign(model_.elastics.size(), 0.0);
+  ev.elastic_tension_mN.assign(model_.elastics.size(), 0.0);
+  Eigen::Vector3d elastic_torque = Eigen::Vector3d::Zero();
+  auto endPoint = [&](const ElasticEnd& e) -> Eigen::Vector3d {
+    switch (e.kind) {
+      case ElasticEnd::Kind::Orbit: return e.position_mm;
+      case ElasticEnd::Kind::Globe: return R_HG * e.position_mm;
+      case ElasticEnd::Kind::Pulley: return pulleyPosition(model_.pulleyIndex(e.pulley), pose);
+    }
+    return Eigen::Vector3d::Zero();
+  };
+  auto applyAt = [&](const ElasticEnd& e, const Eigen::Vector3d& at, const Eigen::Vector3d& F) {
+    if (e.kind == ElasticEnd::Kind::Pulley)
+      ev.pulley_force_H_mN[static_cast<std::size_t>(model_.pulleyIndex(e.pulley))] += F;
+    else if (e.kind == ElasticEnd::Kind::Globe)
+      elastic_torque += at.cross(F);
+  };
+  for (std::size_t k = 0; k < model_.elastics.size(); ++k) {
+    const auto& el = model_.elastics[k];
+    if (el.kind == ElasticSpec::Kind::Coupling) {
+      std::size_t m = 0;
+      while (model_.muscles[m].name != el.muscle) ++m;
+      auto& st = ev.muscles[m];
+      const double l = coupling_fraction_[k] * st.muscle_length_mm - st.pre_pulley_length_mm;
+      const double stiff = el.scale_mN / el.rest_length_mm;
+      const double T = stiff * (l - el.rest_length_mm);
+      energy += 0.5 * stiff * (l - el.rest_length_mm) * (l - el.rest_length_mm);
+      ev.elastic_length_mm[k] = l;
+      ev.elastic_tension_mN[k] = T;
+      // dW/dL_path = ξ·T along the whole GL path; -dW/dp = T·(p - prev)/|p - prev| on the pulley.
+      st.tension_mN += coupling_fraction_[k] * T;
+      const int i = model_.pulleyIndex(el.a.pulley);
+      ev.pulley_force_H_mN[static_cast<std::size_t>(i)] += T * (st.points_mm[1] - st.points_mm[0]).normalized();
+      continue;
+    }
+    const Eigen::Vector3d pa = endPoint(el.a), pb = endPoint(el.b);
+    const Eigen::Vector3d d = pb - pa;
+    const double l = d.norm();
+    const double x = l / el.rest_length_mm - 1.0;
+    double T = 0;
+    if (x > 0) {
+      if (el.exponent > 0) {
+        T = el.scale_mN * std::expm1(el.exponent * x);
+        energy += el.scale_mN * el.rest_length_mm * (std::expm1(el.exponent * x) / el.exponent - x);
+      } else {
+        T = el.scale_mN * x;
+        energy += 0.5 * el.scale_mN * el.rest_length_mm * x * x;
+      }
+    }
+    ev.elastic_length_mm[k] = l;
+    ev.elastic_tension_mN[k] = T;
+    if (T > 0 && l > 0) {
+      const Eigen::Vector3d u = d / l;
+      applyAt(el.a, pa, T * u);
+      applyAt(el.b, pb, -T * u);
+    }
+  }
+  for (std::size_t m = 0; m < model_.muscles.size(); ++m) {
+    const auto& mu = model_.muscles[m];
+    auto& st = ev.muscles[m];
     st.torque_H_mNmm = st.tension_mN * st.wrap.tangent_point.cross(st.wrap.pull_direction);
     ev.muscle_torque_H_mNmm += st.torque_H_mNmm;
     // Forces on pulley rings: T (û_prev + û_next).
@@ -151,10 +287,15 @@ OrbitEvaluation OrbitMechanics::evaluate(const OrbitPose& pose, const OrbitRates
   }
   for (std::size_t i = 0; i < model_.pulleys.size(); ++i) {
     const auto& p = model_.pulleys[i];
-    if (opt.pulley_damping && i < rates.pulley_v_mm_s.size())
+    if (p.kind == PulleyKind::Physiological) {
+      if (opt.pulley_damping && i < rates.pulley_vel_mm_s.size())
+        ev.pulley_force_H_mN[i] -= p.damping_mNs_per_mm * rates.pulley_vel_mm_s[i];
+    } else if (opt.pulley_damping && i < rates.pulley_v_mm_s.size()) {
       ev.pulley_force_H_mN[i] -= p.damping_mNs_per_mm * rates.pulley_v_mm_s[i] * p.axis;
+    }
     ev.pulley_axial_force_mN[i] = ev.pulley_force_H_mN[i].dot(p.axis);
   }
+  ev.muscle_torque_H_mNmm += elastic_torque;
 
   const Eigen::Vector3d theta = quaternionToRotationVector(pose.q_HG);
   const auto& rs = model_.globe.restraint;
@@ -232,16 +373,118 @@ std::vector<double> OrbitMechanics::equilibratePulleys(const Eigen::Quaterniond&
   return s;
 }
 
+void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const {
+  const int n = 3 * static_cast<int>(phys_.size());
+  if (n == 0) return;
+  pose.pulley_d_mm.resize(model_.pulleys.size(), Eigen::Vector3d::Zero());
+  const OrbitRates rest;
+  const EvaluationOptions stat{false, false, false};
+  struct Eval { Eigen::VectorXd g; double U; };
+  auto eval = [&](const OrbitPose& p) {
+    const auto ev = evaluate(p, rest, a, stat);
+    Eval e{Eigen::VectorXd(n), ev.potential_energy_uJ};
+    for (std::size_t k = 0; k < phys_.size(); ++k)
+      e.g.segment<3>(static_cast<Eigen::Index>(3 * k)) = ev.pulley_force_H_mN[static_cast<std::size_t>(phys_[k])];
+    return e;
+  };
+  auto shifted = [&](const OrbitPose& p, const Eigen::VectorXd& dx) {
+    OrbitPose q = p;
+    for (std::size_t k = 0; k < phys_.size(); ++k)
+      q.pulley_d_mm[static_cast<std::size_t>(phys_[k])] += dx.segment<3>(static_cast<Eigen::Index>(3 * k));
+    return q;
+  };
+  // Newton on the force balance (the forces are -dU/dx), globalised by a line search on U.
+  Eval cur = eval(pose);
+  const double tol = 1e-7;  // mN
+  const double h = 1e-6;    // mm, finite-difference step
+  for (int it = 0; it < 60 && cur.g.norm() > tol; ++it) {
+    Eigen::MatrixXd J(n, n);
+    for (int j = 0; j < n; ++j) {
+      Eigen::VectorXd dx = Eigen::VectorXd::Zero(n);
+      dx[j] = h;
+      J.col(j) = (eval(shifted(pose, dx)).g - cur.g) / h;
+    }
+    // J = -Hessian of U. Newton step on the force; steepest descent if not a descent direction.
+    Eigen::VectorXd step = J.fullPivLu().solve(-cur.g);
+    if (!step.allFinite() || cur.g.dot(step) <= 0) step = cur.g / std::max(J.norm(), 1e-9);
+    const double maxStep = 2.0;  // mm
+    if (step.norm() > maxStep) step *= maxStep / step.norm();
+    double lambda = 1.0;
+    bool moved = false;
+    for (int ls = 0; ls < 40; ++ls) {
+      const OrbitPose trial = shifted(pose, lambda * step);
+      Eval nx;
+      try { nx = eval(trial); } catch (const Error&) { lambda *= 0.5; continue; }
+      if (nx.U < cur.U - 1e-4 * lambda * cur.g.dot(step) || nx.g.norm() < cur.g.norm()) {
+        pose = trial;
+        cur = nx;
+        moved = true;
+        break;
+      }
+      lambda *= 0.5;
+    }
+    if (!moved) break;
+  }
+  if (!(cur.g.norm() <= 1e-5)) {
+    std::ostringstream os;
+    os << "physiological pulleys found no equilibrium: residual force " << cur.g.norm()
+       << " mN (the suspensions cannot hold the muscle paths at this gaze and innervation)";
+    throw Error(os.str());
+  }
+}
+
+OrbitPose OrbitMechanics::staticPose(const Eigen::Quaterniond& q, const std::vector<double>& a,
+                                     const OrbitPose* hint) const {
+  OrbitPose pose;
+  pose.q_HG = q;
+  pose.pulley_s_mm = equilibratePulleys(q, hint ? hint->pulley_s_mm : std::vector<double>{});
+  if (hint) pose.pulley_d_mm = hint->pulley_d_mm;
+  equilibrateNodes(pose, a);
+  return pose;
+}
+
 void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A,
                                         Eigen::Vector3d& b, const std::vector<double>* a_ref) const {
   OrbitRates rates;
   rates.pulley_v_mm_s.assign(model_.pulleys.size(), 0.0);
-  torqueAffine(pose, rates, EvaluationOptions{false, false, false}, A, b, a_ref);
+  if (phys_.empty()) {
+    torqueAffine(pose, rates, EvaluationOptions{false, false, false}, A, b, a_ref);
+    return;
+  }
+  // Physiological pulleys move with the innervation: differentiate the torque with the
+  // pulleys re-equilibrated (forward differences, warm-started node solves).
+  const EvaluationOptions stat{false, false, false};
+  const std::vector<double> a0 = a_ref ? *a_ref : std::vector<double>(static_cast<std::size_t>(strand_count_), 0.0);
+  const OrbitPose p0 = staticPose(pose.q_HG, a0, &pose);
+  const Eigen::Vector3d tau0 = evaluate(p0, rates, a0, stat).globe_torque_H_mNmm;
+  A.setZero(3, strand_count_);
+  for (int j = 0; j < strand_count_; ++j) {
+    std::vector<double> aj = a0;
+    const auto k = static_cast<std::size_t>(j);
+    const double h = aj[k] + 1e-5 <= 1.0 ? 1e-5 : -1e-5;
+    aj[k] += h;
+    const OrbitPose pj = staticPose(pose.q_HG, aj, &p0);
+    A.col(j) = (evaluate(pj, rates, aj, stat).globe_torque_H_mNmm - tau0) / h;
+  }
+  b = tau0 - A * Eigen::Map<const Eigen::VectorXd>(a0.data(), strand_count_);
 }
 
 void OrbitMechanics::torqueAffine(const OrbitPose& pose, const OrbitRates& rates,
                                   const EvaluationOptions& opt, Eigen::MatrixXd& A,
                                   Eigen::Vector3d& b, const std::vector<double>* a_ref) const {
+  if (!phys_.empty() || !model_.elastics.empty()) {
+    // Layers with their own lengths, couplings, bands: at a fixed pose the torque is still
+    // affine in a (uniform strands); take it from the evaluation itself.
+    std::vector<double> a(static_cast<std::size_t>(strand_count_), 0.0);
+    b = evaluate(pose, rates, a, opt).globe_torque_H_mNmm;
+    A.setZero(3, strand_count_);
+    for (int j = 0; j < strand_count_; ++j) {
+      a.assign(a.size(), 0.0);
+      a[static_cast<std::size_t>(j)] = 1.0;
+      A.col(j) = evaluate(pose, rates, a, opt).globe_torque_H_mNmm - b;
+    }
+    return;
+  }
   const auto st = paths(pose, &rates);
   A.setZero(3, strand_count_);
   b.setZero();

@@ -18,12 +18,16 @@ namespace strabo {
 struct OrbitPose {
   Eigen::Quaterniond q_HG = Eigen::Quaterniond::Identity();
   std::vector<double> pulley_s_mm;
+  /// Physiological pulleys only (Model::pulleys order; empty = all zero): displacement from
+  /// the primary-position place, head frame (mm).
+  std::vector<Eigen::Vector3d> pulley_d_mm;
 };
 
 /// Rates: globe angular velocity (rad/s, head frame) and pulley speeds (mm/s).
 struct OrbitRates {
   Eigen::Vector3d w_HG_H = Eigen::Vector3d::Zero();
   std::vector<double> pulley_v_mm_s;
+  std::vector<Eigen::Vector3d> pulley_vel_mm_s;  ///< physiological pulleys (empty = at rest)
 };
 
 struct MusclePathState {
@@ -35,7 +39,13 @@ struct MusclePathState {
   double muscle_length_mm = 0;  ///< path minus tendon
   double strain = 0;            ///< muscle_length / L0 - 1 (mean over segments)
   std::vector<double> segment_strain;  ///< per serial segment (first strand), if segmented
-  double tension_mN = 0;        ///< sum of its strands' forces
+  double tension_mN = 0;        ///< force along the path to the globe (its globe-side strands + coupling)
+  /// Physiological pulley model: the path from the origin to the first pulley (the orbital
+  /// layer's length), its rate, the layer's strain and tension (0 if no strand inserts there).
+  double pre_pulley_length_mm = 0;
+  double pre_pulley_rate_mm_s = 0;
+  double ol_strain = 0;
+  double ol_tension_mN = 0;
   double active_mN = 0;         ///< active part (a·f_l·f_v) summed over strands
   double passive_mN = 0;        ///< passive part summed over strands
   Eigen::Vector3d torque_H_mNmm = Eigen::Vector3d::Zero();  ///< on the globe, about its centre
@@ -48,6 +58,8 @@ struct OrbitEvaluation {
   Eigen::Vector3d globe_torque_H_mNmm = Eigen::Vector3d::Zero();  ///< muscles + restraint
   std::vector<Eigen::Vector3d> pulley_force_H_mN;    ///< strand force + axial damping on each ring
   std::vector<double> pulley_axial_force_mN;         ///< its component along the axis
+  std::vector<double> elastic_length_mm;             ///< Model::elastics order
+  std::vector<double> elastic_tension_mN;
   /// Potential energy (mN·mm = µJ) of restraint and strands, valid for conservative settings
   /// (fixed innervation, force-velocity off).
   double potential_energy_uJ = 0;
@@ -69,6 +81,9 @@ class OrbitMechanics {
 
   /// Head-frame position of pulley i displaced by s along its axis.
   Eigen::Vector3d pulleyPosition(int i, double s_mm) const;
+  /// Head-frame position of pulley i in a pose (axis displacement or 3-D displacement).
+  Eigen::Vector3d pulleyPosition(int i, const OrbitPose& pose) const;
+  int physiologicalPulleyCount() const { return static_cast<int>(phys_.size()); }
 
   /// Paths only (no forces), cheap.
   std::vector<MusclePathState> paths(const OrbitPose& pose, const OrbitRates* rates = nullptr) const;
@@ -84,6 +99,13 @@ class OrbitMechanics {
   std::vector<double> equilibratePulleys(const Eigen::Quaterniond& q_HG,
                                          const std::vector<double>& initial_s_mm = {}) const;
 
+  /// The static pose at globe orientation q for innervation a: idealized rings where their
+  /// path is shortest along the rod (equilibratePulleys) and physiological pulleys where the
+  /// forces on them balance (Newton on the potential energy; f_v = 1, no damping). `hint`
+  /// warm-starts. @throws Error if a physiological pulley finds no equilibrium.
+  OrbitPose staticPose(const Eigen::Quaterniond& q, const std::vector<double>& a,
+                       const OrbitPose* hint = nullptr) const;
+
   /// For each strand, the muscle index it belongs to and its area fraction.
   int strandMuscle(int strand) const { return strand_muscle_[static_cast<std::size_t>(strand)]; }
 
@@ -92,6 +114,8 @@ class OrbitMechanics {
   /// torque(a) = A·a + b. Pulleys must already be in equilibrium in `pose`.
   /// For strands with serial segments the tension is not affine in a: the map is the
   /// linearisation at `a_ref` (per strand; nullptr = 0), exact for uniform strands.
+  /// With physiological pulleys the pulleys move with a: the map is the linearisation at
+  /// a_ref of the torque with the pulleys re-equilibrated (pose's pulleys are the warm start).
   void staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A, Eigen::Vector3d& b,
                           const std::vector<double>* a_ref = nullptr) const;
 
@@ -101,13 +125,18 @@ class OrbitMechanics {
                     Eigen::MatrixXd& A, Eigen::Vector3d& b, const std::vector<double>* a_ref = nullptr) const;
   /// True if any muscle has serial segments (its torque is then only locally affine in a).
   bool hasSegments() const;
+  /// True if the static torque is only locally affine in a (segments or physiological pulleys).
+  bool staticTorqueIsNonAffine() const { return hasSegments() || !phys_.empty(); }
 
  private:
   double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q) const;
+  void equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const;
 
   Model model_;
   int strand_count_ = 0;
   std::vector<int> strand_muscle_;
+  std::vector<int> phys_;                 ///< indices of physiological pulleys
+  std::vector<double> coupling_fraction_;  ///< per elastic: GL material fraction ξ (couplings)
 };
 
 }  // namespace strabo

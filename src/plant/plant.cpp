@@ -49,6 +49,7 @@ struct ForceContext {
   const OrbitMechanics* mech = nullptr;
   MobilizedBodyIndex globe;
   std::vector<MobilizedBodyIndex> pulleys;  // invalid index for fixed pulleys
+  std::vector<bool> translation;            // physiological pulley: a Translation mobilizer
   mutable const InnervationSource* source = nullptr;
   mutable EvaluationOptions options;
 };
@@ -66,6 +67,16 @@ void readPose(const SimbodyMatterSubsystem& matter, const ForceContext& c, const
   }
   for (std::size_t i = 0; i < c.pulleys.size(); ++i) {
     if (!c.pulleys[i].isValid()) continue;
+    if (c.translation[i]) {
+      const auto& tr = MobilizedBody::Translation::downcast(matter.getMobilizedBody(c.pulleys[i]));
+      pose.pulley_d_mm.resize(c.pulleys.size(), Eigen::Vector3d::Zero());
+      pose.pulley_d_mm[i] = toEigen(tr.getQ(s));
+      if (rates) {
+        rates->pulley_vel_mm_s.resize(c.pulleys.size(), Eigen::Vector3d::Zero());
+        rates->pulley_vel_mm_s[i] = toEigen(tr.getU(s));
+      }
+      continue;
+    }
     const auto& sl = MobilizedBody::Slider::downcast(matter.getMobilizedBody(c.pulleys[i]));
     pose.pulley_s_mm[i] = sl.getLength(s);
     if (rates) rates->pulley_v_mm_s[i] = sl.getRate(s);
@@ -99,7 +110,7 @@ class OrbitForce : public Force::Custom::Implementation {
     readPose(matter_, ctx_, s, pose, &rates);
     ctx_.source->innervationAt(s.getTime(), a_);
     EvaluationOptions o = ctx_.options;
-    return ctx_.mech->evaluate(pose, OrbitRates{Eigen::Vector3d::Zero(), rates.pulley_v_mm_s}, a_, o)
+    return ctx_.mech->evaluate(pose, OrbitRates{Eigen::Vector3d::Zero(), rates.pulley_v_mm_s, rates.pulley_vel_mm_s}, a_, o)
         .potential_energy_uJ;
   }
 
@@ -124,6 +135,14 @@ struct Plant::Impl {
     ctx.mech = &mech;
     ctx.globe = globe.getMobilizedBodyIndex();
     for (const auto& p : m.pulleys) {
+      ctx.translation.push_back(p.kind == PulleyKind::Physiological);
+      if (p.kind == PulleyKind::Physiological) {
+        // A point body free in three translations (head-frame axes) at its primary place.
+        Body::Rigid pb(MassProperties(p.mass_kg, Vec3(0), Inertia(p.mass_kg * 1e-2)));
+        MobilizedBody::Translation tr(matter.Ground(), Transform(toSimTK(p.position_mm)), pb, Transform());
+        ctx.pulleys.push_back(tr.getMobilizedBodyIndex());
+        continue;
+      }
       if (p.kind != PulleyKind::Idealized) {
         ctx.pulleys.push_back(MobilizedBodyIndex());
         continue;
@@ -148,6 +167,12 @@ struct Plant::Impl {
     g.setUToFitAngularVelocity(s, toSimTK(ps.rates.w_HG_H));
     for (std::size_t i = 0; i < ctx.pulleys.size(); ++i) {
       if (!ctx.pulleys[i].isValid()) continue;
+      if (ctx.translation[i]) {
+        const auto& tr = MobilizedBody::Translation::downcast(matter.getMobilizedBody(ctx.pulleys[i]));
+        if (i < ps.pose.pulley_d_mm.size()) tr.setQ(s, toSimTK(ps.pose.pulley_d_mm[i]));
+        if (i < ps.rates.pulley_vel_mm_s.size()) tr.setU(s, toSimTK(ps.rates.pulley_vel_mm_s[i]));
+        continue;
+      }
       const MobilizedBody& sl = matter.getMobilizedBody(ctx.pulleys[i]);
       if (i < ps.pose.pulley_s_mm.size()) sl.setOneQ(s, 0, ps.pose.pulley_s_mm[i]);
       if (i < ps.rates.pulley_v_mm_s.size()) sl.setOneU(s, 0, ps.rates.pulley_v_mm_s[i]);
@@ -186,6 +211,7 @@ struct Plant::Impl {
     out.w_HG_H = rates.w_HG_H;
     out.pulley_s_mm = pose.pulley_s_mm;
     out.pulley_v_mm_s = rates.pulley_v_mm_s;
+    out.pulley_d_mm = pose.pulley_d_mm;
     ctx.source->innervationAt(out.t_s, out.innervation);
     return out;
   }

@@ -72,6 +72,7 @@ struct TrajectorySample {
   Eigen::Vector3d w_HG_H = Eigen::Vector3d::Zero();
   std::vector<double> pulley_s_mm;
   std::vector<double> pulley_v_mm_s;
+  std::vector<Eigen::Vector3d> pulley_d_mm;  ///< physiological pulleys (empty if none)
   std::vector<double> innervation;
 };
 

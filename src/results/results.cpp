@@ -58,6 +58,10 @@ Json musclesJson(const Model& model, const OrbitEvaluation& ev) {
     e["length_mm"] = roundTo(st.path_length_mm, 4);
     e["muscle_length_mm"] = roundTo(st.muscle_length_mm, 4);
     e["strain"] = roundTo(st.strain, 5);
+    if (st.ol_tension_mN != 0 || st.ol_strain != 0) {
+      e["ol_force_gf"] = roundTo(milliNewtonToGf(st.ol_tension_mN), 4);
+      e["ol_strain"] = roundTo(st.ol_strain, 5);
+    }
     e["moment_arm_mm"] = vec3Json(st.wrap.tangent_point.cross(st.wrap.pull_direction));
     e["wraps"] = st.wrap.wraps;
     e["contact_arc_mm"] = roundTo(st.wrap.arc_angle_rad * model.globe.radius_mm, 4);
@@ -73,13 +77,38 @@ Json pulleysJson(const OrbitMechanics& mech, const OrbitPose& pose, const OrbitE
     for (const auto& v : mu.via) {
       if (!v.is_pulley) continue;
       const int i = model.pulleyIndex(v.name);
-      const double s = static_cast<std::size_t>(i) < pose.pulley_s_mm.size() ? pose.pulley_s_mm[static_cast<std::size_t>(i)] : 0.0;
+      const auto k = static_cast<std::size_t>(i);
+      const auto& spec = model.pulleys[k];
       Json e;
-      e["position_mm"] = vec3Json(mech.pulleyPosition(i, s));
-      e["displacement_mm"] = roundTo(s, 5);
-      if (ev) e["axial_force_gf"] = roundTo(milliNewtonToGf(ev->pulley_axial_force_mN[static_cast<std::size_t>(i)]), 6);
+      e["kind"] = spec.kind == PulleyKind::Idealized ? "idealized" : spec.kind == PulleyKind::Fixed ? "fixed" : "physiological";
+      e["position_mm"] = vec3Json(mech.pulleyPosition(i, pose));
+      if (spec.kind == PulleyKind::Physiological)
+        e["displacement_mm"] = vec3Json(k < pose.pulley_d_mm.size() ? pose.pulley_d_mm[k] : Eigen::Vector3d::Zero());
+      else
+        e["displacement_mm"] = roundTo(k < pose.pulley_s_mm.size() ? pose.pulley_s_mm[k] : 0.0, 5);
+      if (ev && spec.kind != PulleyKind::Physiological)
+        e["axial_force_gf"] = roundTo(milliNewtonToGf(ev->pulley_axial_force_mN[k]), 6);
+      if (ev && spec.kind == PulleyKind::Physiological)
+        e["residual_force_gf"] = roundTo(milliNewtonToGf(ev->pulley_force_H_mN[k].norm()), 6);
       j[mu.name] = e;
     }
+  return j;
+}
+
+Json elasticsJson(const Model& model, const OrbitEvaluation& ev) {
+  Json sus = Json::object(), cpl = Json::object(), bands = Json::object();
+  for (std::size_t k = 0; k < model.elastics.size(); ++k) {
+    const auto& e = model.elastics[k];
+    Json x;
+    x["length_mm"] = roundTo(ev.elastic_length_mm[k], 4);
+    x["rest_length_mm"] = roundTo(e.rest_length_mm, 4);
+    x["force_gf"] = roundTo(milliNewtonToGf(ev.elastic_tension_mN[k]), 5);
+    (e.kind == ElasticSpec::Kind::Suspension ? sus : e.kind == ElasticSpec::Kind::Coupling ? cpl : bands)[e.name] = x;
+  }
+  Json j;
+  j["suspensions"] = sus;
+  j["couplings"] = cpl;
+  j["bands"] = bands;
   return j;
 }
 

@@ -24,6 +24,8 @@ Json innervationJson(const Model& model, const std::vector<double>& strand_a);
 Json musclesJson(const Model& model, const OrbitEvaluation& ev);
 /// pulleys.<M>: position_mm (head frame), displacement_mm along the axis, axial_force_gf.
 Json pulleysJson(const OrbitMechanics& mech, const OrbitPose& pose, const OrbitEvaluation* ev);
+/// Suspension, GL–OL coupling and band lengths (mm) and forces (gf) of a physiological model.
+Json elasticsJson(const Model& model, const OrbitEvaluation& ev);
 
 /// Static evaluation (f_v = 1, no damping) at a pose.
 OrbitEvaluation staticEvaluation(const OrbitMechanics& mech, const OrbitPose& pose,

@@ -1,0 +1,247 @@
+#include "control/physiological.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "control/fixation.hpp"
+#include "control/qp.hpp"
+#include "core/error.hpp"
+#include "plant/mechanics.hpp"
+
+namespace strabo {
+
+namespace {
+
+bool isRectus(const std::string& n) { return n == "LR" || n == "MR" || n == "SR" || n == "IR"; }
+
+int strandIndex(const Model& m, const std::string& muscle, const std::string& strand) {
+  const auto names = m.strandNames();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == muscle + "_" + strand) return static_cast<int>(i);
+  return -1;
+}
+
+/// Tonic innervation per muscle (both layers equal) holding the globe in primary position with
+/// the pulleys held at their primary places: min Σ (a - level)², torque = 0.
+std::vector<double> tonicWithPulleysHeld(const OrbitMechanics& mech, double level) {
+  const auto& model = mech.model();
+  Eigen::MatrixXd As;
+  Eigen::Vector3d b;
+  mech.torqueAffine(OrbitPose{}, OrbitRates{}, EvaluationOptions{false, false, false}, As, b);
+  const auto n = static_cast<Eigen::Index>(model.muscles.size());
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(mech.strandCount(), n);
+  for (int s = 0; s < mech.strandCount(); ++s) M(s, mech.strandMuscle(s)) = 1.0;
+  QpSolver solver;
+  const QpResult r = solver.solve(tonicProblem(As * M, b, level));
+  if (!r.converged || r.constraint_violation > 1e-7)
+    throw Error("physiological pulley model: no tonic innervation holds the globe in primary position");
+  return std::vector<double>(r.x.data(), r.x.data() + r.x.size());
+}
+
+std::vector<std::pair<std::string, double PhysiologicalOptions::*>> optionTable() {
+  using O = PhysiologicalOptions;
+  return {{"ol_area_fraction", &O::ol_area_fraction},
+          {"suspension_length_mm", &O::suspension_length_mm},
+          {"suspension_half_angle_deg", &O::suspension_half_angle_deg},
+          {"suspension_stiffness_mN_per_mm", &O::suspension_stiffness_mN_per_mm},
+          {"coupling_length_mm", &O::coupling_length_mm},
+          {"coupling_E_kPa", &O::coupling_E_kPa},
+          {"coupling_area_mm2", &O::coupling_area_mm2},
+          {"band_E_kPa", &O::band_E_kPa},
+          {"band_area_mm2", &O::band_area_mm2},
+          {"pulley_mass_kg", &O::pulley_mass_kg},
+          {"pulley_damping_mNs_per_mm", &O::pulley_damping_mNs_per_mm},
+          {"tonic_level", &O::tonic_level}};
+}
+
+}  // namespace
+
+void setPhysiologicalOption(PhysiologicalOptions& o, const std::string& name, double value) {
+  std::string known;
+  for (const auto& [key, member] : optionTable()) {
+    if (key == name) {
+      if (!(value > 0) || !std::isfinite(value))
+        throw Error("physiological option " + name + " must be a positive number");
+      o.*member = value;
+      return;
+    }
+    known += " " + key;
+  }
+  throw Error("unknown physiological option '" + name + "' (known:" + known + ")");
+}
+
+Model makePhysiologicalModel(const Model& in, const PhysiologicalOptions& o) {
+  Model m = withPulleyHypothesis(in, "idealized");  // one layer, no elastics: the anatomy
+  const double R = m.globe.radius_mm;
+  // 1. Layers. The OL inserts on the rectus's pulley; the GL keeps the muscle's relaxed and
+  //    tendon lengths and runs to the globe. The OL's relaxed length gives it the GL's strain
+  //    in primary position (one operating point for both layers; Wei's Table 5.1 lengths
+  //    belong to his own geometry: here the OL is 0.78–0.83 of the GL, Table 5.1 0.75–0.82).
+  const OrbitMechanics one(m);
+  const auto primary = one.paths(OrbitPose{});
+  for (std::size_t k = 0; k < m.muscles.size(); ++k) {
+    auto& mu = m.muscles[k];
+    if (!isRectus(mu.name)) continue;
+    if (mu.via.empty() || !mu.via.front().is_pulley)
+      throw Error("physiological pulleys: rectus " + mu.name + " has no pulley");
+    if (mu.strands.size() != 2 || mu.strands[0].name != "GL" || mu.strands[1].name != "OL")
+      throw Error("physiological pulleys: rectus " + mu.name + " needs a GL and an OL strand");
+    const double e = primary[k].muscle_length_mm / mu.relaxed_length_mm - 1.0;
+    // Collins' forces (on which the one-layer strength rests) were measured at the tendon,
+    // i.e. on the GL: the GL keeps the one-layer strength and the OL adds its own share.
+    mu.max_force_mN /= 1.0 - o.ol_area_fraction;
+    mu.strands[0].area_fraction = 1.0 - o.ol_area_fraction;
+    mu.strands[1].area_fraction = o.ol_area_fraction;
+    mu.strands[1].inserts_on_pulley = true;
+    mu.strands[1].relaxed_length_mm = primary[k].pre_pulley_length_mm / (1.0 + e);
+    auto& p = m.pulleys[static_cast<std::size_t>(m.pulleyIndex(mu.via.front().name))];
+    p.kind = PulleyKind::Physiological;
+    p.mass_kg = o.pulley_mass_kg;
+    p.damping_mNs_per_mm = o.pulley_damping_mNs_per_mm;
+  }
+  // 2. Couplings and bands, unstretched in primary position (they act only off primary).
+  for (const auto& mu : m.muscles) {
+    if (!isRectus(mu.name)) continue;
+    ElasticSpec c;
+    c.name = "coupling_" + mu.name;
+    c.kind = ElasticSpec::Kind::Coupling;
+    c.muscle = mu.name;
+    c.a.kind = ElasticEnd::Kind::Pulley;
+    c.a.pulley = mu.via.front().name;
+    c.attach_mm = o.coupling_length_mm;
+    c.rest_length_mm = o.coupling_length_mm;
+    c.scale_mN = o.coupling_E_kPa * o.coupling_area_mm2;  // kPa·mm² = mN
+    m.elastics.push_back(c);
+  }
+  auto pulleyOf = [&](const std::string& mu) { return m.muscle(mu).via.front().name; };
+  auto band = [&](const std::string& name, ElasticEnd a, ElasticEnd b) {
+    auto pos = [&](const ElasticEnd& e) {
+      return e.kind == ElasticEnd::Kind::Pulley ? m.pulley(e.pulley).position_mm : e.position_mm;
+    };
+    ElasticSpec s;
+    s.name = name;
+    s.kind = ElasticSpec::Kind::Band;
+    s.a = a;
+    s.b = b;
+    s.rest_length_mm = (pos(a) - pos(b)).norm();
+    s.scale_mN = o.band_E_kPa * o.band_area_mm2;  // kPa·mm² = mN
+    m.elastics.push_back(s);
+  };
+  ElasticEnd lr{ElasticEnd::Kind::Pulley, pulleyOf("LR"), Eigen::Vector3d::Zero()};
+  ElasticEnd sr{ElasticEnd::Kind::Pulley, pulleyOf("SR"), Eigen::Vector3d::Zero()};
+  // LR–IO band (Demer et al. 2003): from the LR pulley to the IO's insertion under the LR.
+  ElasticEnd io{ElasticEnd::Kind::Globe, "", m.muscle("IO").insertion_mm * (R / m.muscle("IO").insertion_mm.norm())};
+  band("band_LR_IO", lr, io);
+  // SR–LR band (Rutar & Demer 2009): between the two pulleys.
+  band("band_SR_LR", sr, lr);
+
+  // 3. Tonic innervation with the pulleys held in place, then the suspensions that make
+  //    primary position an equilibrium of every pulley under it.
+  // Tonic innervation with the pulleys held at their primary places (couplings and bands are
+  // unstretched there), then the suspensions that make primary position an equilibrium of
+  // every pulley under it.
+  {
+    const OrbitMechanics held(m);
+    const auto tonic = tonicWithPulleysHeld(held, o.tonic_level);
+    for (std::size_t k = 0; k < m.muscles.size(); ++k)
+      for (auto& s : m.muscles[k].strands) s.tonic_innervation = tonic[k];
+  }
+  const OrbitMechanics held(m);
+  const auto ev = held.evaluate(OrbitPose{}, OrbitRates{}, m.tonicInnervation(), EvaluationOptions{false, false, false});
+  const double beta = o.suspension_half_angle_deg * M_PI / 180.0;
+  for (std::size_t k = 0; k < m.muscles.size(); ++k) {
+    const auto& mu = m.muscles[k];
+    if (!isRectus(mu.name)) continue;
+    const int i = m.pulleyIndex(mu.via.front().name);
+    const Eigen::Vector3d p = m.pulleys[static_cast<std::size_t>(i)].position_mm;
+    // What the suspensions must supply: mostly anterior (against the tonic OL), a little away
+    // from the globe (against the GL's bend over the ring).
+    const Eigen::Vector3d B = -ev.pulley_force_H_mN[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d Bh = B.normalized();
+    // The pair straddles the muscle plane (through the globe centre and the muscle, normal
+    // n̂ = p × t̂: vertical for the horizontal recti) at ±β about B̂, so it holds the pulley
+    // across that plane; along B̂ its stiffness is 2k·cos²β, small for β near 90°.
+    const Eigen::Vector3d t = (ev.muscles[k].points_mm[2] - ev.muscles[k].points_mm[0]).normalized();
+    Eigen::Vector3d n = p.cross(t);
+    n = (n - n.dot(Bh) * Bh).normalized();
+    const double T = B.norm() / (2.0 * std::cos(beta));
+    const double l = o.suspension_length_mm, l0 = l / 3.0;  // stretch 3: 200 % beyond rest (Wei)
+    // T = s·(exp(2c) - 1) and dT/dl = s·c·exp(2c)/l0 = k: solve for c by fixed point.
+    double c = o.suspension_stiffness_mN_per_mm * l0 / T;
+    for (int it = 0; it < 200; ++it) c = o.suspension_stiffness_mN_per_mm * l0 / (T + T / std::expm1(2 * c));
+    for (int side = 0; side < 2; ++side) {
+      const double sgn = side == 0 ? 1.0 : -1.0;
+      const Eigen::Vector3d e = std::cos(beta) * Bh + sgn * std::sin(beta) * n;
+      ElasticSpec s;
+      // Named by the side of the muscle plane its anchor lies on.
+      const Eigen::Vector3d side_dir = sgn * n;
+      const bool vertical_pair = std::abs(side_dir.z()) > std::abs(side_dir.x());
+      const bool plus = vertical_pair ? side_dir.z() > 0 : (m.eye == EyeSide::Right) == (side_dir.x() > 0);
+      s.name = "suspension_" + mu.name + "_" + (vertical_pair ? (plus ? "sup" : "inf") : (plus ? "temp" : "nasal"));
+      s.kind = ElasticSpec::Kind::Suspension;
+      s.a.kind = ElasticEnd::Kind::Orbit;
+      s.a.position_mm = p + l * e;
+      s.b.kind = ElasticEnd::Kind::Pulley;
+      s.b.pulley = m.pulleys[static_cast<std::size_t>(i)].name;
+      s.rest_length_mm = l0;
+      s.exponent = c;
+      s.scale_mN = T / std::expm1(2 * c);
+      m.elastics.push_back(s);
+    }
+  }
+  std::ostringstream notes;
+  notes << "  Physiological pulley model (Wei 2011 §5.5.2) built by strabo on the anatomy of '" << in.name << "'.\n"
+        << "  Each rectus pulley is a point free in 3 translations (floating joint; mass "
+        << o.pulley_mass_kg << " kg, damping " << o.pulley_damping_mNs_per_mm << " N·s/m, CHOSEN: settles in\n"
+        << "  about a millisecond). The OL (" << o.ol_area_fraction * 100 << " % of the cross-section, Wei) inserts on the pulley with the\n"
+        << "  GL's primary strain; the GL slides through it to the globe and keeps the one-layer model's\n"
+        << "  strength (Collins' tendon forces are the GL's), so max_force_gf is the one-layer value / "
+        << 1.0 - o.ol_area_fraction << ". Values below are CHOSEN (no\n"
+        << "  published number) to meet Kono et al. 2002 (pulleys travel about as far as their insertions)\n"
+        << "  and Clark et al. 2000 (side-slips < 1 mm); see src/control/physiological.cpp.\n"
+        << "  Suspensions: two per rectus, anterior, straddling the muscle plane at ±" << o.suspension_half_angle_deg
+        << " deg about the force they balance in primary\n  position (the tonic OL's pull), " << o.suspension_length_mm
+        << " mm to the orbital wall, stretch 3 (200 % beyond rest, Wei), axial slope "
+        << o.suspension_stiffness_mN_per_mm << " mN/mm,\n  T = scale·(exp(exponent·(λ-1)) - 1) (the shape of Wei's Fig 5.22).\n"
+        << "  GL-OL coupling: " << o.coupling_length_mm << " mm, E " << o.coupling_E_kPa << " kPa (Wei: 50-70), area "
+        << o.coupling_area_mm2 << " mm², unstretched in primary position.\n"
+        << "  Bands LR-IO (Demer et al. 2003) and SR-LR (Rutar & Demer 2009): E " << o.band_E_kPa << " kPa, area "
+        << o.band_area_mm2 << " mm², unstretched in primary position.\n"
+        << "  Tonic innervation: per muscle, closest to " << o.tonic_level << " holding primary position.";
+  m.notes = notes.str();
+  validateModel(m);
+  return m;
+}
+
+Model applyPulleyHypothesis(const Model& model, const std::string& h) {
+  if (h == "physiological") return model.hasPhysiologicalPulleys() ? model : makePhysiologicalModel(model);
+  return withPulleyHypothesis(model, h);
+}
+
+Model applyLrSag(const Model& in, double degeneration) {
+  if (!in.hasPhysiologicalPulleys())
+    throw Error("LR sag needs the physiological pulley model (use --pulleys physiological)");
+  if (!(degeneration > 0 && degeneration <= 1))
+    throw Error("LR sag: the degeneration factor must be in (0, 1]");
+  Model m = in;
+  bool upper = false, band = false;
+  for (auto& e : m.elastics) {
+    if (e.name == "suspension_LR_sup") { e.scale_mN *= degeneration; upper = true; }
+    if (e.name == "band_SR_LR") { e.scale_mN *= degeneration; band = true; }
+  }
+  if (!upper || !band) throw Error("LR sag: the model has no suspension_LR_sup or band_SR_LR");
+  auto& lr = m.updMuscle("LR");
+  lr.relaxed_length_mm *= 1.1;  // Wei §5.5.4: LR rest length +10 %
+  for (auto& s : lr.strands)
+    if (s.relaxed_length_mm > 0) s.relaxed_length_mm *= 1.1;
+  m.name += "_lr_sag";
+  std::ostringstream notes;
+  notes << (m.notes.empty() ? std::string() : m.notes + "\n")
+        << "  Sagging LR (Wei 2011 §5.5.4; Rutar & Demer 2009): band_SR_LR and suspension_LR_sup keep "
+        << degeneration << " of their strength (CHOSEN: the degeneration is not quantified in the sources),\n"
+        << "  LR relaxed lengths +10 % (Wei). Tonic innervation kept: the patient's drive is the normal one.";
+  m.notes = notes.str();
+  return m;
+}
+
+}  // namespace strabo

@@ -1,0 +1,49 @@
+// The physiological pulley model (Wei 2011 §5.5.2) built on any anatomy (Model → Model), and
+// the sagging-LR pathology of §5.5.4 (Rutar & Demer 2009).
+#pragma once
+#include "model/model.hpp"
+
+namespace strabo {
+
+/// Choices of the physiological pulley model; every default is CHOSEN (no published value)
+/// and explained in physiological.cpp.
+struct PhysiologicalOptions {
+  double ol_area_fraction = 0.4;     ///< Wei §5.5.2: the OL has about 40 % of the fibres
+  double suspension_length_mm = 8;   ///< pulley-to-orbital-wall distance of each suspension
+  double suspension_half_angle_deg = 70;  ///< each suspension to their resultant
+  double suspension_stiffness_mN_per_mm = 30;  ///< axial slope of each suspension in primary
+  double coupling_length_mm = 3;     ///< GL–OL coupling strand length in primary position
+  double coupling_E_kPa = 60;        ///< Wei: 50–70 kPa
+  double coupling_area_mm2 = 1;
+  double band_E_kPa = 60;            ///< LR–IO and SR–LR bands
+  double band_area_mm2 = 3;
+  double pulley_mass_kg = 1e-6;
+  double pulley_damping_mNs_per_mm = 0.02;
+  /// 0.08 (the shipped idealized model) × 0.6: the GL, as strong as the one-layer muscle,
+  /// then carries about the one-layer primary-position tension (Collins 1975: 8–12 gf)
+  double tonic_level = 0.048;
+};
+
+/// Sets one option by name ("suspension_tension_gf", ...). @throws Error for unknown names,
+/// listing the known ones, or a non-positive value.
+void setPhysiologicalOption(PhysiologicalOptions& options, const std::string& name, double value);
+
+/// The physiological hypothesis on a model's anatomy: each rectus pulley becomes a point free
+/// in 3 translations at its primary place; the rectus's OL (a fraction of its cross-section)
+/// inserts on it and the GL slides through it; two pretensioned suspensions (stretch 3, i.e.
+/// 200 % beyond rest, Wei), anterior, straddling the muscle plane, hold it against the OL and
+/// across that plane; a GL–OL coupling; LR–IO and SR–LR bands (couplings and bands
+/// unstretched in primary position). Directions and pretension make primary position an
+/// equilibrium of every pulley at the recomputed tonic innervation. Works from an idealized, fixed or physiological model.
+/// @throws Error if a rectus has no pulley or no GL/OL strands.
+Model makePhysiologicalModel(const Model& model, const PhysiologicalOptions& options = {});
+
+/// A pulley hypothesis by name on any model: fixed | idealized | physiological.
+Model applyPulleyHypothesis(const Model& model, const std::string& hypothesis);
+
+/// Sagging LR (Wei §5.5.4): the LR–SR band and the LR's upper suspension degenerate to
+/// `degeneration` of their strength and the LR's relaxed lengths grow by 10 %. The tonic
+/// innervation is kept (the patient's drive). Needs a physiological model.
+Model applyLrSag(const Model& model, double degeneration);
+
+}  // namespace strabo
