@@ -10,11 +10,13 @@
   published number) to meet Kono et al. 2002 (pulleys travel about as far as their insertions)
   and Clark et al. 2000 (side-slips < 1 mm); see src/control/physiological.cpp.
   Suspensions: two per rectus, anterior, straddling the muscle plane at ±70 deg about the force they balance in primary
-  position (the tonic OL's pull), 8 mm to the orbital wall, stretch 3 (200 % beyond rest, Wei), axial slope 30 mN/mm,
+  position (the tonic OL's pull), 16 mm to the orbital wall, stretch 3 (200 % beyond rest, Wei), axial slope 30 mN/mm,
   T = scale·(exp(exponent·(λ-1)) - 1) (the shape of Wei's Fig 5.22).
   GL-OL coupling: 3 mm, E 60 kPa (Wei: 50-70), area 1 mm², unstretched in primary position.
   Bands LR-IO (Demer et al. 2003) and SR-LR (Rutar & Demer 2009): E 60 kPa, area 3 mm², unstretched in primary position.
-  Tonic innervation: per muscle, closest to 0.048 holding primary position.
+  IR-IO band (von Noorden & Campos 2001; Demer et al. 2003): from a ring on the IO where it passes under
+  the IR to the globe under the IR, E 0.75 kPa (Wei: 0.75), area 5 mm², pretensioned by the IO's slight bend over the ring.
+  Tonic innervation: per muscle, closest to 0.08 holding primary position.
 -->
 <robot name="normal_physiological">
   <link name="head"/>
@@ -58,6 +60,12 @@
     <dynamics damping="0.02"/>
   </joint>
   <link name="pulley_IR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
+  <joint name="pulley_IO" type="floating">
+    <parent link="head"/><child link="pulley_IO"/>
+    <origin xyz="-0.001724495193 7.220045227e-05 -0.01274621802" rpy="0 0 0"/>
+    <dynamics damping="0.02"/>
+  </joint>
+  <link name="pulley_IO"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
   <strabo format_version="1" eye="right">
     <globe link="globe" mobilizer="ball">
       <restraint stiffness_gf_per_deg="0.5" time_constant_s="0.013"/>
@@ -67,32 +75,34 @@
     <pulley name="pulley_MR" joint="pulley_MR" kind="physiological" axis="0.1256698879 0.991839115 -0.02149998082"/>
     <pulley name="pulley_SR" joint="pulley_SR" kind="physiological" axis="0.4005791498 0.9082880722 0.120619744"/>
     <pulley name="pulley_IR" joint="pulley_IR" kind="physiological" axis="0.4162290371 0.8994579191 -0.133149692"/>
+    <pulley name="pulley_IO" joint="pulley_IO" kind="physiological" axis="0.8046597755 -0.5638739981 0.1859267598"/>
     <muscle name="LR" origin_mm="-13 -34 -1" insertion_mm="10.4525 6.7268 0" relaxed_length_mm="36.2" tendon_length_mm="8.7" cross_section_mm2="32.3" max_force_gf="250" max_velocity_per_s="5.207">
       <via pulley="pulley_LR"/>
-      <strand name="GL" area_fraction="0.6" tonic_innervation="0.05052405711"/>
-      <strand name="OL" area_fraction="0.4" tonic_innervation="0.05052405711" relaxed_length_mm="32.43595053" inserts_on="pulley"/>
+      <strand name="GL" area_fraction="0.6" tonic_innervation="0.08467854292"/>
+      <strand name="OL" area_fraction="0.4" tonic_innervation="0.08467854292" relaxed_length_mm="32.43595053" inserts_on="pulley"/>
     </muscle>
     <muscle name="MR" origin_mm="-17 -30 1" insertion_mm="-9.1628 8.3993 0" relaxed_length_mm="31" tendon_length_mm="4" cross_section_mm2="25.5" max_force_gf="260" max_velocity_per_s="6.081">
       <via pulley="pulley_MR"/>
-      <strand name="GL" area_fraction="0.6" tonic_innervation="0.04541799273"/>
-      <strand name="OL" area_fraction="0.4" tonic_innervation="0.04541799273" relaxed_length_mm="21.20407321" inserts_on="pulley"/>
+      <strand name="GL" area_fraction="0.6" tonic_innervation="0.07521645976"/>
+      <strand name="OL" area_fraction="0.4" tonic_innervation="0.07521645976" relaxed_length_mm="21.20407321" inserts_on="pulley"/>
     </muscle>
     <muscle name="SR" origin_mm="-15 -31.8 3.6" insertion_mm="1.501 6.3042 10.607" relaxed_length_mm="32.4" tendon_length_mm="5.7" cross_section_mm2="25.84" max_force_gf="200" max_velocity_per_s="5.818">
       <via pulley="pulley_SR"/>
-      <strand name="GL" area_fraction="0.6" tonic_innervation="0.04956272557"/>
-      <strand name="OL" area_fraction="0.4" tonic_innervation="0.04956272557" relaxed_length_mm="25.2460985" inserts_on="pulley"/>
+      <strand name="GL" area_fraction="0.6" tonic_innervation="0.0824944539"/>
+      <strand name="OL" area_fraction="0.4" tonic_innervation="0.0824944539" relaxed_length_mm="25.2460985" inserts_on="pulley"/>
     </muscle>
     <muscle name="IR" origin_mm="-17 -31.8 -2.4" insertion_mm="1.5061 7.0284 -10.1409" relaxed_length_mm="34.4" tendon_length_mm="5.4" cross_section_mm2="29.5" max_force_gf="235" max_velocity_per_s="5.48">
       <via pulley="pulley_IR"/>
-      <strand name="GL" area_fraction="0.6" tonic_innervation="0.044964571"/>
-      <strand name="OL" area_fraction="0.4" tonic_innervation="0.044964571" relaxed_length_mm="26.2965849" inserts_on="pulley"/>
+      <strand name="GL" area_fraction="0.6" tonic_innervation="0.07490856051"/>
+      <strand name="OL" area_fraction="0.4" tonic_innervation="0.07490856051" relaxed_length_mm="26.2965849" inserts_on="pulley"/>
     </muscle>
     <muscle name="SO" origin_mm="-18 -31.5 5" insertion_mm="2.3285 -3.341 11.744" relaxed_length_mm="36" tendon_length_mm="20" cross_section_mm2="10.5" max_force_gf="61.5" max_velocity_per_s="5.236">
       <via name="trochlea" position_mm="-15.3 8 11.8"/>
-      <strand area_fraction="1" tonic_innervation="0.03954889526"/>
+      <strand area_fraction="1" tonic_innervation="0.06526868319"/>
     </muscle>
     <muscle name="IO" origin_mm="-13 8 -15.5" insertion_mm="9.3232 -7.0937 -4.1549" relaxed_length_mm="28" tendon_length_mm="1" cross_section_mm2="12.27" max_force_gf="57" max_velocity_per_s="6.732">
-      <strand area_fraction="1" tonic_innervation="0.05490721974"/>
+      <via pulley="pulley_IO"/>
+      <strand area_fraction="1" tonic_innervation="0.09205951937"/>
     </muscle>
     <elastic name="coupling_LR" kind="coupling" muscle="LR" attach_mm="3" a="pulley_LR" rest_length_mm="3" scale_gf="6.118297278" exponent="0"/>
     <elastic name="coupling_MR" kind="coupling" muscle="MR" attach_mm="3" a="pulley_MR" rest_length_mm="3" scale_gf="6.118297278" exponent="0"/>
@@ -100,13 +110,14 @@
     <elastic name="coupling_IR" kind="coupling" muscle="IR" attach_mm="3" a="pulley_IR" rest_length_mm="3" scale_gf="6.118297278" exponent="0"/>
     <elastic name="band_LR_IO" kind="band" a="pulley_LR" b="globe" b_position_mm="9.323171882 -7.093678606 -4.154887469" rest_length_mm="5.878879167" scale_gf="18.35489183" exponent="0"/>
     <elastic name="band_SR_LR" kind="band" a="pulley_SR" b="pulley_LR" rest_length_mm="21.62267329" scale_gf="18.35489183" exponent="0"/>
-    <elastic name="suspension_LR_sup" kind="suspension" a="orbit" a_position_mm="15.22688253 -5.640165739 7.975383607" b="pulley_LR" rest_length_mm="2.666666667" scale_gf="10.66631239" exponent="0.3670569233"/>
-    <elastic name="suspension_LR_inf" kind="suspension" a="orbit" a_position_mm="16.14423885 -5.371110475 -7.029274182" b="pulley_LR" rest_length_mm="2.666666667" scale_gf="10.66631239" exponent="0.3670569233"/>
-    <elastic name="suspension_MR_inf" kind="suspension" a="orbit" a_position_mm="-12.30451628 -4.006644644 -7.616400509" b="pulley_MR" rest_length_mm="2.666666667" scale_gf="0.3424981695" exponent="1.412534598"/>
-    <elastic name="suspension_MR_sup" kind="suspension" a="orbit" a_position_mm="-12.18064258 -2.754211369 7.365914229" b="pulley_MR" rest_length_mm="2.666666667" scale_gf="0.3424981695" exponent="1.412534598"/>
-    <elastic name="suspension_SR_nasal" kind="suspension" a="orbit" a_position_mm="-10.75336154 -1.118549009 14.03291128" b="pulley_SR" rest_length_mm="2.666666667" scale_gf="0.5006493957" exponent="1.274234692"/>
-    <elastic name="suspension_SR_temp" kind="suspension" a="orbit" a_position_mm="2.835311242 -7.266747577 15.93062443" b="pulley_SR" rest_length_mm="2.666666667" scale_gf="0.5006493957" exponent="1.274234692"/>
-    <elastic name="suspension_IR_temp" kind="suspension" a="orbit" a_position_mm="2.829433101 -8.292684138 -15.24120723" b="pulley_IR" rest_length_mm="2.666666667" scale_gf="0.7422238816" exponent="1.135151896"/>
-    <elastic name="suspension_IR_nasal" kind="suspension" a="orbit" a_position_mm="-10.08823336 -0.6061386539 -14.9177872" b="pulley_IR" rest_length_mm="2.666666667" scale_gf="0.7422238816" exponent="1.135151896"/>
+    <elastic name="band_IR_IO" kind="band" a="pulley_IO" b="globe" b_position_mm="-1.771245527 0.1063461882 -12.41353886" rest_length_mm="0.2324697839" scale_gf="0.3823935799" exponent="0"/>
+    <elastic name="suspension_LR_sup" kind="suspension" a="orbit" a_position_mm="17.45376505 -5.280331478 15.65076721" b="pulley_LR" rest_length_mm="5.333333333" scale_gf="8.481998663" exponent="0.5904871715"/>
+    <elastic name="suspension_LR_inf" kind="suspension" a="orbit" a_position_mm="19.28847769 -4.742220949 -14.35854836" b="pulley_LR" rest_length_mm="5.333333333" scale_gf="8.481998663" exponent="0.5904871715"/>
+    <elastic name="suspension_MR_inf" kind="suspension" a="orbit" a_position_mm="-11.60903256 -2.013289288 -15.33280102" b="pulley_MR" rest_length_mm="5.333333333" scale_gf="0.2746040536" exponent="1.759697964"/>
+    <elastic name="suspension_MR_sup" kind="suspension" a="orbit" a_position_mm="-11.36128516 0.4915772614 14.63182846" b="pulley_MR" rest_length_mm="5.333333333" scale_gf="0.2746040536" exponent="1.759697964"/>
+    <elastic name="suspension_SR_nasal" kind="suspension" a="orbit" a_position_mm="-17.00672307 3.762901982 15.06582256" b="pulley_SR" rest_length_mm="5.333333333" scale_gf="0.4242045969" exponent="1.592251666"/>
+    <elastic name="suspension_SR_temp" kind="suspension" a="orbit" a_position_mm="10.17062248 -8.533495154 18.86124886" b="pulley_SR" rest_length_mm="5.333333333" scale_gf="0.4242045969" exponent="1.592251666"/>
+    <elastic name="suspension_IR_temp" kind="suspension" a="orbit" a_position_mm="10.1588662 -10.58536828 -17.48241447" b="pulley_IR" rest_length_mm="5.333333333" scale_gf="0.6476741329" exponent="1.433263376"/>
+    <elastic name="suspension_IR_nasal" kind="suspension" a="orbit" a_position_mm="-15.67646671 4.787722692 -16.83557439" b="pulley_IR" rest_length_mm="5.333333333" scale_gf="0.6476741329" exponent="1.433263376"/>
   </strabo>
 </robot>

@@ -182,7 +182,7 @@ TEST(Cli, DeriveModelWritesAModelEveryCommandReadsAndRejectsBadOptions) {
   EXPECT_EQ(j["pulleys"]["LR"]["kind"], "physiological");
   EXPECT_EQ(j["suspensions"].size(), 8u);
   EXPECT_EQ(j["couplings"].size(), 4u);
-  EXPECT_EQ(j["bands"].size(), 2u);
+  EXPECT_EQ(j["bands"].size(), 3u);
   EXPECT_LT(j["pulleys"]["LR"]["ap_travel_mm"].get<double>(), -1.0);  // moves back with its insertion
   fs::remove(m);
   fs::remove(p);

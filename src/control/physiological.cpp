@@ -12,6 +12,12 @@ namespace strabo {
 
 namespace {
 
+std::string fmtNumber(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 bool isRectus(const std::string& n) { return n == "LR" || n == "MR" || n == "SR" || n == "IR"; }
 
 int strandIndex(const Model& m, const std::string& muscle, const std::string& strand) {
@@ -51,7 +57,64 @@ std::vector<std::pair<std::string, double PhysiologicalOptions::*>> optionTable(
           {"band_area_mm2", &O::band_area_mm2},
           {"pulley_mass_kg", &O::pulley_mass_kg},
           {"pulley_damping_mNs_per_mm", &O::pulley_damping_mNs_per_mm},
-          {"tonic_level", &O::tonic_level}};
+          {"tonic_level", &O::tonic_level},
+          {"io_band_E_kPa", &O::io_band_E_kPa},
+          {"io_band_area_mm2", &O::io_band_area_mm2},
+          {"io_ring_offset", &O::io_ring_offset}};
+}
+
+}  // namespace
+
+namespace {
+
+/// The IO's ring under the IR (see makePhysiologicalModel). Returns its pulley index, or -1
+/// (with no change) if the IO's free path does not pass under the IR's in this anatomy.
+int addIoRing(Model& m, const PhysiologicalOptions& o) {
+  const OrbitMechanics mech(m);
+  const auto st = mech.paths(OrbitPose{});
+  std::size_t io = 0, ir = 0;
+  for (std::size_t k = 0; k < m.muscles.size(); ++k) {
+    if (m.muscles[k].name == "IO") io = k;
+    if (m.muscles[k].name == "IR") ir = k;
+  }
+  if (!m.muscle("IO").via.empty()) return -1;
+  // Closest points of the IO's free segment (origin → tangent point) and the IR's last free
+  // segment (pulley → tangent point), by sampling then refining.
+  const Eigen::Vector3d o0 = st[io].points_mm.front(), o1 = st[io].wrap.tangent_point;
+  const auto& irp = st[ir].points_mm;
+  const Eigen::Vector3d r0 = irp[irp.size() - (st[ir].wrap.wraps ? 3 : 2)], r1 = st[ir].wrap.tangent_point;
+  double best = 1e30, bu = 0, bw = 0;
+  for (int i = 0; i <= 400; ++i)
+    for (int j = 0; j <= 400; ++j) {
+      const double u = i / 400.0, w = j / 400.0;
+      const double d = ((o0 + u * (o1 - o0)) - (r0 + w * (r1 - r0))).norm();
+      if (d < best) { best = d; bu = u; bw = w; }
+    }
+  if (!(bu > 0.1 && bu < 0.97 && best < 3.0)) return -1;
+  const Eigen::Vector3d P = o0 + bu * (o1 - o0), Q = r0 + bw * (r1 - r0);
+  PulleySpec ring;
+  ring.name = "pulley_IO";
+  ring.kind = PulleyKind::Physiological;
+  ring.position_mm = P + o.io_ring_offset * (Q - P);
+  ring.axis = (o1 - o0).normalized();
+  ring.mass_kg = o.pulley_mass_kg;
+  ring.damping_mNs_per_mm = o.pulley_damping_mNs_per_mm;
+  m.pulleys.push_back(ring);
+  ViaSpec v;
+  v.name = ring.name;
+  v.is_pulley = true;
+  m.updMuscle("IO").via.push_back(v);
+  ElasticSpec band;
+  band.name = "band_IR_IO";
+  band.kind = ElasticSpec::Kind::Band;
+  band.a.kind = ElasticEnd::Kind::Pulley;
+  band.a.pulley = ring.name;
+  band.b.kind = ElasticEnd::Kind::Globe;
+  band.b.position_mm = Q;  // globe frame = head frame in primary position
+  band.rest_length_mm = (Q - ring.position_mm).norm();  // set from the balance later
+  band.scale_mN = o.io_band_E_kPa * o.io_band_area_mm2;
+  m.elastics.push_back(band);
+  return static_cast<int>(m.pulleys.size()) - 1;
 }
 
 }  // namespace
@@ -135,16 +198,44 @@ Model makePhysiologicalModel(const Model& in, const PhysiologicalOptions& o) {
   // SR–LR band (Rutar & Demer 2009): between the two pulleys.
   band("band_SR_LR", sr, lr);
 
-  // 3. Tonic innervation with the pulleys held in place, then the suspensions that make
-  //    primary position an equilibrium of every pulley under it.
+  // IR–IO coupling (von Noorden & Campos 2001; Demer et al. 2003): a point of the IO where it
+  // passes under the IR becomes a ring on the IO (a physiological pulley with no layer on it),
+  // tied by a band to the IR where the IR meets the globe there (a globe point). The ring is
+  // placed a fraction of the IO–IR gap toward the IR, so the IO bends slightly over it and its
+  // tension balances the band's pretension in primary position (the ring needs some tension
+  // across it to be held along the IO's path).
+  const int io_ring = addIoRing(m, o);
   // Tonic innervation with the pulleys held at their primary places (couplings and bands are
   // unstretched there), then the suspensions that make primary position an equilibrium of
   // every pulley under it.
-  {
+  // The IR–IO band takes exactly the IO's pull on its ring in primary position (its globe end
+  // lies along that pull at the IO–IR gap, its rest length gives the tension); the band's
+  // pull on the globe enters the tonic balance, so alternate the two until they agree.
+  for (int pass = 0; pass < (io_ring >= 0 ? 50 : 1); ++pass) {
     const OrbitMechanics held(m);
     const auto tonic = tonicWithPulleysHeld(held, o.tonic_level);
     for (std::size_t k = 0; k < m.muscles.size(); ++k)
       for (auto& s : m.muscles[k].strands) s.tonic_innervation = tonic[k];
+    if (io_ring < 0) break;
+    const OrbitMechanics now(m);
+    const auto evb = now.evaluate(OrbitPose{}, OrbitRates{}, m.tonicInnervation(), EvaluationOptions{false, false, false});
+    auto& e = m.elastics.back();  // band_IR_IO, added last by addIoRing
+    const Eigen::Vector3d node = m.pulleys[static_cast<std::size_t>(io_ring)].position_mm;
+    const Eigen::Vector3d u = (e.b.position_mm - node).normalized();
+    const Eigen::Vector3d F = evb.pulley_force_H_mN[static_cast<std::size_t>(io_ring)] - evb.elastic_tension_mN.back() * u;
+    const double l = (e.b.position_mm - node).norm();
+    const Eigen::Vector3d end = node - l * F.normalized();
+    const double rest = l / (1.0 + F.norm() / e.scale_mN);
+    const double change = (end - e.b.position_mm).norm() + std::abs(rest - e.rest_length_mm);
+    e.b.position_mm = end;
+    e.rest_length_mm = rest;
+    if (change < 1e-12) {
+      const OrbitMechanics last(m);
+      const auto t2 = tonicWithPulleysHeld(last, o.tonic_level);
+      for (std::size_t k = 0; k < m.muscles.size(); ++k)
+        for (auto& s : m.muscles[k].strands) s.tonic_innervation = t2[k];
+      break;
+    }
   }
   const OrbitMechanics held(m);
   const auto ev = held.evaluate(OrbitPose{}, OrbitRates{}, m.tonicInnervation(), EvaluationOptions{false, false, false});
@@ -207,6 +298,10 @@ Model makePhysiologicalModel(const Model& in, const PhysiologicalOptions& o) {
         << o.coupling_area_mm2 << " mm², unstretched in primary position.\n"
         << "  Bands LR-IO (Demer et al. 2003) and SR-LR (Rutar & Demer 2009): E " << o.band_E_kPa << " kPa, area "
         << o.band_area_mm2 << " mm², unstretched in primary position.\n"
+        << (io_ring >= 0 ? "  IR-IO band (von Noorden & Campos 2001; Demer et al. 2003): from a ring on the IO where it passes under\n"
+                           "  the IR to the globe under the IR, E " + fmtNumber(o.io_band_E_kPa) + " kPa (Wei: 0.75), area " +
+                           fmtNumber(o.io_band_area_mm2) + " mm², pretensioned by the IO's slight bend over the ring.\n"
+                         : std::string("  No IR-IO band: the IO does not pass under the IR in this anatomy.\n"))
         << "  Tonic innervation: per muscle, closest to " << o.tonic_level << " holding primary position.";
   m.notes = notes.str();
   validateModel(m);

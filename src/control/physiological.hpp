@@ -9,7 +9,7 @@ namespace strabo {
 /// and explained in physiological.cpp.
 struct PhysiologicalOptions {
   double ol_area_fraction = 0.4;     ///< Wei §5.5.2: the OL has about 40 % of the fibres
-  double suspension_length_mm = 8;   ///< pulley-to-orbital-wall distance of each suspension
+  double suspension_length_mm = 16;  ///< pulley to its anchor: anterior, near the orbital rim
   double suspension_half_angle_deg = 70;  ///< each suspension to their resultant
   double suspension_stiffness_mN_per_mm = 30;  ///< axial slope of each suspension in primary
   double coupling_length_mm = 3;     ///< GL–OL coupling strand length in primary position
@@ -17,11 +17,14 @@ struct PhysiologicalOptions {
   double coupling_area_mm2 = 1;
   double band_E_kPa = 60;            ///< LR–IO and SR–LR bands
   double band_area_mm2 = 3;
+  double io_band_E_kPa = 0.75;       ///< Wei §5.5.2: 750 Pa
+  double io_band_area_mm2 = 5;      ///< CHOSEN: with 750 Pa, the IO path moves ~half as far as the IR insertion
+  double io_ring_offset = 0.3;       ///< ring placed this fraction of the IO–IR gap toward the IR
   double pulley_mass_kg = 1e-6;
   double pulley_damping_mNs_per_mm = 0.02;
-  /// 0.08 (the shipped idealized model) × 0.6: the GL, as strong as the one-layer muscle,
-  /// then carries about the one-layer primary-position tension (Collins 1975: 8–12 gf)
-  double tonic_level = 0.048;
+  /// As the shipped idealized model: the GL, as strong as the one-layer muscle, then carries
+  /// its primary-position tension (LR 10.5 gf; Collins 1975: 8–12 gf).
+  double tonic_level = 0.08;
 };
 
 /// Sets one option by name ("suspension_tension_gf", ...). @throws Error for unknown names,

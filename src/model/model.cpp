@@ -260,6 +260,22 @@ Model withPulleyHypothesis(const Model& model, const std::string& h) {
     throw Error("internal: the physiological hypothesis is built by makePhysiologicalModel");
   else
     throw Error("unknown pulley hypothesis '" + h + "' (expected fixed, idealized or physiological)");
+  // Rings the physiological model put on muscles without layers (the IO's, under the IR)
+  // belong to that model only: the other hypotheses route those muscles directly.
+  for (auto& mu : m.muscles) {
+    bool layered = false;
+    for (const auto& s : mu.strands) layered = layered || s.inserts_on_pulley;
+    if (layered) continue;
+    for (auto it = mu.via.begin(); it != mu.via.end();) {
+      if (it->is_pulley && m.pulley(it->name).kind == PulleyKind::Physiological) {
+        const std::string name = it->name;
+        it = mu.via.erase(it);
+        m.pulleys.erase(m.pulleys.begin() + m.pulleyIndex(name));
+      } else {
+        ++it;
+      }
+    }
+  }
   for (auto& p : m.pulleys) {
     p.kind = kind;
     if (kind == PulleyKind::Idealized && !(p.mass_kg > 0)) p.mass_kg = 1e-6;

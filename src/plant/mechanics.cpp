@@ -64,6 +64,12 @@ Eigen::Vector3d OrbitMechanics::pulleyPosition(int i, const OrbitPose& pose) con
 
 namespace {
 
+// Contact of a physiological pulley with the globe (CHOSEN: 0.1 mm clearance, 10 N/mm — a
+// 1 N push, far above any muscle force here, moves it 0.1 mm; the path code needs the point
+// before the globe strictly outside it).
+constexpr double kContactClearance_mm = 0.1;
+constexpr double kContactStiffness_mN_per_mm = 1e4;
+
 struct PathPoint {
   Eigen::Vector3d p;
   Eigen::Vector3d v = Eigen::Vector3d::Zero();
@@ -285,6 +291,16 @@ OrbitEvaluation OrbitMechanics::evaluate(const OrbitPose& pose, const OrbitRates
       ++k;
     }
   }
+  // A physiological pulley rests on the globe rather than enter it: frictionless contact, a
+  // stiff radial penalty within kContactClearance_mm of the surface (no torque on the globe).
+  for (int i : phys_) {
+    const Eigen::Vector3d x = pulleyPosition(i, pose);
+    const double pen = model_.globe.radius_mm + kContactClearance_mm - x.norm();
+    if (pen > 0) {
+      ev.pulley_force_H_mN[static_cast<std::size_t>(i)] += kContactStiffness_mN_per_mm * pen * x.normalized();
+      energy += 0.5 * kContactStiffness_mN_per_mm * pen * pen;
+    }
+  }
   for (std::size_t i = 0; i < model_.pulleys.size(); ++i) {
     const auto& p = model_.pulleys[i];
     if (p.kind == PulleyKind::Physiological) {
@@ -431,6 +447,40 @@ void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>
        << " mN (the suspensions cannot hold the muscle paths at this gaze and innervation)";
     throw Error(os.str());
   }
+}
+
+void OrbitMechanics::quasiStaticPulleys(OrbitPose& pose, OrbitRates& rates, const std::vector<double>& a) const {
+  if (phys_.empty()) return;
+  equilibrateNodes(pose, a);
+  const int n = 3 * static_cast<int>(phys_.size());
+  const EvaluationOptions stat{false, false, false};
+  auto forces = [&](const OrbitPose& p) {
+    const auto ev = evaluate(p, OrbitRates{}, a, stat);
+    Eigen::VectorXd g(n);
+    for (std::size_t k = 0; k < phys_.size(); ++k)
+      g.segment<3>(static_cast<Eigen::Index>(3 * k)) = ev.pulley_force_H_mN[static_cast<std::size_t>(phys_[k])];
+    return g;
+  };
+  const Eigen::VectorXd g0 = forces(pose);
+  const double h = 1e-6;
+  Eigen::MatrixXd J(n, n);
+  for (int j = 0; j < n; ++j) {
+    OrbitPose p = pose;
+    p.pulley_d_mm[static_cast<std::size_t>(phys_[static_cast<std::size_t>(j / 3)])][j % 3] += h;
+    J.col(j) = (forces(p) - g0) / h;
+  }
+  // ∂g/∂φ·ω by one directional difference along the rotation the globe makes in a step.
+  Eigen::VectorXd gdot = Eigen::VectorXd::Zero(n);
+  const double wn = rates.w_HG_H.norm();
+  if (wn > 0) {
+    OrbitPose p = pose;
+    p.q_HG = rotationVectorToQuaternion((h / wn) * rates.w_HG_H) * pose.q_HG;
+    gdot = (forces(p) - g0) * (wn / h);
+  }
+  const Eigen::VectorXd v = J.fullPivLu().solve(-gdot);
+  rates.pulley_vel_mm_s.assign(model_.pulleys.size(), Eigen::Vector3d::Zero());
+  for (std::size_t k = 0; k < phys_.size(); ++k)
+    rates.pulley_vel_mm_s[static_cast<std::size_t>(phys_[k])] = v.segment<3>(static_cast<Eigen::Index>(3 * k));
 }
 
 OrbitPose OrbitMechanics::staticPose(const Eigen::Quaterniond& q, const std::vector<double>& a,

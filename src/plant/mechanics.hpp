@@ -106,6 +106,12 @@ class OrbitMechanics {
   OrbitPose staticPose(const Eigen::Quaterniond& q, const std::vector<double>& a,
                        const OrbitPose* hint = nullptr) const;
 
+  /// Quasi-static physiological pulleys in motion: places them in force balance for the
+  /// globe orientation and innervation (f_v = 1; pose.pulley_d_mm warm-starts) and sets their
+  /// velocities from the implicit function theorem, ṗ = −(∂g/∂p)⁻¹ (∂g/∂φ) ω, g the forces
+  /// on them and φ a head-frame rotation of the globe. No-op without physiological pulleys.
+  void quasiStaticPulleys(OrbitPose& pose, OrbitRates& rates, const std::vector<double>& a) const;
+
   /// For each strand, the muscle index it belongs to and its area fraction.
   int strandMuscle(int strand) const { return strand_muscle_[static_cast<std::size_t>(strand)]; }
 

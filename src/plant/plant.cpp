@@ -49,13 +49,35 @@ struct ForceContext {
   const OrbitMechanics* mech = nullptr;
   MobilizedBodyIndex globe;
   std::vector<MobilizedBodyIndex> pulleys;  // invalid index for fixed pulleys
-  std::vector<bool> translation;            // physiological pulley: a Translation mobilizer
+  bool quasi_static = false;                // physiological pulleys: in force balance at every instant
+  mutable std::vector<Eigen::Vector3d> node_cache;  // their last positions (warm start)
   mutable const InnervationSource* source = nullptr;
   mutable EvaluationOptions options;
 };
 
+void readBodies(const SimbodyMatterSubsystem& matter, const ForceContext& c, const State& s,
+                OrbitPose& pose, OrbitRates* rates);
+
+/// The pose and rates of a state: the globe and ring pulleys from Simbody's bodies; the
+/// physiological pulleys, which are massless and in force balance at every instant, solved
+/// for the state's time and innervation (their velocities by the implicit function theorem).
 void readPose(const SimbodyMatterSubsystem& matter, const ForceContext& c, const State& s,
               OrbitPose& pose, OrbitRates* rates) {
+  readBodies(matter, c, s, pose, rates);
+  if (!c.quasi_static) return;
+  std::vector<double> a;
+  c.source->innervationAt(s.getTime(), a);
+  pose.pulley_d_mm = c.node_cache;
+  // Before a controller has set any innervation the pulleys stay where the initial state put them.
+  if (static_cast<int>(a.size()) != c.mech->strandCount()) return;
+  OrbitRates r = rates ? *rates : OrbitRates{};
+  c.mech->quasiStaticPulleys(pose, r, a);
+  if (rates) *rates = r;
+  c.node_cache = pose.pulley_d_mm;
+}
+
+void readBodies(const SimbodyMatterSubsystem& matter, const ForceContext& c, const State& s,
+                OrbitPose& pose, OrbitRates* rates) {
   const MobilizedBody& g = matter.getMobilizedBody(c.globe);
   const Rotation& R = g.getBodyRotation(s);
   const Quaternion q = R.convertRotationToQuaternion();
@@ -67,16 +89,6 @@ void readPose(const SimbodyMatterSubsystem& matter, const ForceContext& c, const
   }
   for (std::size_t i = 0; i < c.pulleys.size(); ++i) {
     if (!c.pulleys[i].isValid()) continue;
-    if (c.translation[i]) {
-      const auto& tr = MobilizedBody::Translation::downcast(matter.getMobilizedBody(c.pulleys[i]));
-      pose.pulley_d_mm.resize(c.pulleys.size(), Eigen::Vector3d::Zero());
-      pose.pulley_d_mm[i] = toEigen(tr.getQ(s));
-      if (rates) {
-        rates->pulley_vel_mm_s.resize(c.pulleys.size(), Eigen::Vector3d::Zero());
-        rates->pulley_vel_mm_s[i] = toEigen(tr.getU(s));
-      }
-      continue;
-    }
     const auto& sl = MobilizedBody::Slider::downcast(matter.getMobilizedBody(c.pulleys[i]));
     pose.pulley_s_mm[i] = sl.getLength(s);
     if (rates) rates->pulley_v_mm_s[i] = sl.getRate(s);
@@ -135,12 +147,12 @@ struct Plant::Impl {
     ctx.mech = &mech;
     ctx.globe = globe.getMobilizedBodyIndex();
     for (const auto& p : m.pulleys) {
-      ctx.translation.push_back(p.kind == PulleyKind::Physiological);
       if (p.kind == PulleyKind::Physiological) {
-        // A point body free in three translations (head-frame axes) at its primary place.
-        Body::Rigid pb(MassProperties(p.mass_kg, Vec3(0), Inertia(p.mass_kg * 1e-2)));
-        MobilizedBody::Translation tr(matter.Ground(), Transform(toSimTK(p.position_mm)), pb, Transform());
-        ctx.pulleys.push_back(tr.getMobilizedBodyIndex());
+        // Massless, in force balance at every instant (see readPose): the pulley's own
+        // dynamics (a point mass between stiff suspensions and the globe contact) would make
+        // the system too stiff to integrate, and the per-step controller assumes balance.
+        ctx.quasi_static = true;
+        ctx.pulleys.push_back(MobilizedBodyIndex());
         continue;
       }
       if (p.kind != PulleyKind::Idealized) {
@@ -159,6 +171,7 @@ struct Plant::Impl {
   }
 
   State makeState(const PlantState& ps) const {
+    ctx.node_cache = ps.pose.pulley_d_mm;
     State s = system.getDefaultState();
     s.setTime(ps.t_s);
     const MobilizedBody& g = matter.getMobilizedBody(ctx.globe);
@@ -167,12 +180,6 @@ struct Plant::Impl {
     g.setUToFitAngularVelocity(s, toSimTK(ps.rates.w_HG_H));
     for (std::size_t i = 0; i < ctx.pulleys.size(); ++i) {
       if (!ctx.pulleys[i].isValid()) continue;
-      if (ctx.translation[i]) {
-        const auto& tr = MobilizedBody::Translation::downcast(matter.getMobilizedBody(ctx.pulleys[i]));
-        if (i < ps.pose.pulley_d_mm.size()) tr.setQ(s, toSimTK(ps.pose.pulley_d_mm[i]));
-        if (i < ps.rates.pulley_vel_mm_s.size()) tr.setU(s, toSimTK(ps.rates.pulley_vel_mm_s[i]));
-        continue;
-      }
       const MobilizedBody& sl = matter.getMobilizedBody(ctx.pulleys[i]);
       if (i < ps.pose.pulley_s_mm.size()) sl.setOneQ(s, 0, ps.pose.pulley_s_mm[i]);
       if (i < ps.rates.pulley_v_mm_s.size()) sl.setOneU(s, 0, ps.rates.pulley_v_mm_s[i]);
