@@ -113,4 +113,29 @@ static void BM_Hess3x3(benchmark::State& state) {
 }
 BENCHMARK(BM_Hess3x3)->Unit(benchmark::kMillisecond);
 
+namespace {
+const Model& physiological() {
+  static const Model m = readModel(std::string(STRABO_SOURCE_DIR) + "/models/normal_physiological.urdf");
+  return m;
+}
+}  // namespace
+
+/// Physiological pulleys: static fixation at (20°, 10°) with 10 strand unknowns, Eq 5.5 and
+/// the pulleys re-equilibrated in every linearisation.
+static void BM_PhysiologicalFixation(benchmark::State& state) {
+  const OrbitMechanics mech(physiological());
+  FixationTarget t;
+  t.horizontal_deg = 20;
+  t.vertical_deg = 10;
+  for (auto _ : state) benchmark::DoNotOptimize(solveFixation(mech, t));
+}
+BENCHMARK(BM_PhysiologicalFixation)->Unit(benchmark::kMillisecond);
+
+/// A 20° saccade with physiological (quasi-static) pulleys.
+static void BM_PhysiologicalSaccade20deg(benchmark::State& state) {
+  const Plant plant(physiological());
+  for (auto _ : state) benchmark::DoNotOptimize(runSaccade(plant, 0, 0, 20, 0));
+}
+BENCHMARK(BM_PhysiologicalSaccade20deg)->Unit(benchmark::kMillisecond);
+
 BENCHMARK_MAIN();

@@ -19,8 +19,9 @@ FixationTarget parseFixationTarget(const std::string& gaze, const std::string& t
 
 namespace {
 
-/// Labels written to VTP point data: 0 globe, 1-6 muscles (Model order), 10+ pulleys, 20 trochlea.
-constexpr int kGlobeLabel = 0, kPulleyLabel = 10, kViaLabel = 20;
+/// Labels written to VTP point data: 0 globe, 1-6 muscles (Model order), 10 pulleys, 20 trochlea,
+/// 30 elastic strands (suspensions, bands, couplings of the physiological pulley model).
+constexpr int kGlobeLabel = 0, kPulleyLabel = 10, kViaLabel = 20, kElasticLabel = 30;
 
 TriangleMesh sphereMesh(const Eigen::Vector3d& c, double r, int label, int nu = 32, int nv = 16) {
   TriangleMesh m;
@@ -83,7 +84,7 @@ int runScene(int argc, char** argv) {
                "radius from the strand's cross-section), pulleys and the trochlea, at a gaze "
                "(solved with the static inverse) or under given innervations (forward "
                "equilibrium). .vtp files carry a 'label' per vertex (0 globe, 1-6 muscles in "
-               "LR MR SR IR SO IO order, 10 pulleys, 20 fixed via points).",
+               "LR MR SR IR SO IO order, 10 pulleys, 20 fixed via points, 30 suspensions and bands).",
                "strabo scene");
   ModelArgs margs;
   std::string gaze, innervation, out;
@@ -120,17 +121,27 @@ int runScene(int argc, char** argv) {
         offset = mu.strands.size() > 1 ? (s == 0 ? -r : r) : 0.0;
         std::vector<Eigen::Vector3d> shifted = line;
         for (std::size_t i = 0; i + 1 < shifted.size(); ++i) shifted[i] += offset * n * (1.0 - 1.0 * i / (shifted.size() - 1));
+        if (mu.strands[s].inserts_on_pulley) shifted = {line[0] + offset * n, line[1]};  // the OL ends on its pulley
         appendMesh(scene, tubeMesh(shifted, 0.8 * r, static_cast<int>(k) + 1));
       }
       for (const auto& v : mu.via) {
         if (v.is_pulley) {
           const int i = model.pulleyIndex(v.name);
-          appendMesh(scene, sphereMesh(mech.pulleyPosition(i, pose.pulley_s_mm[static_cast<std::size_t>(i)]), 1.2, kPulleyLabel));
+          appendMesh(scene, sphereMesh(mech.pulleyPosition(i, pose), 1.2, kPulleyLabel));
         } else {
           appendMesh(scene, sphereMesh(v.position_mm, 1.2, kViaLabel));
         }
       }
     }
+    // Suspensions and bands as thin tubes between their ends.
+    const Eigen::Matrix3d R_HG = pose.q_HG.toRotationMatrix();
+    auto endPoint = [&](const ElasticEnd& e) -> Eigen::Vector3d {
+      if (e.kind == ElasticEnd::Kind::Pulley) return mech.pulleyPosition(model.pulleyIndex(e.pulley), pose);
+      return e.kind == ElasticEnd::Kind::Globe ? Eigen::Vector3d(R_HG * e.position_mm) : e.position_mm;
+    };
+    for (const auto& e : model.elastics)
+      if (e.kind != ElasticSpec::Kind::Coupling && (endPoint(e.a) - endPoint(e.b)).norm() > 1e-6)
+        appendMesh(scene, tubeMesh({endPoint(e.a), endPoint(e.b)}, 0.25, kElasticLabel));
     if (ext == "obj") writeObj(out, scene);
     else writeVtp(out, scene);
     return 0;
