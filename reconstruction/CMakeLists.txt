@@ -105,3 +105,11 @@ if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_cli_strands_test SOURCES tests/cli_strands_test.cpp LIBS strabo_reconstruction TIMEOUT 240)
   add_dependencies(reconstruction_cli_strands_test strabo)
 endif()
+if(BUILD_TESTING)
+  # Real MRI (Colin27, skipped without mricron-data): both orbits, published cross-sections.
+  strabo_add_test(NAME reconstruction_colin27_test SOURCES tests/colin27_test.cpp LIBS strabo_reconstruction TIMEOUT 240)
+endif()
+if(BUILD_TESTING)
+  # The orbital-wall model on a phantom whose recti touch a muscle-dark wall.
+  strabo_add_test(NAME reconstruction_wall_test SOURCES tests/wall_test.cpp LIBS strabo_reconstruction TIMEOUT 170)
+endif()

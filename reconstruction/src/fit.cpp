@@ -297,11 +297,24 @@ struct FitState {
 
 std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::vector<BSplineSurface>& initial,
                                               const std::vector<std::vector<double>>& priors, const FitParams& prm, const std::vector<std::string>& names,
-                                              const std::function<void(int, int)>& progress) {
+                                              const std::function<void(int, int)>& progress,
+                                              const std::vector<char>& wall_model) {
   std::vector<FitState> st;
   for (size_t i = 0; i < initial.size(); ++i)
     st.push_back({initial[i], initial[i].thinPlateMatrix(), {}, {}, {}, {}, {}, {}, true, 0});
   const double d2max = prm.prune_distance_mm * prm.prune_distance_mm;
+  // Orbital-wall model (fat.hpp): edge points outside the orbit's fat envelope by more than the
+  // margin lie on or beyond the wall; they are dropped when their nearest structure is one the
+  // model applies to (wall_model).
+  std::vector<char> beyond_wall(ctx.edges.size(), 0);
+  size_t n_beyond = 0;
+  if (prm.wall_margin_mm > 0 && !ctx.fat.distance_mm.empty())
+    for (size_t e = 0; e < ctx.edges.size(); ++e) {
+      const EdgePoint& ep = ctx.edges[e];
+      n_beyond += beyond_wall[e] = ctx.fat.distanceAt(ctx.stack, ep.slice, ep.x, ep.y) > prm.wall_margin_mm;
+    }
+  logDebug("fit: " + std::to_string(n_beyond) + " of " + std::to_string(ctx.edges.size()) +
+            " edge points lie farther than " + std::to_string(prm.wall_margin_mm) + " mm outside the orbital fat envelope");
   const int n_it = static_cast<int>(prm.omega.size());
   for (int it = 0; it < n_it; ++it) {
     // Steps 5–6: point-to-surface distances (dense samples), discard distant points. Each
@@ -336,6 +349,7 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
         }
         if (best < best_all) best_all = best, best_i = int(i), best_c = {int(e), std::sqrt(best), f.SUV[bi].x(), f.SUV[bi].y()};
       }
+      if (best_i >= 0 && beyond_wall[e] && best_i < static_cast<int>(wall_model.size()) && wall_model[best_i]) continue;
       if (best_i >= 0 && best_all < d2max && st[best_i].active) by_slice[best_i][ctx.edges[e].slice].push_back(best_c);
     }
     for (size_t i = 0; i < st.size(); ++i) {
@@ -381,7 +395,8 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
       f.accepted_uv = std::move(acc_uv);
       // Step 18 (Eqs 3.6–3.8): least squares with thin-plate smoothness, solved by SVD. The
       // smoothness acts on the update D = P − P_prev (CHOSEN: on P itself it shrinks a closed
-      // cylinder), and β‖D‖² pins control points no data reaches.
+      // cylinder), or with smooth_from_template on the deformation from the registered
+      // template P − P_template; β‖D‖² pins control points no data reaches.
       const int N = f.surf.numControlPoints();
       Eigen::MatrixXd A(f.accepted.size(), N), C(f.accepted.size(), 3), P0(N, 3);
       for (int k = 0; k < N; ++k) P0.row(k) = f.surf.controlPoints()[k].transpose();
@@ -392,8 +407,15 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
         A.row(r) = f.surf.basisRow(uv.x(), uv.y());
         C.row(r) = c.transpose();
       }
-      const Eigen::MatrixXd M = A.transpose() * A + prm.alpha * f.K + prm.beta * Eigen::MatrixXd::Identity(N, N);
-      const Eigen::MatrixXd D = solveSvd(M, A.transpose() * (C - A * P0));
+      const double alpha = prm.alpha;
+      const Eigen::MatrixXd M = A.transpose() * A + alpha * f.K + prm.beta * Eigen::MatrixXd::Identity(N, N);
+      Eigen::MatrixXd rhs = A.transpose() * (C - A * P0);
+      if (prm.smooth_from_template) {
+        Eigen::MatrixXd Pinit(N, 3);
+        for (int k = 0; k < N; ++k) Pinit.row(k) = initial[i].controlPoints()[k].transpose();
+        rhs -= alpha * f.K * (P0 - Pinit);
+      }
+      const Eigen::MatrixXd D = solveSvd(M, rhs);
       // Step 19 (Eq 3.9): P ← P_prev + (P_solved − P_prev)/ω.
       std::vector<Eigen::Vector3d> P(N);
       for (int k = 0; k < N; ++k) P[k] = (P0.row(k) + D.row(k) / prm.omega[it]).transpose();

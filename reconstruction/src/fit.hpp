@@ -13,6 +13,7 @@
 
 #include "core/bspline.hpp"
 #include "edges.hpp"
+#include "fat.hpp"
 #include "volume/volume.hpp"
 
 namespace strabo::recon {
@@ -31,6 +32,24 @@ struct FitParams {
   int bins = 96;                    ///< intensity bins of the kernel densities
   double kde_sigma_fraction = 0.015;///< Gaussian kernel σ as a fraction of the 1–99 % intensity range (CHOSEN)
   uint32_t seed = 1;
+  /// Orbital-wall model (fat.hpp): edge points farther than this (mm, in the slice plane)
+  /// outside the orbit's fat envelope are pruned (Algorithm 1, step 6, alongside the 2.5 mm
+  /// band); ≤ 0 or an empty FitContext::fat disables the model.
+  /// CHOSEN 1 mm: the envelope's boundary is the fat's half-maximum, and a rectus touching the
+  /// wall reaches ~½ voxel beyond it by partial volume (1 mm voxels).
+  double wall_margin_mm = 1.0;
+  /// Closing radius (mm) of the fat envelope. CHOSEN 6 mm: the disc (12 mm) is wider than the
+  /// widest rectus belly (SR + levator, IR: ~10–12 mm), so the bays the recti make in the fat
+  /// are filled; the orbit's own cross-section (≥ 25 mm) is left as it is.
+  double fat_closing_radius_mm = 6.0;
+  /// Thin-plate term on P − P_template (the deformation from the registered template: a shape
+  /// prior for sides without edges) instead of on the update P − P_prev. Off (CHOSEN): with
+  /// α = 0.2 it brings every Colin27 rectus within 2× of the published areas, but it biases
+  /// each muscle toward the template by an amount that depends on how many edge points were
+  /// accepted, so two noise realisations of one phantom differ by 5.3 % in LR volume and up to
+  /// 0.04 in segment strain (tests/pipeline_test.cpp allows 5 % and 0.02); scaling α with the
+  /// point count still gave strains up to 0.06.
+  bool smooth_from_template = false;
 };
 
 /// Kernel density of intensities (Eqs 3.4–3.5) on fixed bins over [lo, hi].
@@ -52,6 +71,7 @@ struct FitContext {
   std::vector<std::vector<float>> images;  ///< stack.count images
   std::vector<EdgePoint> edges;
   IntensityDensity kde;
+  FatEnvelope fat;  ///< orbital fat (empty distance maps: no wall model)
 };
 
 /// Builds the context: slice images, Canny edges, and the kernel's range and σ.
@@ -84,10 +104,13 @@ struct StructureFitResult {
 /// muscles touch). `names` only label error messages; progress(iteration, total) if given.
 /// A structure with fewer than 12 selected points in the first iteration keeps its template
 /// (fitted = false, with a warning).
-/// priors[i] is structure i's texture density.
+/// priors[i] is structure i's texture density. wall_model[i] (empty: none) says whether the
+/// orbital-wall model (FitParams::wall_margin_mm) applies to structure i: an edge point outside
+/// the fat envelope by more than the margin is dropped if its nearest structure is one of those.
 std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::vector<BSplineSurface>& initial,
                                               const std::vector<std::vector<double>>& priors,
                                               const FitParams& params, const std::vector<std::string>& names = {},
-                                              const std::function<void(int, int)>& progress = {});
+                                              const std::function<void(int, int)>& progress = {},
+                                              const std::vector<char>& wall_model = {});
 
 }  // namespace strabo::recon

@@ -35,14 +35,20 @@ enum Tissue : unsigned char { Fat, Muscle, Nerve, Vitreous, Sclera, Bone, Sinus,
 // Orbital wall (right eye, head frame): elliptical cone from the apex (y = −38) to the rim
 // (y = 10). CHOSEN dimensions that contain the template and leave ~2 mm between the LR belly
 // and the lateral wall.
-Tissue backgroundAt(const Eigen::Vector3d& p, double x_sign) {
+// The wall variant (PhantomOptions::wall_*) moves the wall inward by `inset` and makes it
+// `thickness` thick; the caller decides its intensity.
+Tissue backgroundAt(const Eigen::Vector3d& p, double x_sign, double inset = 0.0, double thickness = 1.5) {
   const double x = p.x() * x_sign, y = p.y(), z = p.z();
   if (y > 10.0) return Fat;
   const double t = std::clamp((y + 38.0) / 48.0, 0.0, 1.0);
-  const double cx = -9.0 + 11.0 * t, ax = 10.0 + 14.0 * t, az = 10.0 + 11.0 * t;
+  // CHOSEN: the inset acts fully behind y = −12 mm (the posterior pole of a 12 mm globe) and
+  // fades out by y = −6, so that the globe keeps fat around it (the globe search is not the
+  // subject of the variant).
+  const double in = inset * std::clamp((-y - 6.0) / 6.0, 0.0, 1.0);
+  const double cx = -9.0 + 11.0 * t, ax = 10.0 + 14.0 * t - in, az = 10.0 + 11.0 * t - in;
   const double e = std::hypot((x - cx) / ax, z / az);
   if (e < 1.0) return Fat;
-  const double e_bone = std::hypot((x - cx) / (ax + 1.5), z / (az + 1.5));
+  const double e_bone = std::hypot((x - cx) / (ax + thickness), z / (az + thickness));
   if (e_bone < 1.0) return Bone;
   return x > cx ? Lookalike : Sinus;
 }
@@ -85,8 +91,10 @@ Phantom makePhantom(const OrbitAnatomy& subject, const PhantomOptions& opt) {
   std::normal_distribution<double> N01(0.0, 1.0);
   std::bernoulli_distribution coin(0.5);
   const PhantomContrast& c = opt.contrast;
-  const double mean[NumTissues] = {c.fat, c.muscle, c.nerve, c.vitreous, c.sclera, c.bone, c.sinus, c.muscle};
-  const double sd[NumTissues] = {c.fat_sd, c.muscle_sd, c.nerve_sd, c.vitreous_sd, c.sclera_sd, c.bone_sd, c.sinus_sd, 0};
+  const double mean[NumTissues] = {c.fat, c.muscle, c.nerve, c.vitreous, c.sclera,
+                                   opt.wall_like_muscle ? c.muscle : c.bone, c.sinus, c.muscle};
+  const double sd[NumTissues] = {c.fat_sd, c.muscle_sd, c.nerve_sd, c.vitreous_sd, c.sclera_sd,
+                                 opt.wall_like_muscle ? c.muscle_sd : c.bone_sd, c.sinus_sd, 0};
   const Eigen::Matrix3d Rw = opt.placement.scale * opt.placement.R_world_head;
   for (int k = 0; k < nz; ++k) {
     std::fill(frac.begin(), frac.end(), 0.f);
@@ -98,7 +106,7 @@ Phantom makePhantom(const OrbitAnatomy& subject, const PhantomOptions& opt) {
           const double fi = (p + 0.5) / ss - 0.5, fj = (q + 0.5) / ss - 0.5;
           const Eigen::Vector3d h = O + fi * opt.pixel_mm * a_i + fj * opt.pixel_mm * a_j + kk * opt.slice_mm * a_k;
           const double r = h.norm();
-          labels[static_cast<size_t>(q) * W + p] = r < R - 1.0 ? Vitreous : r < R ? Sclera : backgroundAt(h, x_sign);
+          labels[static_cast<size_t>(q) * W + p] = r < R - 1.0 ? Vitreous : r < R ? Sclera : backgroundAt(h, x_sign, opt.wall_inset_mm, opt.wall_thickness_mm);
         }
       // structures: their sections in this sub-plane, filled in sub-pixel coordinates
       const Eigen::Vector3d plane_o = (v.voxel_to_world * Eigen::Vector4d(0, 0, kk, 1)).head<3>();

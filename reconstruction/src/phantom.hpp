@@ -41,6 +41,15 @@ struct PhantomOptions {
   int supersample_in_plane = 2, supersample_through = 4;  ///< partial volume
   PhantomContrast contrast;
   uint32_t seed = 1;
+  /// Muscle-dark wall variant (as in an averaged T1 such as Colin27, where periorbita, bone and
+  /// sinus mucosa are as dark as muscle): the fat cone's semi-axes are shrunk by wall_inset_mm
+  /// behind the globe (fully behind head y = −12 mm, fading out by y = −6 mm), so recti at its
+  /// periphery touch the wall, and the wall shell (wall_thickness_mm thick) has
+  /// muscle's intensity instead of bone's. Defaults: the standard phantom (fat between muscles
+  /// and a 1.5 mm bone wall).
+  double wall_inset_mm = 0.0;
+  double wall_thickness_mm = 1.5;
+  bool wall_like_muscle = false;
 };
 
 struct Phantom {

@@ -38,6 +38,13 @@ double maxCrossSection_mm2(const BSplineSurface& s) {
   return best;
 }
 
+double coronalSectionArea_mm2(const BSplineSurface& s, const HeadPlacement& pl, double R, double depth_mm) {
+  const Eigen::Vector3d y = pl.R_world_head * Eigen::Vector3d::UnitY();
+  double a = 0;
+  for (const auto& c : sectionContours(s, pl.globe_center_mm - (R + depth_mm) * y, y, 64, 160)) a += polygonArea(c);
+  return a;
+}
+
 std::vector<Eigen::Vector3d> centroidPath(const BSplineSurface& s, int n) {
   std::vector<Eigen::Vector3d> out;
   for (int j = 0; j < n; ++j) {
@@ -160,12 +167,14 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
   rec.initial = placeAnatomy(anatomy, opt.eye, place);
   // Texture prior from the registered recti; fat intensity from the shell around the globe.
   std::vector<float> shell;
+  std::vector<Eigen::Vector3d> shell_points;
   for (int i = 0; i < 400; ++i) {
     const double z = 1 - 2 * (i + 0.5) / 400, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
     const Eigen::Vector3d d(r * std::cos(phi), r * std::sin(phi), z);
     if (d.y() > -0.3) continue;  // posterior part: orbital fat behind the globe
-    const double val = volume.sampleWorld(rec.globe.center_mm + (rec.globe.radius_mm + 3.0) * d, std::nan(""));
-    if (!std::isnan(val)) shell.push_back(static_cast<float>(val));
+    const Eigen::Vector3d p = rec.globe.center_mm + (rec.globe.radius_mm + 3.0) * d;
+    const double val = volume.sampleWorld(p, std::nan(""));
+    if (!std::isnan(val)) shell.push_back(static_cast<float>(val)), shell_points.push_back(p);
   }
   const double fat = medianOf(shell);
   std::vector<BSplineSurface> recti;
@@ -186,18 +195,49 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
             " pixels; using the EOM prior for the optic nerve");
     on_prior = eom_prior;
   }
+  // Orbital-wall model (fat.hpp): the orbital fat is what is brighter than halfway between
+  // the EOM prior's median and the retro-bulbar fat, connected to the retro-bulbar fat; its
+  // closed envelope is the orbit's content up to the wall.
+  if (opt.fit.wall_margin_mm > 0) {
+    double cum = 0, muscle = ctx.kde.lo;
+    for (size_t b = 0; b < eom_prior.size(); ++b) {
+      cum += eom_prior[b];
+      if (cum >= 0.5) {
+        muscle = ctx.kde.lo + (b + 0.5) * (ctx.kde.hi - ctx.kde.lo) / eom_prior.size();
+        break;
+      }
+    }
+    if (fat > muscle) {
+      try {
+        ctx.fat = segmentOrbitalFat(volume, rec.stack, ctx.images, 0.5 * (muscle + fat), shell_points,
+                                    rec.globe.center_mm, rec.globe.radius_mm, 45.0, opt.fit.fat_closing_radius_mm);
+        logInfo("reconstruct: orbital fat (intensity > " + std::to_string(ctx.fat.threshold) + "): " +
+                std::to_string(ctx.fat.voxels) + " voxels");
+      } catch (const Error& e) {
+        logWarning(std::string("reconstruction: no orbital-wall model: ") + e.what());
+      }
+    } else {
+      logWarning("reconstruction: the fat behind the globe is not brighter than muscle; no orbital-wall model");
+    }
+  }
   std::vector<std::vector<double>> priors;
   for (const auto& name : rec.initial.names) priors.push_back(name == "ON" ? on_prior : eom_prior);
   step();
   rec.orbit = rec.initial;
+  // The wall model is about the recti (they lie in bays of the fat, against the wall, with
+  // extraconal fat on both sides); CHOSEN: not the SO in the superomedial angle (fat on one side
+  // only, so the closing does not reach its outer side), the IO or the optic nerve.
+  std::vector<char> wall_model;
+  for (const auto& name : rec.initial.names) wall_model.push_back(isRectus(name));
   rec.fits = fitStructures(ctx, rec.initial.surfaces, priors, opt.fit, rec.initial.names, [&](int it, int n) {
     if (progress) progress(done + (it * static_cast<int>(structureNames().size())) / n, total);
-  });
+  }, wall_model);
   for (size_t i = 0; i < rec.fits.size(); ++i) {
     rec.orbit.surfaces[i] = rec.fits[i].surface;
     logInfo("reconstruct: " + rec.initial.names[i] + ": " + std::to_string(rec.fits[i].points.size()) +
             " edge points, RMS " + std::to_string(rec.fits[i].rms_mm) + " mm");
   }
+  rec.fat = std::move(ctx.fat);
   if (progress) progress(total, total);
   rec.orbit.globe_radius_mm = rec.globe.radius_mm;
   return rec;
@@ -282,6 +322,9 @@ void writeReconstruction(const std::string& dir, const Volume& volume, const Rec
     e["fitted"] = rec.fits[i].fitted;  // false: too few edge points; registered template shape
     e["rms_fit_mm"] = roundTo(rec.fits[i].rms_mm, 4);
     e["max_area_mm2"] = roundTo(maxCrossSection_mm2(s), 4);
+    // the planes of the published MRI cross-sections (PubMed 19643971)
+    e["area_posterior_globe_mm2"] = roundTo(coronalSectionArea_mm2(s, o.placement, rec.globe.radius_mm, 0.0), 4);
+    e["area_7mm_behind_mm2"] = roundTo(coronalSectionArea_mm2(s, o.placement, rec.globe.radius_mm, 7.0), 4);
     Json path = Json::array();
     for (const auto& c : centroidPath(s)) path.push_back(vec(Rt * (c - rec.globe.center_mm)));
     e["centroid_path_mm"] = path;

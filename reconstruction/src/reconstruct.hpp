@@ -53,6 +53,7 @@ struct Reconstruction {
   GlobeFit globe;
   std::vector<StructureFitResult> fits;      ///< orbit.names order
   SliceStack stack;
+  FatEnvelope fat;                           ///< orbital fat (the orbital-wall model), stack's slices
   StrandOptions strand_options;              ///< what `strands` was computed with
   std::vector<StructureStrands> strands;     ///< the six EOMs (not ON), if requested
 };
@@ -82,6 +83,15 @@ void writeReconstruction(const std::string& dir, const Volume& volume, const Rec
 
 /// Largest area (mm²) of the ring curves S(·, v), v ∈ [0, 1] (41 rings, 64 points each).
 double maxCrossSection_mm2(const BSplineSurface& s);
+
+/// Area (mm²) of the section of `s` by the head-frame coronal plane `depth_mm` behind the
+/// posterior pole of the globe: the plane through c − (R + depth)·ŷ with normal ŷ, where c is
+/// the globe centre, R the globe radius (world mm) and ŷ = placement.R_world_head·(0, 1, 0)
+/// (anterior). The planes of the published MRI areas are depth 0 (posterior globe) and 7 mm
+/// (PubMed 19643971). If the plane cuts the surface in several contours their areas are
+/// summed; 0 if it does not cut it.
+double coronalSectionArea_mm2(const BSplineSurface& s, const HeadPlacement& placement, double globe_radius_mm,
+                              double depth_mm);
 
 /// Centroids of the ring curves S(·, v) at n values of v, in world mm.
 std::vector<Eigen::Vector3d> centroidPath(const BSplineSurface& s, int n = 21);
