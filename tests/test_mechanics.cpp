@@ -188,10 +188,14 @@ TEST(Mechanics, MuscleActionsAsInTheTextbook) {
                            f.torsion_deg - f0.torsion_deg};
       const int s[3] = {c.h, c.v, c.t};
       for (int k = 0; k < 3; ++k)
-        if (s[k] != 0) EXPECT_GT(s[k] * d[k], 0.05) << c.m << " component " << k << " = " << d[k];
+        if (s[k] != 0) {
+          EXPECT_GT(s[k] * d[k], 0.05) << c.m << " component " << k << " = " << d[k];
+        }
       if (c.primary < 2)  // recti: the primary action dominates
         for (int k = 0; k < 3; ++k)
-          if (k != c.primary) EXPECT_GT(std::abs(d[c.primary]), std::abs(d[k])) << c.m;
+          if (k != c.primary) {
+            EXPECT_GT(std::abs(d[c.primary]), std::abs(d[k])) << c.m;
+          }
     }
   }
 }

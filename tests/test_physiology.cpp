@@ -82,7 +82,9 @@ TEST(Physiology, Collins1981MaximalActiveForces) {
     SCOPED_TRACE(mu.name);
     EXPECT_GE(active_gf, 48.0);
     EXPECT_LE(active_gf, 103.0);
-    if (muscle == 0) EXPECT_TRUE(near(active_gf, 59.1, 6.0));
+    if (muscle == 0) {
+      EXPECT_TRUE(near(active_gf, 59.1, 6.0));
+    }
   }
 }
 

@@ -46,19 +46,21 @@ namespace {
 
 constexpr double kLayerRamp_deg = 2.0;
 
+InnervationUnknowns muscleUnknowns(const OrbitMechanics& mech) {
+  const auto nm = static_cast<Eigen::Index>(mech.model().muscles.size());
+  InnervationUnknowns u;
+  u.M = Eigen::MatrixXd::Zero(mech.strandCount(), nm);
+  for (int s = 0; s < mech.strandCount(); ++s) u.M(s, mech.strandMuscle(s)) = 1.0;
+  for (Eigen::Index m = 0; m < nm; ++m) u.muscle.push_back(static_cast<int>(m));
+  return u;
+}
+
 InnervationUnknowns innervationUnknowns(const OrbitMechanics& mech) {
-  const auto& model = mech.model();
+  if (!mech.model().hasPhysiologicalPulleys()) return muscleUnknowns(mech);
   InnervationUnknowns u;
   const int ns = mech.strandCount();
-  if (model.hasPhysiologicalPulleys()) {
-    u.M = Eigen::MatrixXd::Identity(ns, ns);
-    for (int s = 0; s < ns; ++s) u.muscle.push_back(mech.strandMuscle(s));
-  } else {
-    const auto nm = static_cast<Eigen::Index>(model.muscles.size());
-    u.M = Eigen::MatrixXd::Zero(ns, nm);
-    for (int s = 0; s < ns; ++s) u.M(s, mech.strandMuscle(s)) = 1.0;
-    for (Eigen::Index m = 0; m < nm; ++m) u.muscle.push_back(static_cast<int>(m));
-  }
+  u.M = Eigen::MatrixXd::Identity(ns, ns);
+  for (int s = 0; s < ns; ++s) u.muscle.push_back(mech.strandMuscle(s));
   return u;
 }
 
@@ -99,7 +101,6 @@ void addLayerConstraints(const Model& model, const std::vector<Eigen::Vector2d>&
 namespace {
 
 using Unknowns = InnervationUnknowns;
-Unknowns unknownsOf(const OrbitMechanics& mech) { return innervationUnknowns(mech); }
 
 /// Static torque as an affine map of the unknowns: torque = A x + b (linearised at x_ref).
 void unknownAffine(const OrbitMechanics& mech, const Unknowns& u, const OrbitPose& pose,
@@ -159,7 +160,7 @@ struct InnerSolution {
 InnerSolution solveAt(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
                       const FixationTarget& t, const FixationOptions& opt, QpSolver& solver) {
   const auto& model = mech.model();
-  const Unknowns u = unknownsOf(mech);
+  const Unknowns u = innervationUnknowns(mech);
   const auto n = static_cast<Eigen::Index>(u.muscle.size());
   InnerSolution sol;
   // First linearisation at the tonic innervation (exact for uniform strands whatever the point).
@@ -273,7 +274,7 @@ FixationResult solveFixation(const OrbitMechanics& mech, const FixationTarget& t
       seen[m] = true;
       r.muscle_innervation[m] = a[s];
     }
-    const Unknowns u = unknownsOf(mech);
+    const Unknowns u = innervationUnknowns(mech);
     for (std::size_t j = 0; j < u.muscle.size(); ++j)
       r.lower_bound[static_cast<std::size_t>(u.muscle[j])] = sol.lb[static_cast<Eigen::Index>(j)];
   }
@@ -288,10 +289,7 @@ std::vector<double> solveTonicInnervation(const OrbitMechanics& mech, double lev
   // One value per muscle (with physiological pulleys the two layers share it at rest).
   const auto& model = mech.model();
   const auto n = static_cast<Eigen::Index>(model.muscles.size());
-  Unknowns u;
-  u.M = Eigen::MatrixXd::Zero(mech.strandCount(), n);
-  for (int s = 0; s < mech.strandCount(); ++s) u.M(s, mech.strandMuscle(s)) = 1.0;
-  for (Eigen::Index m = 0; m < n; ++m) u.muscle.push_back(static_cast<int>(m));
+  const Unknowns u = muscleUnknowns(mech);
   const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(n, level);
   const Eigen::VectorXd a0 = u.M * x0;
   const OrbitPose pose = mech.staticPose(Eigen::Quaterniond::Identity(), std::vector<double>(a0.data(), a0.data() + a0.size()));

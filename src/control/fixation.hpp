@@ -67,6 +67,8 @@ struct InnervationUnknowns {
   std::vector<int> muscle;  ///< muscle index of each unknown
 };
 InnervationUnknowns innervationUnknowns(const OrbitMechanics& mech);
+/// One unknown per muscle whatever the pulleys (the tonic set: both layers share it at rest).
+InnervationUnknowns muscleUnknowns(const OrbitMechanics& mech);
 
 /// Eq 5.5's layer constraints a_OL − a_GL ≥ offset for every rectus with an orbital layer
 /// whose ON direction (unit (H, V), muscleOnDirections) has a positive component along any of

@@ -20,25 +20,14 @@ std::string fmtNumber(double v) {
 
 bool isRectus(const std::string& n) { return n == "LR" || n == "MR" || n == "SR" || n == "IR"; }
 
-int strandIndex(const Model& m, const std::string& muscle, const std::string& strand) {
-  const auto names = m.strandNames();
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == muscle + "_" + strand) return static_cast<int>(i);
-  return -1;
-}
-
 /// Tonic innervation per muscle (both layers equal) holding the globe in primary position with
 /// the pulleys held at their primary places: min Σ (a - level)², torque = 0.
 std::vector<double> tonicWithPulleysHeld(const OrbitMechanics& mech, double level) {
-  const auto& model = mech.model();
   Eigen::MatrixXd As;
   Eigen::Vector3d b;
   mech.torqueAffine(OrbitPose{}, OrbitRates{}, EvaluationOptions{false, false, false}, As, b);
-  const auto n = static_cast<Eigen::Index>(model.muscles.size());
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(mech.strandCount(), n);
-  for (int s = 0; s < mech.strandCount(); ++s) M(s, mech.strandMuscle(s)) = 1.0;
   QpSolver solver;
-  const QpResult r = solver.solve(tonicProblem(As * M, b, level));
+  const QpResult r = solver.solve(tonicProblem(As * muscleUnknowns(mech).M, b, level));
   if (!r.converged || r.constraint_violation > 1e-7)
     throw Error("physiological pulley model: no tonic innervation holds the globe in primary position");
   return std::vector<double>(r.x.data(), r.x.data() + r.x.size());

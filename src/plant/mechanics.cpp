@@ -389,19 +389,34 @@ std::vector<double> OrbitMechanics::equilibratePulleys(const Eigen::Quaterniond&
   return s;
 }
 
+Eigen::VectorXd OrbitMechanics::stackPulleyForces(const OrbitEvaluation& ev) const {
+  Eigen::VectorXd g(3 * static_cast<Eigen::Index>(phys_.size()));
+  for (std::size_t k = 0; k < phys_.size(); ++k)
+    g.segment<3>(static_cast<Eigen::Index>(3 * k)) = ev.pulley_force_H_mN[static_cast<std::size_t>(phys_[k])];
+  return g;
+}
+
+Eigen::MatrixXd OrbitMechanics::pulleyForceJacobian(const OrbitPose& pose, const std::vector<double>& a,
+                                                    const Eigen::VectorXd& g0) const {
+  const auto n = g0.size();
+  const double h = 1e-6;  // mm, finite-difference step
+  Eigen::MatrixXd J(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    OrbitPose p = pose;
+    p.pulley_d_mm[static_cast<std::size_t>(phys_[static_cast<std::size_t>(j / 3)])][static_cast<int>(j % 3)] += h;
+    J.col(j) = (stackPulleyForces(evaluate(p, OrbitRates{}, a, EvaluationOptions{false, false, false})) - g0) / h;
+  }
+  return J;
+}
+
 void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const {
   const int n = 3 * static_cast<int>(phys_.size());
   if (n == 0) return;
   pose.pulley_d_mm.resize(model_.pulleys.size(), Eigen::Vector3d::Zero());
-  const OrbitRates rest;
-  const EvaluationOptions stat{false, false, false};
   struct Eval { Eigen::VectorXd g; double U; };
   auto eval = [&](const OrbitPose& p) {
-    const auto ev = evaluate(p, rest, a, stat);
-    Eval e{Eigen::VectorXd(n), ev.potential_energy_uJ};
-    for (std::size_t k = 0; k < phys_.size(); ++k)
-      e.g.segment<3>(static_cast<Eigen::Index>(3 * k)) = ev.pulley_force_H_mN[static_cast<std::size_t>(phys_[k])];
-    return e;
+    const auto ev = evaluate(p, OrbitRates{}, a, EvaluationOptions{false, false, false});
+    return Eval{stackPulleyForces(ev), ev.potential_energy_uJ};
   };
   auto shifted = [&](const OrbitPose& p, const Eigen::VectorXd& dx) {
     OrbitPose q = p;
@@ -412,14 +427,8 @@ void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>
   // Newton on the force balance (the forces are -dU/dx), globalised by a line search on U.
   Eval cur = eval(pose);
   const double tol = 1e-7;  // mN
-  const double h = 1e-6;    // mm, finite-difference step
   for (int it = 0; it < 60 && cur.g.norm() > tol; ++it) {
-    Eigen::MatrixXd J(n, n);
-    for (int j = 0; j < n; ++j) {
-      Eigen::VectorXd dx = Eigen::VectorXd::Zero(n);
-      dx[j] = h;
-      J.col(j) = (eval(shifted(pose, dx)).g - cur.g) / h;
-    }
+    const Eigen::MatrixXd J = pulleyForceJacobian(pose, a, cur.g);
     // J = -Hessian of U. Newton step on the force; steepest descent if not a descent direction.
     Eigen::VectorXd step = J.fullPivLu().solve(-cur.g);
     if (!step.allFinite() || cur.g.dot(step) <= 0) step = cur.g / std::max(J.norm(), 1e-9);
@@ -452,23 +461,12 @@ void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>
 void OrbitMechanics::quasiStaticPulleys(OrbitPose& pose, OrbitRates& rates, const std::vector<double>& a) const {
   if (phys_.empty()) return;
   equilibrateNodes(pose, a);
-  const int n = 3 * static_cast<int>(phys_.size());
   const EvaluationOptions stat{false, false, false};
-  auto forces = [&](const OrbitPose& p) {
-    const auto ev = evaluate(p, OrbitRates{}, a, stat);
-    Eigen::VectorXd g(n);
-    for (std::size_t k = 0; k < phys_.size(); ++k)
-      g.segment<3>(static_cast<Eigen::Index>(3 * k)) = ev.pulley_force_H_mN[static_cast<std::size_t>(phys_[k])];
-    return g;
-  };
+  auto forces = [&](const OrbitPose& p) { return stackPulleyForces(evaluate(p, OrbitRates{}, a, stat)); };
   const Eigen::VectorXd g0 = forces(pose);
-  const double h = 1e-6;
-  Eigen::MatrixXd J(n, n);
-  for (int j = 0; j < n; ++j) {
-    OrbitPose p = pose;
-    p.pulley_d_mm[static_cast<std::size_t>(phys_[static_cast<std::size_t>(j / 3)])][j % 3] += h;
-    J.col(j) = (forces(p) - g0) / h;
-  }
+  const Eigen::MatrixXd J = pulleyForceJacobian(pose, a, g0);
+  const Eigen::Index n = g0.size();
+  const double h = 1e-6;  // rad, along ω
   // ∂g/∂φ·ω by one directional difference along the rotation the globe makes in a step.
   Eigen::VectorXd gdot = Eigen::VectorXd::Zero(n);
   const double wn = rates.w_HG_H.norm();

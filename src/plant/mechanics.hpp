@@ -137,6 +137,11 @@ class OrbitMechanics {
  private:
   double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q) const;
   void equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const;
+  /// Forces on the physiological pulleys, stacked (phys_ order), and their finite-difference
+  /// Jacobian in the pulleys' displacements (static evaluation).
+  Eigen::VectorXd stackPulleyForces(const OrbitEvaluation& ev) const;
+  Eigen::MatrixXd pulleyForceJacobian(const OrbitPose& pose, const std::vector<double>& a,
+                                      const Eigen::VectorXd& g0) const;
 
   Model model_;
   int strand_count_ = 0;
