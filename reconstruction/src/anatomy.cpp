@@ -95,6 +95,14 @@ OrbitAnatomy defaultOrbitAnatomy() {
   return a;
 }
 
+OrbitAnatomy scaledOrbit(const OrbitAnatomy& a, double factor) {
+  if (!(factor >= 0.5 && factor <= 2.0)) throw Error("orbit scale " + std::to_string(factor) + " is outside 0.5–2");
+  OrbitAnatomy o = a;
+  for (auto& s : o.structures)
+    for (size_t i = 0; i + 1 < s.path_mm.size(); ++i) s.path_mm[i] *= factor;
+  return o;
+}
+
 OrbitAnatomy mirrorAnatomy(const OrbitAnatomy& a) {
   OrbitAnatomy m = a;
   for (auto& s : m.structures)

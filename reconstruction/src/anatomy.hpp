@@ -49,6 +49,12 @@ OrbitAnatomy defaultOrbitAnatomy();
 /// Mirror to the left eye (x → −x).
 OrbitAnatomy mirrorAnatomy(const OrbitAnatomy& a);
 
+/// The orbit enlarged (factor > 1) or shrunk about the globe centre with the globe kept: every
+/// path point but the last (the insertion on the globe, or the nerve's entry) is multiplied by
+/// `factor`; cross-sections are unchanged. Orbit size varies independently of globe size.
+/// @throws Error unless 0.5 ≤ factor ≤ 2.
+OrbitAnatomy scaledOrbit(const OrbitAnatomy& a, double factor);
+
 /// The B-spline cylinder of one structure in the head frame (8 control points per ring;
 /// rings CCW about the path direction so normals point outward; this holds for a mirrored
 /// left-eye anatomy too, since each ring frame is built from that anatomy's own path).

@@ -144,6 +144,177 @@ double sphereCoverage(const std::vector<EdgePoint>& edges, const GlobeFit& g, do
   return std::count(hit.begin(), hit.end(), 1) / double(hit.size());
 }
 
+namespace {
+
+// Radial refinement of a provisional sphere (see findGlobe). CHOSEN values, with reasons:
+//  * 400 Fibonacci directions: ~2 mm spacing on a 12 mm sphere, finer than any rectus band;
+//  * profiles sampled every 0.25 mm (a quarter voxel at 1 mm) from the centre to R0 + 6 mm;
+//  * the derivative over ±0.5 mm (one voxel), no further smoothing (the fit is on 400 rays);
+//  * vitreous level = median over the rays of the inner half-radius (homogeneous vitreous);
+//    fat level = median over the rays of each ray's maximum in [R0 − 5, R0 + 6] (fat lies
+//    around the globe in most directions, so the median is fat, not a single bright spot);
+//  * a ray's globe wall is its FIRST dark→bright transition going outward from R0 − 5 mm: the
+//    first local maximum of the radial derivative that is at least 40 % of that ray's largest
+//    one and whose outside (+1.5 mm) is brighter than halfway to fat while its inside (−1.5 mm)
+//    is within a quarter of the contrast of the vitreous. A rectus on the sclera is as dark as
+//    the sclera, so on its rays the first transition is the muscle/fat boundary; those rays are
+//    outliers at larger radius and are trimmed (2.5 × the MAD of the radial residual,
+//    repeated) rather than being averaged in as the slice-wise Canny edges are.
+struct RadialHit {
+  Eigen::Vector3d p;
+  double s;
+};
+
+std::vector<RadialHit> radialWallPoints(const Volume& v, const GlobeFit& g0, double& contrast) {
+  const int n_dirs = 400;
+  const double h = 0.25, s_max = g0.radius_mm + 6.0;
+  const int ns = static_cast<int>(s_max / h) + 1;
+  std::vector<Eigen::Vector3d> dirs;
+  for (int i = 0; i < n_dirs; ++i) {
+    const double z = 1 - 2 * (i + 0.5) / n_dirs, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
+    dirs.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+  }
+  std::vector<std::vector<double>> prof;
+  std::vector<int> ray_dir;
+  for (int d = 0; d < n_dirs; ++d) {
+    std::vector<double> p(ns);
+    bool ok = true;
+    for (int k = 0; k < ns && ok; ++k) {
+      p[k] = v.sampleWorld(g0.center_mm + (k * h) * dirs[d], std::nan(""));
+      ok = std::isfinite(p[k]);
+    }
+    if (ok) prof.push_back(std::move(p)), ray_dir.push_back(d);
+  }
+  contrast = 0;
+  if (prof.size() < 30) return {};
+  auto median = [](std::vector<double> x) {
+    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+    return x[x.size() / 2];
+  };
+  const int k_in = static_cast<int>(0.5 * g0.radius_mm / h);
+  const int k_lo = std::max(1, static_cast<int>((g0.radius_mm - 5.0) / h));
+  std::vector<double> inner, maxima;
+  for (const auto& p : prof) {
+    for (int k = 0; k <= k_in; ++k) inner.push_back(p[k]);
+    maxima.push_back(*std::max_element(p.begin() + k_lo, p.end()));
+  }
+  const double lv = median(inner), lf = median(maxima);
+  contrast = lf - lv;
+  if (!(contrast > 0)) return {};
+  const int dk = static_cast<int>(std::lround(0.5 / h)), off = static_cast<int>(std::lround(1.5 / h));
+  std::vector<RadialHit> hits;
+  for (size_t r = 0; r < prof.size(); ++r) {
+    const auto& p = prof[r];
+    std::vector<double> D(ns, 0.0);
+    for (int k = dk; k + dk < ns; ++k) D[k] = p[k + dk] - p[k - dk];
+    double dmax = 0;
+    for (int k = k_lo; k + dk < ns; ++k) dmax = std::max(dmax, D[k]);
+    if (dmax <= 0) continue;
+    for (int k0 = k_lo + 1; k0 + off < ns && k0 + dk + 1 < ns; ++k0) {
+      if (D[k0] < 0.4 * dmax) continue;
+      // one rise: the contiguous run with D ≥ 40 % of the ray's maximum; its peak (noise makes
+      // local maxima on the rise's flank, so the run's first local maximum would be biased inward)
+      int k = k0, k1 = k0;
+      while (k1 + 1 + dk < ns && D[k1 + 1] >= 0.4 * dmax) ++k1;
+      for (int q = k0; q <= k1; ++q)
+        if (D[q] > D[k]) k = q;
+      if (k - 1 < 0 || k + off >= ns || k - off < 0 || k + 1 >= ns) break;
+      if (p[k + off] < lv + 0.5 * contrast || p[k - off] > lv + 0.25 * contrast) {
+        k0 = k1;
+        continue;
+      }
+      // sub-sample peak (parabola through the three derivative samples)
+      const double den = D[k - 1] - 2 * D[k] + D[k + 1];
+      const double frac = den < 0 ? 0.5 * (D[k - 1] - D[k + 1]) / den : 0.0;
+      const double s = (k + std::clamp(frac, -0.5, 0.5)) * h;
+      hits.push_back({g0.center_mm + s * dirs[ray_dir[r]], s});
+      break;
+    }
+  }
+  return hits;
+}
+
+GlobeFit trimmedSphere(std::vector<Eigen::Vector3d> pts) {
+  // CHOSEN: drop residuals beyond 2.5 robust SDs (1.4826 × MAD), floor 0.5 mm, refit, ≤ 10 rounds
+  GlobeFit f;
+  for (int it = 0; it < 10; ++it) {
+    f = fitSphere(pts);
+    std::vector<double> res;
+    for (const auto& q : pts) res.push_back(std::abs((q - f.center_mm).norm() - f.radius_mm));
+    std::vector<double> sorted = res;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double tol = std::max(0.5, 2.5 * 1.4826 * sorted[sorted.size() / 2]);
+    std::vector<Eigen::Vector3d> kept;
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (res[i] <= tol) kept.push_back(pts[i]);
+    if (kept.size() == pts.size() || kept.size() < 60) break;
+    pts.swap(kept);
+  }
+  return f;
+}
+
+
+GlobeFit refineGlobeRadialOnce(const Volume& v, const GlobeFit& g0) {
+  double contrast = 0;
+  const auto hits = radialWallPoints(v, g0, contrast);
+  std::vector<Eigen::Vector3d> pts;
+  for (const auto& hh : hits) pts.push_back(hh.p);
+  logDebug("globe radial refinement: " + std::to_string(hits.size()) + " rays with a dark→bright wall, contrast " +
+           std::to_string(contrast));
+  if (pts.size() < 60) return g0;  // CHOSEN: 15 % of the rays, too few to trust over the Canny fit
+  const GlobeFit f = trimmedSphere(pts);
+  logDebug("globe radial refinement: centre (" + std::to_string(f.center_mm.x()) + ", " + std::to_string(f.center_mm.y()) +
+           ", " + std::to_string(f.center_mm.z()) + ") r " + std::to_string(f.radius_mm) + " from " +
+           std::to_string(f.inliers) + " rays, rms " + std::to_string(f.rms_mm) + " (Canny fit r " +
+           std::to_string(g0.radius_mm) + ")");
+  if (!(f.radius_mm > 9 && f.radius_mm < 16) || (f.center_mm - g0.center_mm).norm() > 3.0) return g0;
+  return f;
+}
+}  // namespace
+
+GlobeFit refineGlobeRadial(const Volume& v, const std::vector<EdgePoint>& edges, const GlobeFit& provisional) {
+  // CHOSEN: a fixed-point iteration (rays recast from the refined centre, so they cross the wall
+  // at right angles) until the centre moves < 0.1 mm, at most 5 passes (Colin27: 3).
+  GlobeFit g = provisional;
+  for (int pass = 0; pass < 5; ++pass) {
+    const GlobeFit next = refineGlobeRadialOnce(v, g);
+    const double moved = (next.center_mm - g.center_mm).norm() + std::abs(next.radius_mm - g.radius_mm);
+    g = next;
+    if (moved < 0.1) break;
+  }
+  if ((g.center_mm - provisional.center_mm).norm() > 4.0) return provisional;
+  // The wall's position: the Canny edge points that lie on a ray's first dark→bright transition
+  // (within 1 mm of it, CHOSEN: one voxel at 1 mm, ~3 pixels of the phantom; and within 0.15 rad
+  // of that ray, CHOSEN: about the 400 rays' spacing). The rays pick which edges are the globe
+  // wall; the edges, localised in-plane by Canny, place it (a ray's derivative peak through
+  // thick slices sits ~σ²/R inside a blurred sphere: phantom r 11.94 vs 12.00).
+  double contrast = 0;
+  const auto hits = radialWallPoints(v, g, contrast);
+  std::vector<Eigen::Vector3d> pts;
+  const double cos_lim = std::cos(0.15);
+  for (const auto& e : edges) {
+    const Eigen::Vector3d d = e.p_world - g.center_mm;
+    const double r = d.norm();
+    if (std::abs(r - g.radius_mm) > 4.0 || r <= 0) continue;
+    const Eigen::Vector3d u = d / r;
+    double best = cos_lim, s_ray = -1;
+    for (const auto& hh : hits) {
+      const double c = u.dot((hh.p - g.center_mm) / hh.s);
+      if (c > best) best = c, s_ray = hh.s;
+    }
+    if (s_ray > 0 && std::abs(r - s_ray) < 1.0) pts.push_back(e.p_world);
+  }
+  if (pts.size() < 60) return g;
+  const GlobeFit f = trimmedSphere(pts);
+  logDebug("globe: wall fit (" + std::to_string(f.center_mm.x()) + ", " + std::to_string(f.center_mm.y()) + ", " +
+           std::to_string(f.center_mm.z()) + ") r " + std::to_string(f.radius_mm) + " from " + std::to_string(f.inliers) +
+           " Canny points on the rays' walls (rays r " + std::to_string(g.radius_mm) + ", slice-wise Canny r " +
+           std::to_string(provisional.radius_mm) + ")");
+  if (!(f.radius_mm > 9 && f.radius_mm < 16) || (f.center_mm - g.center_mm).norm() > 2.0) return g;
+  return f;
+}
+
+
 GlobeFit findGlobe(const Volume& v, const std::vector<EdgePoint>& edges, EyeSide eye,
                    const std::optional<Eigen::Vector3d>& hint) {
   const auto cands = coarseGlobeCandidates(v, eye, hint, hint ? 3 : 12);
@@ -177,7 +348,7 @@ GlobeFit findGlobe(const Volume& v, const std::vector<EdgePoint>& edges, EyeSide
   if (best_cov < 0.5)
     logWarning("globe search: the best sphere is supported by edges over only " + std::to_string(int(100 * best_cov)) +
                " % of its surface");
-  return best;
+  return refineGlobeRadial(v, edges, best);
 }
 
 GlobeFit fitGlobe(const std::vector<EdgePoint>& edges, const Eigen::Vector3d& c0) {

@@ -42,10 +42,18 @@ double sphereCoverage(const std::vector<EdgePoint>& edges, const GlobeFit& globe
 /// The globe: coarse candidates (12, or 3 near a hint), each refined by fitGlobe; the sphere
 /// of radius 10–14.5 mm (within 10 mm of the hint if given) with the largest edge coverage.
 /// A T1 dark ball in a bright shell is not unique (the maxillary sinus scores high too); the
-/// edge coverage of a sphere picks the globe.
+/// edge coverage of a sphere picks the globe. The winner is refined by refineGlobeRadial.
 /// @throws Error naming the remedy (--globe-center) if none qualifies.
 GlobeFit findGlobe(const Volume& v, const std::vector<EdgePoint>& edges, EyeSide eye,
                    const std::optional<Eigen::Vector3d>& hint);
+
+/// Refines a sphere with 3-D radial intensity profiles from its centre: on each of 400 rays the
+/// first dark→bright transition (vitreous inside, fat outside) and a trimmed sphere fit,
+/// recast from the new centre until it moves < 0.1 mm; then the sphere through the Canny edge
+/// points that lie on those transitions. The slice-wise Canny sphere of fitGlobe averages in
+/// the outer faces of the recti lying on the sclera (Colin27: r 13.7 mm; refined 12.5/12.3).
+/// Returns `provisional` unchanged if too few rays qualify or the result moves > 4 mm.
+GlobeFit refineGlobeRadial(const Volume& v, const std::vector<EdgePoint>& edges, const GlobeFit& provisional);
 
 /// Refines the coarse centre with a robust (trimmed) least-squares sphere on edge points.
 /// @throws Error if fewer than 30 edge points support a sphere of radius 9–16 mm.

@@ -104,7 +104,8 @@ double templateContrast(const Volume& v, const ContrastSamples& cs, const HeadPl
 // Orientation of the orbit about the globe centre: the rotation (±9° about each head axis,
 // 3° grid then 1° refinement) maximising the template's fat/structure contrast. This finds the
 // orbit's axis and the optic nerve's and muscles' directions from the image itself.
-Eigen::Matrix3d estimateOrbitRotation(const Volume& v, const ContrastSamples& cs, HeadPlacement pl) {
+Eigen::Matrix3d estimateOrbitRotation(const Volume& v, const ContrastSamples& cs, HeadPlacement pl,
+                                      double* contrast = nullptr) {
   Eigen::Matrix3d best_R = Eigen::Matrix3d::Identity();
   pl.R_world_head = best_R;
   double best = templateContrast(v, cs, pl);
@@ -125,7 +126,39 @@ Eigen::Matrix3d estimateOrbitRotation(const Volume& v, const ContrastSamples& cs
   };
   best_R = search(best_R, 3.0, 3);
   best_R = search(best_R, 1.0, 1);
+  if (contrast) *contrast = best;
   return best_R;
+}
+
+// Orbit size and orientation: the orbit scale (scaledOrbit) on a 0.05 grid over 0.9–1.2, then
+// ±0.025, each with its best rotation. CHOSEN range: Colin27's orbits score best at 1.10 and
+// 1.09 (right, left), the phantom (the template's own size) at 1.0; ±10 % about the template
+// covers adult orbital depth (40–45 mm, orbit_data.md §1.1) with margin.
+struct OrbitRegistration {
+  double scale = 1.0;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  double contrast = -1e300;
+};
+
+OrbitRegistration estimateOrbitRegistration(const Volume& v, const OrbitAnatomy& anatomy, EyeSide eye,
+                                            const HeadPlacement& pl, bool with_scale) {
+  OrbitRegistration best;
+  auto tryScale = [&](double s) {
+    double c = -1e300;
+    const Eigen::Matrix3d R = estimateOrbitRotation(v, contrastSamples(scaledOrbit(anatomy, s), eye), pl, &c);
+    logDebug("orbit registration: scale " + std::to_string(s) + " contrast " + std::to_string(c) + ", " +
+             std::to_string(Eigen::AngleAxisd(R).angle() * 180 / M_PI) + " deg");
+    if (c > best.contrast) best = {s, R, c};
+  };
+  if (!with_scale) {
+    tryScale(1.0);
+    return best;
+  }
+  for (double s = 0.9; s <= 1.2 + 1e-9; s += 0.05) tryScale(s);
+  const double s0 = best.scale;
+  for (double s : {s0 - 0.025, s0 + 0.025})
+    if (s >= 0.9 - 1e-9 && s <= 1.2 + 1e-9) tryScale(s);
+  return best;
 }
 
 }  // namespace
@@ -155,14 +188,18 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
           ") mm, radius " + std::to_string(rec.globe.radius_mm) + " mm");
   step();
   // Initial registration: template globe onto the fitted globe (translation + scale).
-  const OrbitAnatomy anatomy = defaultOrbitAnatomy();
+  OrbitAnatomy anatomy = defaultOrbitAnatomy();
   HeadPlacement place;
   place.globe_center_mm = rec.globe.center_mm;
   place.scale = rec.globe.radius_mm / anatomy.globe_radius_mm;
   if (opt.estimate_rotation) {
-    place.R_world_head = estimateOrbitRotation(volume, contrastSamples(anatomy, opt.eye), place);
+    const OrbitRegistration reg = estimateOrbitRegistration(volume, anatomy, opt.eye, place, opt.estimate_orbit_scale);
+    place.R_world_head = reg.R;
+    rec.orbit_scale = reg.scale;
+    anatomy = scaledOrbit(anatomy, reg.scale);
     const Eigen::AngleAxisd aa(place.R_world_head);
-    logInfo("reconstruct: orbit orientation " + std::to_string(aa.angle() * 180 / M_PI) + " deg from the world axes");
+    logInfo("reconstruct: orbit orientation " + std::to_string(aa.angle() * 180 / M_PI) +
+            " deg from the world axes, orbit scale " + std::to_string(reg.scale));
   }
   rec.initial = placeAnatomy(anatomy, opt.eye, place);
   // Texture prior from the registered recti; fat intensity from the shell around the globe.
@@ -297,6 +334,12 @@ void writeReconstruction(const std::string& dir, const Volume& volume, const Rec
   Json j;
   j["eye"] = eyeSideName(o.eye);
   j["globe"] = {{"center_mm", vec(rec.globe.center_mm)}, {"radius_mm", roundTo(rec.globe.radius_mm, 4)}};
+  // The head frame the oculocentric outputs are in: its axes (x right, y anterior, z up) in
+  // world RAS, p_world = globe.center_mm + Σ axis_k · p_head,k; and the template's registration.
+  j["head_frame"] = {{"x_axis", vec(o.placement.R_world_head.col(0))},
+                     {"y_axis", vec(o.placement.R_world_head.col(1))},
+                     {"z_axis", vec(o.placement.R_world_head.col(2))},
+                     {"orbit_scale", roundTo(rec.orbit_scale, 4)}};
   // Check every mesh before writing anything.
   std::vector<TriangleMesh> meshes;
   for (size_t i = 0; i < o.names.size(); ++i) {

@@ -23,6 +23,9 @@ struct ReconstructOptions {
   /// Estimate the orbit's orientation about the globe centre (±10°) from the image; otherwise
   /// the head axes are the world axes.
   bool estimate_rotation = true;
+  /// With estimate_rotation, also estimate the orbit's size relative to the template (its
+  /// paths scaled about the globe centre, 0.9–1.2×; scaledOrbit) by the same contrast.
+  bool estimate_orbit_scale = true;
   FitParams fit;
 };
 
@@ -51,6 +54,7 @@ struct Reconstruction {
   OrbitSurfaces orbit;                       ///< fitted, world mm
   OrbitSurfaces initial;                     ///< registered template, world mm
   GlobeFit globe;
+  double orbit_scale = 1.0;                  ///< template paths' scale about the globe (scaledOrbit)
   std::vector<StructureFitResult> fits;      ///< orbit.names order
   SliceStack stack;
   FatEnvelope fat;                           ///< orbital fat (the orbital-wall model), stack's slices
@@ -68,7 +72,8 @@ void computeStrands(Reconstruction& rec, const StrandOptions& options,
 /// Reconstructs one orbit. `progress(done, total)` is called after each stage if given.
 /// Registration: translation to the fitted globe centre, uniform scale by the globe radius
 /// ratio, and (estimate_rotation) the rotation about the globe centre within ±10° of the
-/// world RAS axes that maximises the template's fat/structure contrast.
+/// world RAS axes and (estimate_orbit_scale) the orbit's size that maximise the template's
+/// fat/structure contrast.
 /// @throws Error if the globe or a structure cannot be found.
 Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& options,
                            const std::function<void(int, int)>& progress = {});

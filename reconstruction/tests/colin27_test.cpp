@@ -47,10 +47,12 @@ double area(const Reconstruction& r, const std::string& name, double depth_mm) {
 
 }  // namespace
 
-// Tolerance: the issue asks for "within ~2×"; the test allows 2.5× above and 2× below
-// (measured with the orbital-wall model: at most 2.36×, the left SR at the posterior-globe
-// plane, and the left LR there 2.26×; all others ≤ 2×; without the model up to 3.1×, so the
-// test fails on the previous fit). The published values are means of 80 adults at high
+// Tolerance: the test allows 2.5× above and 2× below (measured: at most 2.24×, the right LR at
+// the posterior-globe plane, and the SR 2.15× of SR + levator; all others ≤ 1.8×; without the
+// orbital-wall model up to 3.1×, so the test fails on that fit). The globe: its radius within
+// 11–13 mm (CHOSEN: ±1 mm about the model radii 12.43 mm, Volkmann, and 11.99 mm, Miller &
+// Demer, orbit_data.md §1.2, §1.5; measured 12.48 / 12.29 mm; the slice-wise Canny sphere
+// gave 13.76 / 13.65 mm, so the test fails on it). The published values are means of 80 adults at high
 // resolution; Colin27 is one subject, 1 mm, blurred by averaging 27 scans (partial volume adds
 // about half a voxel all round a 3–4 mm thick muscle), and the SR row includes the levator.
 TEST(ReconColin27, RectusCrossSectionsAreWithinAboutTwiceThePublishedValues) {
@@ -58,6 +60,8 @@ TEST(ReconColin27, RectusCrossSectionsAreWithinAboutTwiceThePublishedValues) {
   for (EyeSide eye : {EyeSide::Right, EyeSide::Left}) {
     const Reconstruction& r = run(eye);
     std::cout << eyeSideName(eye) << " globe radius " << r.globe.radius_mm << " mm\n";
+    EXPECT_GE(r.globe.radius_mm, 11.0) << eyeSideName(eye);
+    EXPECT_LE(r.globe.radius_mm, 13.0) << eyeSideName(eye);
     for (const auto& p : kPublished) {
       const double a0 = area(r, p.name, 0.0), a7 = area(r, p.name, 7.0);
       std::cout << "  " << p.name << " " << a0 << " / " << a7 << " mm² (published " << p.posterior_globe_mm2 << " / "
@@ -73,8 +77,8 @@ TEST(ReconColin27, RectusCrossSectionsAreWithinAboutTwiceThePublishedValues) {
 // Oracle: the mirror image. The two orbits of one head are near mirror images, so each rectus's
 // areas in the two eyes agree within 35 % of their mean (CHOSEN: the published left–right
 // differences are a few per cent; the tolerance allows for the fit's own scatter: measured
-// ≤ 31 % (LR 7 mm behind; SR at the globe plane and IR 7 mm behind 27 %), 24 % before the wall
-// model, so this catches a failed eye, not the fit's asymmetry).
+// ≤ 29 % (LR at the globe plane; LR 7 mm behind 23 %), 31 % before the radial globe fit and
+// the orbit-scale registration, so this catches a failed eye, not the fit's asymmetry).
 TEST(ReconColin27, TheTwoOrbitsAreMirrorPlausible) {
   if (!std::filesystem::exists(kColin)) GTEST_SKIP() << "mricron-data not installed";
   const Reconstruction& r = run(EyeSide::Right);

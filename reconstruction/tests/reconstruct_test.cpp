@@ -98,15 +98,27 @@ TEST(ReconPhantomValidation, WritesTheIssuesOutputs) {
     EXPECT_GT(s["max_area_mm2"].get<double>(), 3.0);
     EXPECT_EQ(s["centroid_path_mm"].size(), 21u);
   }
-  // Oculocentric centroid paths agree with the truth's (its own head frame): every written
-  // point of the recti's middle 70 % lies within 0.5 mm of the truth's centroid polyline.
+  // The written head frame is the registration's: orthonormal, and within 2.5° of the truth's
+  // (the orientation is estimated from the template's contrast, so it carries the phantom's
+  // ±1 mm path perturbations: 1.6° here).
+  auto vec3 = [](const strabo::Json& a) { return Eigen::Vector3d(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); };
+  Eigen::Matrix3d R;
+  R << vec3(j["head_frame"]["x_axis"]), vec3(j["head_frame"]["y_axis"]), vec3(j["head_frame"]["z_axis"]);
+  EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 1e-3);
+  EXPECT_GT(R.determinant(), 0.99);
+  const Eigen::AngleAxisd frame_err(R.transpose() * r.phantom.truth.placement.R_world_head);
+  EXPECT_LT(frame_err.angle() * 180 / M_PI, 2.5);
+  EXPECT_TRUE(near(j["head_frame"]["orbit_scale"].get<double>(), 1.0, 0.1));  // the phantom is the template's size
+  // Oculocentric centroid paths, mapped back to the world through the written globe centre and
+  // head frame, agree with the truth's: every written point of the recti's middle 70 % lies
+  // within 0.5 mm of the truth's centroid polyline. (Compared in the truth's head frame instead,
+  // the 1.6° frame error alone moves points 25 mm behind the globe by 0.7 mm.)
+  const Eigen::Vector3d c_w = vec3(j["globe"]["center_mm"]);
   for (const char* name : {"MR", "LR", "SR", "IR"}) {
-    std::vector<Eigen::Vector3d> truth;
-    for (const auto& c : centroidPath(r.phantom.truth.surface(name), 201))
-      truth.push_back(r.phantom.truth.placement.toHead(c));
+    const std::vector<Eigen::Vector3d> truth = centroidPath(r.phantom.truth.surface(name), 201);
     const auto& path = j["structures"][name]["centroid_path_mm"];
     for (size_t k = 3; k <= 17; ++k) {
-      const Eigen::Vector3d p(path[k][0].get<double>(), path[k][1].get<double>(), path[k][2].get<double>());
+      const Eigen::Vector3d p = c_w + R * vec3(path[k]);
       double d = 1e300;
       for (size_t q = 0; q + 1 < truth.size(); ++q) {
         const Eigen::Vector3d ab = truth[q + 1] - truth[q];
