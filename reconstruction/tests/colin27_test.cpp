@@ -99,3 +99,32 @@ TEST(ReconColin27, TheTwoOrbitsAreMirrorPlausible) {
           EXPECT_TRUE(x->fits[i].fitted) << eyeSideName(x->orbit.eye) << " " << n;
         }
 }
+
+// Oracle: the mirror image, for the paths. Each muscle's oculocentric centroid path (21 points,
+// each eye in its own estimated head frame) and the other eye's mirrored (x → −x) agree on
+// average within 1.5 mm and everywhere within 4.5 mm (CHOSEN; measured: mean ≤ 1.26 mm, the
+// SR; max 3.6 mm (SR) and 3.2 mm (SO) at a path end, the others ≤ 2.3 mm). The optic nerve is
+// left out: its apex end differs by 6 mm, where it leaves the orbit's fat.
+TEST(ReconColin27, TheTwoOrbitsPathsAreMirrorImages) {
+  if (!std::filesystem::exists(kColin)) GTEST_SKIP() << "mricron-data not installed";
+  const Reconstruction& r = run(EyeSide::Right);
+  const Reconstruction& l = run(EyeSide::Left);
+  auto oculocentric = [](const Reconstruction& x, const std::string& name) {
+    std::vector<Eigen::Vector3d> out;
+    for (const auto& c : centroidPath(x.orbit.surface(name)))
+      out.push_back(x.orbit.placement.R_world_head.transpose() * (c - x.globe.center_mm));
+    return out;
+  };
+  for (const char* n : {"MR", "LR", "SR", "IR", "SO", "IO"}) {
+    const auto a = oculocentric(r, n), b = oculocentric(l, n);
+    ASSERT_EQ(a.size(), b.size());
+    double sum = 0, worst = 0;
+    for (size_t k = 0; k < a.size(); ++k) {
+      const double d = (a[k] - Eigen::Vector3d(-b[k].x(), b[k].y(), b[k].z())).norm();
+      sum += d, worst = std::max(worst, d);
+    }
+    std::cout << n << " mirror path difference: mean " << sum / a.size() << " mm, max " << worst << " mm\n";
+    EXPECT_LT(sum / a.size(), 1.5) << n;
+    EXPECT_LT(worst, 4.5) << n;
+  }
+}
