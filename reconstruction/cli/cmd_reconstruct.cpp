@@ -51,8 +51,10 @@ int runReconstruct(int argc, char** argv) {
       "Strands (--strands N): DIR/strands/<NAME>.csv has columns strand,t,x_mm,y_mm,z_mm (each curve\n"
       "sampled at t = 0, 0.02, ..., 1 from the origin end to the insertion end, world mm);\n"
       "orbit.json gets structures.<NAME>.strands (method, file, rms_fit_mm, curves[].control_points).\n"
-      "World coordinates are the image's (sform/qform, or ImagePositionPatient/Orientation), RAS mm;\n"
-      "the head's axes are taken to be the world axes (x right, y anterior, z superior).");
+      "World coordinates are the image's (sform/qform, or ImagePositionPatient/Orientation), RAS mm.\n"
+      "The head frame (x right, y anterior, z superior, origin at the globe centre) is estimated with\n"
+      "the template's orientation (within 10 deg of the world axes) and orbit size; orbit.json's\n"
+      "head_frame gives its axes in world RAS, and centroid_path_mm is in it.");
   return runApp(app, argc, argv, [&] {
     setLogLevel(parseLogLevel(level));
     recon::ReconstructOptions opt;
