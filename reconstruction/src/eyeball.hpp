@@ -1,10 +1,11 @@
-// Detailed eyeball reconstruction from two T2-weighted stacks (dissertation §3.5, Algorithm 2):
-// per-slice segmentation (threshold + hole filling) of a coronal and a sagittal stack into
-// boundary points in world mm, ICP registration of one point set to the other with a
-// correspondence distance threshold (point-to-plane or Kabsch steps, by SVD), and a closed surface fitted to the merged
-// points. The pipeline and the `strabo eyeball` writer are in eyeball_reconstruct.hpp, the Loop
-// subdivision surface fit (Algorithm 3) in subdivision.hpp. Deviations from the dissertation,
-// all CHOSEN:
+// Detailed eyeball reconstruction from two T2-weighted stacks (dissertation §3.5, Algorithm 2
+// steps 1–3): per-slice segmentation (threshold + hole filling) of a coronal and a sagittal
+// stack into boundary points in world mm, ICP registration of one point set to the other with a
+// correspondence distance threshold (point-to-plane or Kabsch steps, by SVD), and a
+// least-squares ellipsoid of the merged points (it initialises the B-spline surface of step 4,
+// eyeball_bspline.hpp, and the Loop surface of step 5, subdivision.hpp, and is reported). The
+// pipeline and the `strabo eyeball` writer are in eyeball_reconstruct.hpp. Deviations from the
+// dissertation, all CHOSEN:
 //  - threshold: one Otsu level for the whole stack, applied slice by slice (the dissertation
 //    says "simple thresholding" without a rule); regions touching the image border are dropped;
 //    boundary points are refined to sub-pixel threshold crossings along the ray from the
@@ -15,10 +16,7 @@
 //    nearly orthogonal slice curves do not pull tangentially; pairs whose nearest fixed point is
 //    farther than max_correspondence_mm are rejected; each step is a linearised point-to-plane
 //    solve (6 × 6 by SVD) by default, Kabsch (SVD) on the projected pairs as an option;
-//  - surface: a least-squares ellipsoid (algebraic quadric fit) instead of the open-ended
-//    B-spline surface of Algorithm 2 step 4; it initialises the Loop subdivision surface fit
-//    (subdivision.hpp), which replaces Algorithm 3's iterative projection + smoothing by a
-//    least-squares fit of the control vertices.
+//  - the ellipsoid is not in Algorithm 2: it is our initialiser of steps 4 and 5.
 // Rotation about the centre of a near-spherical globe is barely observable from its boundary:
 // expect the translation and the surface alignment to be recovered, not the full rotation.
 #pragma once

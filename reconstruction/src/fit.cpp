@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "bspline_lsq.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "section.hpp"
@@ -201,12 +202,6 @@ struct Candidate {
   double u, v;   // parameter guess
 };
 
-Eigen::MatrixXd solveSvd(const Eigen::MatrixXd& M, const Eigen::MatrixXd& rhs) {
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  svd.setThreshold(1e-12);
-  return svd.solve(rhs);
-}
-
 }  // namespace
 
 namespace {
@@ -301,7 +296,7 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
                                               const std::vector<char>& wall_model) {
   std::vector<FitState> st;
   for (size_t i = 0; i < initial.size(); ++i)
-    st.push_back({initial[i], initial[i].thinPlateMatrix(), {}, {}, {}, {}, {}, {}, true, 0});
+    st.push_back({initial[i], initial[i].thinPlateMatrix(), {}, {}, {}, {}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), true, 0});
   const double d2max = prm.prune_distance_mm * prm.prune_distance_mm;
   // Orbital-wall model (fat.hpp): edge points outside the orbit's fat envelope by more than the
   // margin lie on or beyond the wall; they are dropped when their nearest structure is one the
@@ -407,15 +402,13 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
         A.row(r) = f.surf.basisRow(uv.x(), uv.y());
         C.row(r) = c.transpose();
       }
-      const double alpha = prm.alpha;
-      const Eigen::MatrixXd M = A.transpose() * A + alpha * f.K + prm.beta * Eigen::MatrixXd::Identity(N, N);
-      Eigen::MatrixXd rhs = A.transpose() * (C - A * P0);
+      Eigen::MatrixXd Pinit;
       if (prm.smooth_from_template) {
-        Eigen::MatrixXd Pinit(N, 3);
+        Pinit.resize(N, 3);
         for (int k = 0; k < N; ++k) Pinit.row(k) = initial[i].controlPoints()[k].transpose();
-        rhs -= alpha * f.K * (P0 - Pinit);
       }
-      const Eigen::MatrixXd D = solveSvd(M, rhs);
+      const Eigen::MatrixXd D =
+          solveThinPlateUpdate(A, C, P0, f.K, prm.alpha, prm.beta, prm.smooth_from_template ? &Pinit : nullptr);
       // Step 19 (Eq 3.9): P ← P_prev + (P_solved − P_prev)/ω.
       std::vector<Eigen::Vector3d> P(N);
       for (int k = 0; k < N; ++k) P[k] = (P0.row(k) + D.row(k) / prm.omega[it]).transpose();

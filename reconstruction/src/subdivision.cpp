@@ -167,6 +167,35 @@ Eigen::Vector3d closestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3
   return {1 - v - w, v, w};
 }
 
+// Algorithm 3 steps 3–4: the projection of q onto the plane through its three nearest points
+// of `pts` (brute force). The third is the nearest (among the 12 nearest) that is not nearly
+// collinear with the first two (CHOSEN: the triangle's angle at the nearest point ≥ 30°;
+// samples of a surface lie on rings, and three successive ones on a ring span no plane);
+// failing that, the best-conditioned one. Returns false if no plane exists.
+bool projectOntoNearestPlane(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& q, Eigen::Vector3d* out) {
+  const int k = std::min<int>(12, static_cast<int>(pts.size()));
+  if (k < 3) return false;
+  std::vector<std::pair<double, int>> d(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) d[i] = {(pts[i] - q).squaredNorm(), static_cast<int>(i)};
+  std::partial_sort(d.begin(), d.begin() + k, d.end());
+  const Eigen::Vector3d& p1 = pts[d[0].second];
+  const Eigen::Vector3d& p2 = pts[d[1].second];
+  const Eigen::Vector3d a = p2 - p1;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  double best = -1;
+  for (int j = 2; j < k; ++j) {
+    const Eigen::Vector3d b = pts[d[j].second] - p1;
+    const Eigen::Vector3d c = a.cross(b);
+    const double s = c.norm() / std::max(1e-300, a.norm() * b.norm());  // sine of the angle at p1
+    if (s > best) best = s, n = c;
+    if (s >= 0.5) break;
+  }
+  if (!(n.norm() > 1e-12)) return false;
+  n.normalize();
+  *out = q - n * n.dot(q - p1);
+  return true;
+}
+
 }  // namespace
 
 TriangleMesh loopSubdivide(const TriangleMesh& mesh) {
@@ -279,8 +308,9 @@ LoopFit fitLoopSurface(const std::vector<Eigen::Vector3d>& points, const Ellipso
   for (const auto& p : points)
     if (!p.allFinite()) throw Error("fitLoopSurface: a point is not finite");
   if (opt.control_levels < 0 || opt.control_levels > 4 || opt.subdivision_levels < 0 || opt.subdivision_levels > 4 ||
-      opt.iterations < 1 || !(opt.smoothness >= 0))
-    throw Error("fitLoopSurface: control_levels and subdivision_levels must be in [0, 4], iterations >= 1, smoothness >= 0");
+      opt.iterations < 1 || !(opt.smoothness >= 0) || !(opt.projection_smoothing >= 0 && opt.projection_smoothing <= 1))
+    throw Error("fitLoopSurface: control_levels and subdivision_levels must be in [0, 4], iterations >= 1, smoothness >= 0, "
+                "projection_smoothing in [0, 1]");
   if (!(init.semi_axes_mm.minCoeff() > 0) || !init.center.allFinite())
     throw Error("fitLoopSurface: the initial ellipsoid is degenerate");
 
@@ -347,7 +377,27 @@ LoopFit fitLoopSurface(const std::vector<Eigen::Vector3d>& points, const Ellipso
   LoopFit out;
   Eigen::MatrixXd X = X0;
   distances(surfaceOf(X), &out.initial_rms_mm, nullptr);
-  for (int it = 0; it < opt.iterations; ++it) {
+  if (opt.method == LoopFitMethod::Projection) {
+    // Algorithm 3: each control vertex's limit point s_i (the point of the surface it controls)
+    // is projected onto the plane of its three nearest points, the control vertex moves by the
+    // same displacement (X ← X + T − L_lim X, a Richardson step on the limit positions: the
+    // limit mask's eigenvalues lie in (0, 1]), then one umbrella-smoothing step of the departure
+    // from the ellipsoid's control mesh.
+    const SpMat Lim = limitOperator(nc, ico.faces);
+    for (int it = 0; it < opt.iterations; ++it) {
+      const Eigen::MatrixXd Sx = Lim * X;
+      Eigen::MatrixXd T = Sx;
+      for (int i = 0; i < nc; ++i) {
+        Eigen::Vector3d t;
+        if (projectOntoNearestPlane(points, Sx.row(i).transpose(), &t)) T.row(i) = t.transpose();
+      }
+      X += T - Sx;
+      X -= opt.projection_smoothing * (Lap * (X - X0));
+      if (!X.allFinite()) throw Error("fitLoopSurface: the projection diverged");
+      out.iterations = it + 1;
+    }
+  }
+  for (int it = 0; opt.method == LoopFitMethod::LeastSquares && it < opt.iterations; ++it) {
     const TriangleMesh S = surfaceOf(X);
     const MeshClosestPoint query(S);
     // Rows: per point one plane row [n_x r, n_y r, n_z r], r = Σ_a bary_a M.row(face_a) (a

@@ -2,11 +2,17 @@
 // corneal cap, the sagittal scan moved by a known rigid transform), written as NIfTI files.
 // Oracles: the known shape and motion. Tolerances: ICP translation within 0.3 mm of −R_mᵀt_m
 // (as in eyeball_test.cpp; measured 0.02 mm), the ellipsoid centre within 0.6 mm of the
-// globe's (the cap pulls the fitted ellipsoid forward: measured 0.41 mm), the written surface within 0.1 mm RMS of
-// the true surface (measured 0.036) and its volume within 1 % of the true volume (grid count at
-// 0.2 mm, whose own error is < 0.1 %; measured +0.18 %); the control mesh is written; the JSON residuals are those of the fit
-// (surface rms_mm < 0.1 mm). Exit codes: 0 on success, 1 on a missing input (message names the
-// file, nothing written), 2 on usage errors.
+// globe's (the cap pulls the fitted ellipsoid forward: measured 0.41 mm); the default run
+// (Algorithm 2: B-spline, then the Loop surface fitted to its samples) writes a surface within
+// 0.045 mm RMS of the true surface (measured 0.030; the ellipsoid is 0.32 mm off) whose volume
+// is within 1 % of the true volume (grid count at 0.2 mm, whose own error is < 0.1 %), the
+// B-spline and control meshes, and the JSON's method, B-spline control grid (32 × 17) and
+// residuals (merged points to the surface < 0.05 mm; measured 0.035); `--surface bspline`
+// writes the B-spline's closed mesh (within 0.045 mm RMS of the truth away from its flat caps,
+// its volume within 1 %) and no control mesh; `--surface ellipsoid` the ellipsoid. Exit codes:
+// 0 on success, 1 on a missing or globe-less input (message names the file or stack, nothing
+// written), 2 on usage errors (an unknown --surface, out-of-range values, options the chosen
+// --surface would ignore), nothing written.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -56,9 +62,25 @@ TEST(ReconCliEyeball, HelpAndUsageErrors) {
   EXPECT_EQ(runCli("--help"), 0);
   EXPECT_EQ(runCli("a.nii b.nii"), 2);                                 // --out missing
   EXPECT_EQ(runCli("a.nii --out " + never), 2);                        // sagittal missing
-  EXPECT_EQ(runCli("a.nii b.nii --surface bspline --out " + never), 2);
+  EXPECT_EQ(runCli("a.nii b.nii --surface mesh --out " + never), 2);
   EXPECT_EQ(runCli("a.nii b.nii --smoothness -1 --out " + never), 2);
+  EXPECT_EQ(runCli("a.nii b.nii --bspline-smoothness -1 --out " + never), 2);
+  EXPECT_EQ(runCli("a.nii b.nii --loop-method alg3 --out " + never), 2);
+  std::string err;
+  EXPECT_EQ(runCli("a.nii b.nii --surface bspline --loop-method projection --out " + never, &err), 2);
+  EXPECT_NE(err.find("--loop-method applies to --surface loop only"), std::string::npos) << err;
+  EXPECT_EQ(runCli("a.nii b.nii --loop-input points --bspline-smoothness 0.001 --out " + never), 2);
+  EXPECT_EQ(runCli("a.nii b.nii --loop-method projection --smoothness 0.1 --out " + never), 2);
   EXPECT_FALSE(fs::exists(never));
+  // --help names every surface and has a worked example
+  const fs::path help = fs::temp_directory_path() / ("strabo_cli_eyeball_help_" + std::to_string(::getpid()));
+  ASSERT_EQ(std::system((strabo::test::cliPath() + " eyeball --help >" + help.string()).c_str()), 0);
+  std::ifstream hf(help);
+  std::stringstream hs;
+  hs << hf.rdbuf();
+  fs::remove(help);
+  for (const char* w : {"loop", "bspline", "ellipsoid", "projection", "strabo eyeball t2_coronal.nii.gz"})
+    EXPECT_NE(hs.str().find(w), std::string::npos) << w;
 }
 
 TEST(ReconCliEyeball, WritesTheEyeballOfTheSyntheticStacks) {
@@ -98,8 +120,18 @@ TEST(ReconCliEyeball, WritesTheEyeballOfTheSyntheticStacks) {
   EXPECT_LT((t - t_expected).norm(), 0.3);
   EXPECT_LT((c - synth::kCenter).norm(), 0.6);
   EXPECT_EQ(j["surface"]["kind"], "loop_subdivision");
-  EXPECT_LT(j["surface"]["rms_mm"].get<double>(), 0.1);
+  EXPECT_EQ(j["surface"]["fitted_to"], "bspline_samples");
+  EXPECT_EQ(j["surface"]["loop_method"], "least-squares");
+  EXPECT_NE(j["surface"]["method"].get<std::string>().find("Algorithm 2"), std::string::npos);
+  EXPECT_LT(j["surface"]["rms_mm"].get<double>(), 0.05);
+  EXPECT_GT(j["surface"]["fit_points"].get<int>(), j["points"].get<int>());  // dense samples P
   EXPECT_TRUE(fs::exists(out / j["surface"]["control_mesh"].get<std::string>()));
+  EXPECT_EQ(j["bspline"]["control_grid"][0], 32);
+  EXPECT_EQ(j["bspline"]["control_grid"][1], 17);
+  EXPECT_EQ(j["bspline"]["pole_axis_from"], "slice_planes");
+  EXPECT_LT(j["bspline"]["rms_mm"].get<double>(), 0.05);
+  EXPECT_EQ(j["bspline"]["points_fitted"].get<int>() + j["bspline"]["points_in_caps"].get<int>(), j["points"].get<int>());
+  EXPECT_TRUE(fs::exists(out / j["bspline"]["mesh"].get<std::string>()));
 
   const strabo::TriangleMesh m = strabo::readMesh((out / j["surface"]["mesh"].get<std::string>()).string());
   std::string why;
@@ -110,13 +142,38 @@ TEST(ReconCliEyeball, WritesTheEyeballOfTheSyntheticStacks) {
   const double vol = strabo::meshVolume(m), vol_true = trueVolume();
   std::printf("eyeball CLI: surface to truth %.4f mm RMS; volume %.1f mm3 vs %.1f (%.2f %%)\n", rms, vol, vol_true,
               100 * (vol / vol_true - 1));
-  EXPECT_LT(rms, 0.1);
+  EXPECT_LT(rms, 0.045);
   EXPECT_TRUE(strabo::test::near(vol, vol_true, 0.0, 0.01));
+
+  // --surface bspline: the B-spline's mesh (flat fans over the polar caps), no control mesh
+  ASSERT_EQ(runCli(cor + " " + sag + " --surface bspline --out " + (dir / "bsp").string()), 0);
+  const strabo::Json jb = strabo::readJsonFile((dir / "bsp" / "eyeball.json").string());
+  EXPECT_EQ(jb["surface"]["kind"], "bspline");
+  EXPECT_FALSE(fs::exists(dir / "bsp" / "eyeball_control.obj"));
+  const strabo::TriangleMesh mb = strabo::readMesh((dir / "bsp" / "eyeball.obj").string());
+  EXPECT_TRUE(strabo::isClosedManifold(mb, &why)) << why;
+  // distance to the truth of the vertices between the caps (the fans' vertices are not fitted)
+  Eigen::Vector3d pole;
+  for (int i = 0; i < 3; ++i) pole(i) = jb["bspline"]["pole_axis"][i].get<double>();
+  double sb = 0;
+  int nb = 0;
+  for (const auto& v : mb.vertices) {
+    const Eigen::Vector3d d = (v - c).normalized();
+    if (std::abs(d.dot(pole)) > std::cos(16 * M_PI / 180)) continue;
+    sb += std::pow(synth::distanceToTruth(v, true), 2), ++nb;
+  }
+  const double rms_b = std::sqrt(sb / nb);
+  std::printf("eyeball CLI --surface bspline: %d vertices between the caps, to truth %.4f mm RMS; volume %.1f mm3\n",
+              nb, rms_b, strabo::meshVolume(mb));
+  EXPECT_LT(rms_b, 0.045);
+  EXPECT_TRUE(strabo::test::near(strabo::meshVolume(mb), vol_true, 0.0, 0.01));
 
   // --surface ellipsoid writes the ellipsoid mesh
   ASSERT_EQ(runCli(cor + " " + sag + " --surface ellipsoid --out " + (dir / "ell").string()), 0);
   const strabo::Json je = strabo::readJsonFile((dir / "ell" / "eyeball.json").string());
   EXPECT_EQ(je["surface"]["kind"], "ellipsoid");
+  EXPECT_FALSE(je.contains("bspline"));
   EXPECT_FALSE(fs::exists(dir / "ell" / "eyeball_control.obj"));
+  EXPECT_FALSE(fs::exists(dir / "ell" / "eyeball_bspline.obj"));
   fs::remove_all(dir);
 }

@@ -159,6 +159,7 @@ TEST(ReconLoop, FitReproducesAKnownLoopSurface) {
   Ellipsoid init;
   init.semi_axes_mm = Eigen::Vector3d(11.5, 11.5, 11.5);
   LoopFitOptions o;
+  o.control_levels = 2;      // the truth's control mesh: its own function class
   o.smoothness = 0;
   o.iterations = 15;
   o.subdivision_levels = 3;  // the truth's level: exact points of the fitted class
@@ -180,4 +181,59 @@ TEST(ReconLoop, FitReproducesAKnownLoopSurface) {
   LoopFitOptions bad;
   bad.iterations = 0;
   EXPECT_THROW(fitLoopSurface(pts, init, bad), strabo::Error);
+}
+
+// Algorithm 3 (LoopFitMethod::Projection) on dense points of a known Loop surface (every vertex
+// of the truth's level-3 limit mesh, ≈ 0.9 mm apart; the truth's control mesh topology). Its
+// fixed point (no smoothing) is exact: every control vertex's limit point lies on the plane of
+// its 3 nearest points, i.e. on the truth up to that plane's chordal error (≈ s²/(8 R) ≈ 0.01 mm
+// for spacing s), which is asserted (< 0.02 mm, max over the 162 limit points). Between them the
+// surface is not pinned: the limit points sit where the ellipsoid start put them tangentially,
+// not at the truth's, so the ±0.8 mm bumps are interpolated from shifted samples; asserted:
+// within 0.05 mm RMS of the truth (from 0.9 mm), and smoothing τ = 0.1 costs < 0.03 mm more.
+// Measured: limit points 0.0018 mm RMS (max 0.0072), surface 0.032 mm at τ = 0 (unchanged from
+// 10 to 100 iterations), 0.045 at τ = 0.1. A wrong variant, projecting the control vertices
+// themselves instead of their limit points, leaves the limit points inside (≈ e²/(4 R) for
+// 3.3 mm control edges; measured 0.26 mm RMS, max 0.56) and fails both bounds.
+TEST(ReconLoop, ProjectionFitConvergesOntoDensePointsOfAKnownLoopSurface) {
+  const strabo::TriangleMesh truth_control = bumpyIcosphere(2, 0.8, 11);
+  strabo::TriangleMesh truth = truth_control;
+  for (int l = 0; l < 3; ++l) truth = loopSubdivide(truth);
+  truth.vertices = loopLimitPositions(truth);
+  Ellipsoid init;
+  init.semi_axes_mm = Eigen::Vector3d(11.5, 11.5, 11.5);
+  const MeshClosestPoint tq(truth);
+  auto toTruth = [&](const std::vector<Eigen::Vector3d>& pts, double* mx) {
+    double ss = 0;
+    *mx = 0;
+    for (const auto& v : pts) {
+      const double d = tq.closest(v).distance;
+      ss += d * d, *mx = std::max(*mx, d);
+    }
+    return std::sqrt(ss / pts.size());
+  };
+  LoopFitOptions o;
+  o.method = LoopFitMethod::Projection;
+  o.control_levels = 2;
+  o.projection_smoothing = 0;
+  const LoopFit fit = fitLoopSurface(truth.vertices, init, o);
+  o.projection_smoothing = 0.1;
+  const LoopFit smooth = fitLoopSurface(truth.vertices, init, o);
+  double lim_max = 0, m0 = 0, m1 = 0;
+  const double lim_rms = toTruth(loopLimitPositions(fit.control), &lim_max);
+  const double e0 = toTruth(fit.surface.vertices, &m0), e1 = toTruth(smooth.surface.vertices, &m1);
+  std::printf("Algorithm 3 on a known Loop surface: %zu points, initial RMS %.3f mm; tau 0: control limit points to "
+              "truth %.4f mm RMS (max %.4f), surface to truth %.4f mm (max %.3f); tau 0.1: surface to truth %.4f mm\n",
+              truth.vertices.size(), fit.initial_rms_mm, lim_rms, lim_max, e0, m0, e1);
+  EXPECT_GT(fit.initial_rms_mm, 0.3);
+  EXPECT_EQ(fit.iterations, 10);
+  EXPECT_LT(lim_max, 0.02);
+  EXPECT_LT(e0, 0.05);
+  EXPECT_LT(e1, e0 + 0.03);
+  std::string why;
+  EXPECT_TRUE(strabo::isClosedManifold(fit.surface, &why)) << why;
+  EXPECT_GT(strabo::meshVolume(fit.surface), 0.0);
+  LoopFitOptions bad = o;
+  bad.projection_smoothing = 1.5;
+  EXPECT_THROW(fitLoopSurface(truth.vertices, init, bad), strabo::Error);
 }

@@ -200,10 +200,21 @@ Eigen::MatrixXd BSplineSurface::thinPlateMatrix(double w_uv) const {
         for (int qb = 0; qb < 3; ++qb) {
           const double v = (sv + 0.5 + 0.5 * gx[qb]) / mv;
           const double w = gw[qa] * gw[qb] * 0.25 / (mu * mv);
-          const Eigen::RowVectorXd ruu = basisRow(u, v, 2, 0), ruv = basisRow(u, v, 1, 1),
-                                   rvv = basisRow(u, v, 0, 2);
-          K.noalias() += w * (ruu.transpose() * ruu + w_uv * ruv.transpose() * ruv +
-                              rvv.transpose() * rvv);
+          // only the 4 × 4 control points of this span are non-zero: accumulate their block
+          const BasisSpan bu = cubicBasis(nu_, true, u), bv = cubicBasis(nv_, false, v);
+          int idx[16];
+          double ruu[16], ruv[16], rvv[16];
+          for (int b = 0; b < 4; ++b)
+            for (int a = 0; a < 4; ++a) {
+              const int q = a + 4 * b;
+              idx[q] = bu.index[a] + nu_ * bv.index[b];
+              ruu[q] = bu.d2[a] * bv.value[b];
+              ruv[q] = bu.d1[a] * bv.d1[b];
+              rvv[q] = bu.value[a] * bv.d2[b];
+            }
+          for (int q = 0; q < 16; ++q)
+            for (int r = 0; r < 16; ++r)
+              K(idx[q], idx[r]) += w * (ruu[q] * ruu[r] + w_uv * ruv[q] * ruv[r] + rvv[q] * rvv[r]);
         }
     }
   return K;
