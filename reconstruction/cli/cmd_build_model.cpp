@@ -25,12 +25,13 @@ int runBuildModel(int argc, char** argv) {
       "(DIR/orbit.json): the fitted globe radius; per muscle the origin (posterior end of its centroid "
       "path), insertion (its globe end, projected radially onto the sphere), rectus pulley / SO trochlea "
       "(the corner of the path by a two-line fit), cross-section (max_area_mm2) and strength (template "
-      "strength x cross-section ratio). Everything else (muscle law, restraint, strands, pulley mass and "
+      "strength x cross-section ratio; --strength template keeps the template's). Everything else (muscle law, restraint, strands, pulley mass and "
       "damping, primary strains) comes from the template; the tonic innervation is recomputed.",
       "strabo build-model");
   std::string dir, out, tmpl = "models/normal_idealized.urdf", level;
   double tonic_level = 0.08;
   bool keep_tonic = false;
+  std::string strength = "area";
   app.add_option("dir", dir, "reconstruction directory (contains orbit.json)")->required();
   app.add_option("--out", out, "model file to write (URDF)")->required();
   app.add_option("--template", tmpl, "template model")->default_val("models/normal_idealized.urdf");
@@ -38,6 +39,11 @@ int runBuildModel(int argc, char** argv) {
       ->default_val(0.08)
       ->check(CLI::Range(0.0, 1.0));
   app.add_flag("--keep-tonic", keep_tonic, "keep the template's tonic innervations instead");
+  app.add_option("--strength", strength,
+                 "area: strength = template strength x reconstructed / template cross-section; template: keep "
+                 "the template's strengths and cross-sections (images too coarse for thin muscles)")
+      ->check(CLI::IsMember({"area", "template"}))
+      ->default_val("area");
   addLogLevelOption(app, level);
   app.footer(
       "Example:\n"
@@ -47,6 +53,7 @@ int runBuildModel(int argc, char** argv) {
       "  strabo reconstruct /usr/share/mricron/templates/ch2.nii.gz --eye left --out colin_left\n"
       "  strabo build-model colin_left --out colin_left.urdf\n"
       "  strabo fixate colin_left.urdf --eye left --gaze 20,0 --out fix.json\n"
+      "  strabo build-model colin_left --strength template --out colin_left_tmpl.urdf\n"
       "A left-eye reconstruction gives a model with eye=\"left\": pass --eye left to the simulator\n"
       "commands (their default, --eye right, uses its mirror image).");
   return runApp(app, argc, argv, [&] {
@@ -56,6 +63,7 @@ int runBuildModel(int argc, char** argv) {
     opt.name = std::filesystem::path(out).stem().string();
     opt.keep_tonic = keep_tonic;
     opt.tonic_level = tonic_level;
+    opt.strength_from_area = strength == "area";
     recon::BuildModelReport rep;
     const Model m = recon::buildModel(dir, t, opt, &rep);
     writeModel(out, m);

@@ -295,12 +295,16 @@ Model buildModelFromJson(const Json& j, const std::string& source, const Model& 
           useTemplate("no corner (pulley/trochlea) found on its centroid path");
         }
       }
-      mu.cross_section_mm2 = s.max_area_mm2;
-      mu.max_force_mN = mu0.max_force_mN * s.max_area_mm2 / mu0.cross_section_mm2;
       const double ratio = s.max_area_mm2 / mu0.cross_section_mm2;
-      if (ratio > 2.0 || ratio < 0.5)  // CHOSEN: outside a factor 2 of normal, say so
-        rep.warnings.push_back(name + ": cross-section " + std::to_string(s.max_area_mm2) + " mm2 is " +
-                               std::to_string(ratio) + " x the template's; its strength is scaled by the same factor");
+      if (options.strength_from_area) {
+        mu.cross_section_mm2 = s.max_area_mm2;
+        mu.max_force_mN = mu0.max_force_mN * ratio;
+        if (ratio > 2.0 || ratio < 0.5)  // CHOSEN: outside a factor 2 of normal, say so
+          rep.warnings.push_back(name + ": cross-section " + std::to_string(s.max_area_mm2) + " mm2 is " +
+                                 std::to_string(ratio) +
+                                 " x the template's; its strength is scaled by the same factor (--strength template keeps the "
+                                 "template's)");
+      }
     }
     rep.muscles.push_back(info);
   }

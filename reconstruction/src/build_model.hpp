@@ -63,6 +63,10 @@ struct BuildModelOptions {
   std::string name = "subject";  ///< the model's name (sanitised to [A-Za-z0-9_])
   bool keep_tonic = false;       ///< keep the template's tonic innervations
   double tonic_level = 0.08;     ///< level for solveTonicInnervation
+  /// Strengths from the reconstructed cross-sections (template strength × max_area_mm2 /
+  /// template cross-section), or the template's strengths and cross-sections kept (for images
+  /// whose resolution inflates thin muscles: Colin27 at 1 mm gives SO and IO ~5× the template).
+  bool strength_from_area = true;
 };
 
 /// What buildModel measured per muscle (head frame of the built eye, mm).

@@ -270,6 +270,33 @@ TEST(BuildModel, LargerOrbitScalesGeometryAndKeepsStrains) {
   EXPECT_LT(primaryError_deg(m), 0.5);
 }
 
+// --strength template: the geometry still follows the reconstruction, the strengths and
+// cross-sections are the template's, and no strength warning is raised for a 3× section.
+TEST(BuildModel, TemplateStrengthsAreKeptOnRequest) {
+  const Model t = templateModel();
+  Model big = t;
+  const double k = 1.1;
+  big.globe.radius_mm *= k;
+  for (auto& mu : big.muscles) {
+    mu.origin_mm *= k, mu.insertion_mm *= k, mu.cross_section_mm2 *= 3.0;
+    for (auto& v : mu.via) v.position_mm *= k;
+  }
+  for (auto& p : big.pulleys) p.position_mm *= k;
+  BuildModelOptions keep = polyline();
+  keep.strength_from_area = false;
+  BuildModelReport rep, rep_area;
+  const Model m = buildModelFromJson(synthesise(big), "big", t, keep, &rep);
+  const Model a = buildModelFromJson(synthesise(big), "big", t, polyline(), &rep_area);
+  expectSameAnatomy(t, m, 0.5, k);
+  for (size_t i = 0; i < m.muscles.size(); ++i) {
+    EXPECT_EQ(m.muscles[i].max_force_mN, t.muscles[i].max_force_mN) << m.muscles[i].name;
+    EXPECT_EQ(m.muscles[i].cross_section_mm2, t.muscles[i].cross_section_mm2) << m.muscles[i].name;
+    EXPECT_TRUE(near(a.muscles[i].max_force_mN, 3.0 * t.muscles[i].max_force_mN, 1e-6, 1e-9)) << a.muscles[i].name;
+  }
+  EXPECT_TRUE(rep.warnings.empty());
+  EXPECT_EQ(rep_area.warnings.size(), t.muscles.size());  // every 3× section is reported
+}
+
 TEST(BuildModel, UnfittedStructureKeepsTheTemplateWithAWarning) {
   const Model t = templateModel();
   Json j = synthesise(t);
