@@ -143,10 +143,50 @@ TEST(PhysiologicalPulleys, PulleyForcesAreTheEnergyGradient) {
   }
 }
 
+TEST(PhysiologicalPulleys, StaticTorqueMapIsTheReequilibratedDerivative) {
+  // staticTorqueAffine takes dτ/da through the implicit function theorem at the pulleys'
+  // balance. Oracle: central differences of the torque with the pulleys re-solved by Newton
+  // (staticPose) for every strand, h = 1e-4; agreement within 1e-5 relative to the column's
+  // size (measured 2.8e-7; the two differ by O(h²) and the 1e-5 / 1e-6 forward steps), and
+  // A·a + b = τ(a). The held-pulley map differs by 25 % of |A|, so the check has teeth.
+  const OrbitMechanics mech(physiological());
+  const auto q = listingQuaternion(15, -10, EyeSide::Right);
+  std::vector<double> a = mech.model().tonicInnervation();
+  for (std::size_t k = 0; k < a.size(); ++k) a[k] += 0.03 * static_cast<double>(k % 3);
+  const EvaluationOptions stat{false, false, false};
+  const OrbitPose p0 = mech.staticPose(q, a);
+  Eigen::MatrixXd A;
+  Eigen::Vector3d b;
+  mech.staticTorqueAffine(p0, A, b, &a);
+  ASSERT_EQ(A.cols(), static_cast<Eigen::Index>(a.size()));
+  const Eigen::Vector3d tau0 = mech.evaluate(p0, OrbitRates{}, a, stat).globe_torque_H_mNmm;
+  EXPECT_LT((A * Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size())) + b - tau0).norm(),
+            1e-9 * (1 + tau0.norm()));
+  const double h = 1e-4;
+  double worst = 0;
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    std::vector<double> ap = a, am = a;
+    ap[j] += h, am[j] -= h;
+    const OrbitPose pp = mech.staticPose(q, ap, &p0), pm = mech.staticPose(q, am, &p0);
+    const Eigen::Vector3d d = (mech.evaluate(pp, OrbitRates{}, ap, stat).globe_torque_H_mNmm -
+                               mech.evaluate(pm, OrbitRates{}, am, stat).globe_torque_H_mNmm) / (2 * h);
+    const double err = (A.col(static_cast<Eigen::Index>(j)) - d).norm() / std::max(1.0, d.norm());
+    worst = std::max(worst, err);
+    EXPECT_LT(err, 1e-5) << "strand " << j;
+  }
+  // the pulleys' motion matters: the held-pulley map differs from the re-equilibrated one
+  Eigen::MatrixXd Ah;
+  Eigen::Vector3d bh;
+  mech.torqueAffine(p0, OrbitRates{}, stat, Ah, bh, &a);
+  EXPECT_GT((Ah - A).norm(), 100 * worst * A.norm());
+  std::cout << "re-equilibrated map vs central differences: worst " << worst << "; held map differs by "
+            << (Ah - A).norm() / A.norm() << " of |A|\n";
+}
+
 TEST(PhysiologicalPulleys, PrimaryPositionIsTheRestingEquilibrium) {
   // Built so: at the tonic innervation every pulley is in force balance at its primary place
   // and the globe rests in primary position (< 0.01°), both as statics and after 50 ms of
-  // Simbody dynamics with the pulleys as 3-translation bodies.
+  // Simbody dynamics with the pulleys quasi-static.
   const Model& m = physiological();
   const OrbitMechanics mech(m);
   const auto a = m.tonicInnervation();
@@ -180,9 +220,10 @@ TEST(PhysiologicalPulleys, FixationGridWithinTwoTenthsAndLayerOffsets) {
       ASSERT_EQ(r.strand_innervation.size(), 10u);
       for (std::size_t m = 0; m < 4; ++m) {  // LR MR SR IR: strands 2m (GL), 2m+1 (OL)
         const double along = Eigen::Vector2d(h, v).dot(on[m]);
-        if (along >= 2.0)
+        if (along >= 2.0) {
           EXPECT_GE(r.strand_innervation[2 * m + 1] - r.strand_innervation[2 * m], opt.layer_offset - 1e-6)
               << names[2 * m] << " at " << h << "," << v;
+        }
       }
     }
 }
@@ -226,7 +267,9 @@ TEST(PhysiologicalPulleys, HorizontalRectusSideSlipInVerticalGaze) {
       d -= d.dot(p.path_dir0) * p.path_dir0;
       EXPECT_LT(std::abs(d.z()), 1.0) << mu << " at " << v;
       EXPECT_LT(d.norm(), 1.5) << mu << " at " << v;
-      if (mu == "MR") EXPECT_GT(d.z() * v, 0) << "MR slips with the gaze";
+      if (mu == "MR") {
+        EXPECT_GT(d.z() * v, 0) << "MR slips with the gaze";
+      }
     }
   }
 }

@@ -500,20 +500,41 @@ void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& 
     return;
   }
   // Physiological pulleys move with the innervation: differentiate the torque with the
-  // pulleys re-equilibrated (forward differences, warm-started node solves).
+  // pulleys re-equilibrated. Implicit function theorem at the balance g(d, a) = 0:
+  //   dτ/da = ∂τ/∂a + ∂τ/∂d · dd/da,   dd/da = −(∂g/∂d)⁻¹ ∂g/∂a,
+  // each partial by one forward difference at the balanced pose (3·pulleys + strands
+  // evaluations, against one warm-started Newton solve per strand for differencing the
+  // re-equilibrated torque directly; they agree to 3e-7 relative, tests/test_pulleys.cpp).
   const EvaluationOptions stat{false, false, false};
   const std::vector<double> a0 = a_ref ? *a_ref : std::vector<double>(static_cast<std::size_t>(strand_count_), 0.0);
   const OrbitPose p0 = staticPose(pose.q_HG, a0, &pose);
-  const Eigen::Vector3d tau0 = evaluate(p0, rates, a0, stat).globe_torque_H_mNmm;
-  A.setZero(3, strand_count_);
+  const OrbitEvaluation ev0 = evaluate(p0, rates, a0, stat);
+  const Eigen::Vector3d tau0 = ev0.globe_torque_H_mNmm;
+  const Eigen::VectorXd g0 = stackPulleyForces(ev0);
+  const Eigen::Index n = g0.size();
+  Eigen::MatrixXd Gd(n, n), Td(3, n);
+  const double hd = 1e-6;  // mm
+  for (Eigen::Index j = 0; j < n; ++j) {
+    OrbitPose p = p0;
+    p.pulley_d_mm[static_cast<std::size_t>(phys_[static_cast<std::size_t>(j / 3)])][static_cast<int>(j % 3)] += hd;
+    const OrbitEvaluation ev = evaluate(p, rates, a0, stat);
+    Gd.col(j) = (stackPulleyForces(ev) - g0) / hd;
+    Td.col(j) = (ev.globe_torque_H_mNmm - tau0) / hd;
+  }
+  Eigen::MatrixXd Ga(n, strand_count_), Ta(3, strand_count_);
   for (int j = 0; j < strand_count_; ++j) {
     std::vector<double> aj = a0;
     const auto k = static_cast<std::size_t>(j);
     const double h = aj[k] + 1e-5 <= 1.0 ? 1e-5 : -1e-5;
     aj[k] += h;
-    const OrbitPose pj = staticPose(pose.q_HG, aj, &p0);
-    A.col(j) = (evaluate(pj, rates, aj, stat).globe_torque_H_mNmm - tau0) / h;
+    const OrbitEvaluation ev = evaluate(p0, rates, aj, stat);
+    Ga.col(j) = (stackPulleyForces(ev) - g0) / h;
+    Ta.col(j) = (ev.globe_torque_H_mNmm - tau0) / h;
   }
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(Gd);
+  if (!lu.isInvertible())
+    throw Error("physiological pulleys: the force balance is singular at this pose (no unique pulley response)");
+  A = Ta - Td * lu.solve(Ga);
   b = tau0 - A * Eigen::Map<const Eigen::VectorXd>(a0.data(), strand_count_);
 }
 
