@@ -253,7 +253,6 @@ GlobeFit trimmedSphere(std::vector<Eigen::Vector3d> pts) {
   return f;
 }
 
-
 GlobeFit refineGlobeRadialOnce(const Volume& v, const GlobeFit& g0) {
   double contrast = 0;
   const auto hits = radialWallPoints(v, g0, contrast);
@@ -313,7 +312,6 @@ GlobeFit refineGlobeRadial(const Volume& v, const std::vector<EdgePoint>& edges,
   if (!(f.radius_mm > 9 && f.radius_mm < 16) || (f.center_mm - g.center_mm).norm() > 2.0) return g;
   return f;
 }
-
 
 GlobeFit findGlobe(const Volume& v, const std::vector<EdgePoint>& edges, EyeSide eye,
                    const std::optional<Eigen::Vector3d>& hint) {
