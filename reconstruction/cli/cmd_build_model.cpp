@@ -24,8 +24,9 @@ int runBuildModel(int argc, char** argv) {
       "Build a simulator model from a reconstruction directory written by `strabo reconstruct` "
       "(DIR/orbit.json): the fitted globe radius; per muscle the origin (posterior end of its centroid "
       "path), insertion (its globe end, projected radially onto the sphere), rectus pulley / SO trochlea "
-      "(the corner of the path by a two-line fit), cross-section (max_area_mm2) and strength (template "
-      "strength x cross-section ratio; --strength template keeps the template's). Everything else (muscle law, restraint, strands, pulley mass and "
+      "(the corner of the path by a two-line fit), cross-section (the larger of area_posterior_globe_mm2 and "
+      "area_7mm_behind_mm2, the template's planes; max_area_mm2 for a muscle crossing neither) and strength "
+      "(template strength x cross-section ratio; --strength template keeps the template's). Everything else (muscle law, restraint, strands, pulley mass and "
       "damping, primary strains) comes from the template; the tonic innervation is recomputed.",
       "strabo build-model");
   std::string dir, out, tmpl = "models/normal_idealized.urdf", level;
@@ -72,7 +73,7 @@ int runBuildModel(int argc, char** argv) {
       if (mu.has_corner)
         line += std::string(mu.name == "SO" ? ", trochlea " : ", pulley ") + fmtVec(mu.corner_mm) +
                 " (fit RMS " + std::to_string(mu.corner_fit_rms_mm) + " mm)";
-      line += ", " + std::to_string(mu.cross_section_mm2) + " mm2, " +
+      line += ", " + std::to_string(mu.cross_section_mm2) + " mm2 (" + mu.cross_section_from + "), " +
               std::to_string(units::milliNewtonToGf(mu.max_force_mN)) + " gf, primary strain " +
               std::to_string(mu.primary_strain) + (mu.fitted ? "" : " [template]");
       logInfo("build-model: " + line);

@@ -73,6 +73,7 @@ struct Reader {
 struct StructureIn {
   bool fitted = true;
   double max_area_mm2 = 0;
+  double plane_area_mm2 = 0;  ///< max(area_posterior_globe_mm2, area_7mm_behind_mm2); 0 if absent
   std::vector<Eigen::Vector3d> path;
 };
 
@@ -214,6 +215,12 @@ Model buildModelFromJson(const Json& j, const std::string& source, const Model& 
     }
     s.max_area_mm2 = r.number(r.at(e, "max_area_mm2", key), key + ".max_area_mm2");
     if (s.max_area_mm2 <= 0) r.fail(key + ".max_area_mm2", "must be > 0");
+    if (e.contains("area_posterior_globe_mm2") && e.contains("area_7mm_behind_mm2")) {
+      const double a0 = r.number(e["area_posterior_globe_mm2"], key + ".area_posterior_globe_mm2");
+      const double a7 = r.number(e["area_7mm_behind_mm2"], key + ".area_7mm_behind_mm2");
+      if (a0 < 0 || a7 < 0) r.fail(key + ".area_posterior_globe_mm2", "plane areas must be >= 0");
+      s.plane_area_mm2 = std::max(a0, a7);
+    }
     const Json& jp = r.at(e, "centroid_path_mm", key);
     if (!jp.is_array() || jp.size() < 5) r.fail(key + ".centroid_path_mm", "expected an array of at least 5 points");
     for (const auto& p : jp) s.path.push_back(r.vec3(p, key + ".centroid_path_mm"));
@@ -264,6 +271,7 @@ Model buildModelFromJson(const Json& j, const std::string& source, const Model& 
       useTemplate("not fitted in the reconstruction (\"fitted\": false)");
       mu.cross_section_mm2 = mu0.cross_section_mm2;
       mu.max_force_mN = mu0.max_force_mN;
+      info.cross_section_from = "template";
     } else {
       std::vector<Eigen::Vector3d> p = s.path;
       // origin: the end farther from the globe surface
@@ -295,12 +303,14 @@ Model buildModelFromJson(const Json& j, const std::string& source, const Model& 
           useTemplate("no corner (pulley/trochlea) found on its centroid path");
         }
       }
-      const double ratio = s.max_area_mm2 / mu0.cross_section_mm2;
+      const double section = s.plane_area_mm2 > 0 ? s.plane_area_mm2 : s.max_area_mm2;
+      const double ratio = section / mu0.cross_section_mm2;
+      info.cross_section_from = options.strength_from_area ? (s.plane_area_mm2 > 0 ? "planes" : "max_area") : "template";
       if (options.strength_from_area) {
-        mu.cross_section_mm2 = s.max_area_mm2;
+        mu.cross_section_mm2 = section;
         mu.max_force_mN = mu0.max_force_mN * ratio;
         if (ratio > 2.0 || ratio < 0.5)  // CHOSEN: outside a factor 2 of normal, say so
-          rep.warnings.push_back(name + ": cross-section " + std::to_string(s.max_area_mm2) + " mm2 is " +
+          rep.warnings.push_back(name + ": cross-section " + std::to_string(section) + " mm2 is " +
                                  std::to_string(ratio) +
                                  " x the template's; its strength is scaled by the same factor (--strength template keeps the "
                                  "template's)");

@@ -24,8 +24,15 @@
 // - pulley axis: d ∝ û(next) − û(origin) at the pulley in primary position (the template's
 //   rule), with "next" the tangent point on the globe computed by the engine for the built
 //   geometry, so the idealized pulley is exactly in equilibrium in primary position.
-// - cross_section_mm2 = max_area_mm2; max_force = template max_force × (max_area /
-//   template cross_section) (strength ∝ cross-section, Orbit's scaling).
+// - cross_section_mm2: the larger of the areas at the posterior-globe plane and 7 mm behind it
+//   (`area_posterior_globe_mm2`, `area_7mm_behind_mm2`) where orbit.json has both and one is
+//   > 0 — the template's cross-sections are the larger of those two published planes
+//   (PubMed 19643971), so like is compared with like; otherwise (the IO, which crosses neither
+//   plane, or an orbit.json without them) `max_area_mm2`, the largest ring of the whole surface,
+//   which includes the tendon's ends (Colin27: the MR's largest ring, 47 mm², lies in front of
+//   the globe centre; the SO's, 54 mm², on the reflected tendon). max_force = template
+//   max_force × (cross_section / template cross_section) (strength ∝ cross-section, Orbit's
+//   scaling), unless strength_from_area is false.
 // - relaxed length and tendon length: both scaled by the ratio of the primary-position path
 //   length to the template's, so the primary strain equals the template muscle's exactly;
 //   max_velocity (in relaxed lengths/s) scaled inversely so it stays the same in mm/s.
@@ -63,9 +70,9 @@ struct BuildModelOptions {
   std::string name = "subject";  ///< the model's name (sanitised to [A-Za-z0-9_])
   bool keep_tonic = false;       ///< keep the template's tonic innervations
   double tonic_level = 0.08;     ///< level for solveTonicInnervation
-  /// Strengths from the reconstructed cross-sections (template strength × max_area_mm2 /
-  /// template cross-section), or the template's strengths and cross-sections kept (for images
-  /// whose resolution inflates thin muscles: Colin27 at 1 mm gives SO and IO ~5× the template).
+  /// Strengths from the reconstructed cross-sections (template strength × cross-section /
+  /// template cross-section, the cross-section as described above), or the template's strengths and cross-sections kept (for images
+  /// whose resolution inflates thin muscles: Colin27 at 1 mm gives the IO 5–6×, the SO 2–3×).
   bool strength_from_area = true;
 };
 
@@ -82,6 +89,7 @@ struct BuiltMuscleInfo {
   double insertion_projection_mm = 0;                       ///< radial shift onto the sphere
   double primary_strain = 0;
   double cross_section_mm2 = 0;
+  std::string cross_section_from;                           ///< "planes", "max_area" or "template"
   double max_force_mN = 0;
 };
 

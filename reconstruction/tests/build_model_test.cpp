@@ -297,6 +297,30 @@ TEST(BuildModel, TemplateStrengthsAreKeptOnRequest) {
   EXPECT_EQ(rep_area.warnings.size(), t.muscles.size());  // every 3× section is reported
 }
 
+// The template's cross-sections are the larger of the two published planes' areas, so a
+// reconstruction that reports them is compared there, not by its largest ring (which may lie
+// on the tendon): the strength follows max(plane areas); without them, max_area_mm2.
+TEST(BuildModel, CrossSectionsComeFromThePublishedPlanesWhenGiven) {
+  const Model t = templateModel();
+  Json j = synthesise(t);
+  for (const auto& mu : t.muscles) {
+    auto& e = j["structures"][mu.name];
+    e["max_area_mm2"] = 5.0 * mu.cross_section_mm2;  // an inflated tendon ring
+    if (mu.name == "IO") continue;                     // crosses neither plane: falls back
+    e["area_posterior_globe_mm2"] = 1.5 * mu.cross_section_mm2;
+    e["area_7mm_behind_mm2"] = 1.2 * mu.cross_section_mm2;
+  }
+  BuildModelReport rep;
+  const Model m = buildModelFromJson(j, "orbit.json", t, polyline(), &rep);
+  for (size_t i = 0; i < m.muscles.size(); ++i) {
+    const bool io = m.muscles[i].name == "IO";
+    const double k = io ? 5.0 : 1.5;
+    EXPECT_TRUE(near(m.muscles[i].cross_section_mm2, k * t.muscles[i].cross_section_mm2, 1e-9, 1e-12)) << m.muscles[i].name;
+    EXPECT_TRUE(near(m.muscles[i].max_force_mN, k * t.muscles[i].max_force_mN, 1e-9, 1e-12)) << m.muscles[i].name;
+    EXPECT_EQ(rep.muscles[i].cross_section_from, io ? "max_area" : "planes") << m.muscles[i].name;
+  }
+}
+
 TEST(BuildModel, UnfittedStructureKeepsTheTemplateWithAWarning) {
   const Model t = templateModel();
   Json j = synthesise(t);
