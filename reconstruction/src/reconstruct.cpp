@@ -11,6 +11,7 @@
 #include "core/json.hpp"
 #include "core/log.hpp"
 #include "core/mesh.hpp"
+#include "contact.hpp"
 #include "section.hpp"
 #include "strands.hpp"
 
@@ -270,6 +271,17 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
     if (progress) progress(done + (it * static_cast<int>(structureNames().size())) / n, total);
   }, wall_model);
   for (size_t i = 0; i < rec.fits.size(); ++i) {
+    if (rec.initial.names[i] != "ON") {
+      // the nerve enters the globe; every muscle lies on it in front of its centre (CHOSEN: behind
+      // it the recti leave the globe at their tangent points, and the phantom's truth, built like
+      // the template, sinks 0.3–0.7 mm into the sphere at the insertions)
+      const GlobeContactResult gc = keepOutsideGlobe(rec.fits[i].surface, rec.globe.center_mm, rec.globe.radius_mm,
+                                                     place.R_world_head.col(1), opt.fit.alpha, opt.fit.beta);
+      if (gc.rounds > 0)
+        logInfo("reconstruct: " + rec.initial.names[i] + " lay up to " + std::to_string(gc.max_penetration_before_mm) +
+                " mm inside the globe; pushed out (" + std::to_string(gc.rounds) + " rounds, " +
+                std::to_string(gc.max_penetration_after_mm) + " mm left)");
+    }
     rec.orbit.surfaces[i] = rec.fits[i].surface;
     logInfo("reconstruct: " + rec.initial.names[i] + ": " + std::to_string(rec.fits[i].points.size()) +
             " edge points, RMS " + std::to_string(rec.fits[i].rms_mm) + " mm");

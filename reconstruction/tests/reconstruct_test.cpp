@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "core/json.hpp"
+#include "contact.hpp"
 #include "core/mesh.hpp"
 #include "phantom.hpp"
 #include "reconstruct.hpp"
@@ -174,3 +175,35 @@ TEST(ReconPhantomValidation, AnImageWithoutAnOrbitFailsCleanly) {
   v.voxel_to_world.topLeftCorner<3, 3>() = Eigen::Vector3d(0.5, 0.5, 2.0).asDiagonal();
   EXPECT_THROW(reconstruct(v, ReconstructOptions{}), strabo::Error);
 }
+
+// Globe contact on a known case: the template MR (rings centred on its path, so near the
+// insertion part of each ring lies inside the 12.43 mm globe). After keepOutsideGlobe no
+// sample in front of the centre is more than 0.05 mm inside, and the belly 8 mm or more behind
+// the centre moves by less than 0.05 mm (the constraint is local).
+TEST(ReconGlobeContact, FrontPartLeavesTheGlobeAndTheBellyStays) {
+  const OrbitAnatomy a = defaultOrbitAnatomy();
+  const double R = a.globe_radius_mm;
+  const strabo::BSplineSurface before = buildStructureSurface(a.structure("MR"), R);
+  strabo::BSplineSurface after = before;
+  const GlobeContactResult res = keepOutsideGlobe(after, Eigen::Vector3d::Zero(), R, Eigen::Vector3d::UnitY());
+  EXPECT_GT(res.max_penetration_before_mm, 0.2);  // the case is real
+  EXPECT_GT(res.rounds, 0);
+  double deepest_front = 0, belly_moved = 0;
+  for (int j = 0; j <= 100; ++j)
+    for (int i = 0; i < 48; ++i) {
+      const double u = i / 48.0, v = j / 100.0;
+      const Eigen::Vector3d p0 = before.evaluate(u, v), p1 = after.evaluate(u, v);
+      if (p1.y() > 0) deepest_front = std::max(deepest_front, R - p1.norm());
+      if (p0.y() < -8) belly_moved = std::max(belly_moved, (p1 - p0).norm());
+    }
+  std::cout << "MR template: " << res.max_penetration_before_mm << " mm inside before, " << deepest_front
+            << " mm after (front), belly moved " << belly_moved << " mm\n";
+  EXPECT_LT(deepest_front, 0.06);
+  EXPECT_LT(belly_moved, 0.05);
+  // a surface clear of the globe is returned unchanged
+  strabo::BSplineSurface far = before;
+  const GlobeContactResult none = keepOutsideGlobe(far, Eigen::Vector3d(0, 0, 100), R, Eigen::Vector3d::UnitY());
+  EXPECT_EQ(none.rounds, 0);
+  EXPECT_EQ(far.controlPoints(), before.controlPoints());
+}
+
