@@ -48,7 +48,7 @@ double area(const Reconstruction& r, const std::string& name, double depth_mm) {
 }  // namespace
 
 // Tolerance: the test allows 2.5× above and 2× below (measured: at most 2.24×, the right LR at
-// the posterior-globe plane, and the SR 2.15× of SR + levator; all others ≤ 1.8×; without the
+// the posterior-globe plane, and the SR 2.17× of SR + levator; all others ≤ 1.8×; without the
 // orbital-wall model up to 3.1×, so the test fails on that fit). The globe: its radius within
 // 11–13 mm (CHOSEN: ±1 mm about the model radii 12.43 mm, Volkmann, and 11.99 mm, Miller &
 // Demer, orbit_data.md §1.2, §1.5; measured 12.48 / 12.29 mm; the slice-wise Canny sphere
