@@ -3,8 +3,9 @@
 // and volume change for each rectus, and the registration must run on reconstruct's outputs.
 // Oracle: the subject did not deform, so the true strain is 0. Tolerance 0.04: over the
 // anatomies perturbedAnatomy(seed 3…7) the largest interior |strain| of the four recti is
-// 0.031 (seed 3, used here: 0.029, MR); before the radial globe fit and the orbit-scale
-// registration it was 0.063 (seed 4, SR; seed 3 happened to give 0.011).
+// 0.033 (seed 7, SR; seed 3, used here: 0.026, MR); before the radial globe fit, the
+// orbit-scale registration and the globe contact it was 0.063 (seed 4, SR; seed 3 happened to
+// give 0.011).
 #include <cstdlib>
 #include <filesystem>
 #include <string>
