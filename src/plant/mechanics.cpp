@@ -25,6 +25,7 @@ OrbitMechanics::OrbitMechanics(Model model) : model_(std::move(model)) {
   // GL–OL couplings: the GL material point `attach` anterior of the pulley in primary position
   // sits at the fraction ξ = (d_op + rest) / l_GL of the GL's contractile length.
   coupling_fraction_.assign(model_.elastics.size(), 0.0);
+  coupling_muscle_.assign(model_.elastics.size(), -1);
   if (!model_.elastics.empty()) {
     const auto st = paths(OrbitPose{});
     for (std::size_t e = 0; e < model_.elastics.size(); ++e) {
@@ -35,6 +36,7 @@ OrbitMechanics::OrbitMechanics(Model model) : model_(std::move(model)) {
           if (model_.muscles[k].name == el.muscle) return static_cast<int>(k);
         return -1;
       }();
+      coupling_muscle_[e] = m;
       const auto& mu = model_.muscles[static_cast<std::size_t>(m)];
       const auto& ps = st[static_cast<std::size_t>(m)];
       coupling_fraction_[e] = (ps.pre_pulley_length_mm + el.attach_mm) /
@@ -235,9 +237,7 @@ OrbitEvaluation OrbitMechanics::evaluate(const OrbitPose& pose, const OrbitRates
   for (std::size_t k = 0; k < model_.elastics.size(); ++k) {
     const auto& el = model_.elastics[k];
     if (el.kind == ElasticSpec::Kind::Coupling) {
-      std::size_t m = 0;
-      while (model_.muscles[m].name != el.muscle) ++m;
-      auto& st = ev.muscles[m];
+      auto& st = ev.muscles[static_cast<std::size_t>(coupling_muscle_[k])];
       const double l = coupling_fraction_[k] * st.muscle_length_mm - st.pre_pulley_length_mm;
       const double stiff = el.scale_mN / el.rest_length_mm;
       const double T = stiff * (l - el.rest_length_mm);
@@ -397,14 +397,18 @@ Eigen::VectorXd OrbitMechanics::stackPulleyForces(const OrbitEvaluation& ev) con
 }
 
 Eigen::MatrixXd OrbitMechanics::pulleyForceJacobian(const OrbitPose& pose, const std::vector<double>& a,
-                                                    const Eigen::VectorXd& g0) const {
+                                                    const Eigen::VectorXd& g0, const Eigen::Vector3d* tau0,
+                                                    Eigen::MatrixXd* dtau) const {
   const auto n = g0.size();
   const double h = 1e-6;  // mm, finite-difference step
   Eigen::MatrixXd J(n, n);
+  if (dtau) dtau->resize(3, n);
   for (Eigen::Index j = 0; j < n; ++j) {
     OrbitPose p = pose;
     p.pulley_d_mm[static_cast<std::size_t>(phys_[static_cast<std::size_t>(j / 3)])][static_cast<int>(j % 3)] += h;
-    J.col(j) = (stackPulleyForces(evaluate(p, OrbitRates{}, a, EvaluationOptions{false, false, false})) - g0) / h;
+    const OrbitEvaluation ev = evaluate(p, OrbitRates{}, a, EvaluationOptions{false, false, false});
+    J.col(j) = (stackPulleyForces(ev) - g0) / h;
+    if (dtau && tau0) dtau->col(j) = (ev.globe_torque_H_mNmm - *tau0) / h;
   }
   return J;
 }
@@ -512,15 +516,8 @@ void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& 
   const Eigen::Vector3d tau0 = ev0.globe_torque_H_mNmm;
   const Eigen::VectorXd g0 = stackPulleyForces(ev0);
   const Eigen::Index n = g0.size();
-  Eigen::MatrixXd Gd(n, n), Td(3, n);
-  const double hd = 1e-6;  // mm
-  for (Eigen::Index j = 0; j < n; ++j) {
-    OrbitPose p = p0;
-    p.pulley_d_mm[static_cast<std::size_t>(phys_[static_cast<std::size_t>(j / 3)])][static_cast<int>(j % 3)] += hd;
-    const OrbitEvaluation ev = evaluate(p, rates, a0, stat);
-    Gd.col(j) = (stackPulleyForces(ev) - g0) / hd;
-    Td.col(j) = (ev.globe_torque_H_mNmm - tau0) / hd;
-  }
+  Eigen::MatrixXd Td;
+  const Eigen::MatrixXd Gd = pulleyForceJacobian(p0, a0, g0, &tau0, &Td);
   Eigen::MatrixXd Ga(n, strand_count_), Ta(3, strand_count_);
   for (int j = 0; j < strand_count_; ++j) {
     std::vector<double> aj = a0;

@@ -138,16 +138,19 @@ class OrbitMechanics {
   double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q) const;
   void equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const;
   /// Forces on the physiological pulleys, stacked (phys_ order), and their finite-difference
-  /// Jacobian in the pulleys' displacements (static evaluation).
+  /// Jacobian in the pulleys' displacements (static evaluation); with `tau0` (the globe torque
+  /// at `pose`) and `dtau`, also the globe torque's Jacobian from the same evaluations.
   Eigen::VectorXd stackPulleyForces(const OrbitEvaluation& ev) const;
   Eigen::MatrixXd pulleyForceJacobian(const OrbitPose& pose, const std::vector<double>& a,
-                                      const Eigen::VectorXd& g0) const;
+                                      const Eigen::VectorXd& g0, const Eigen::Vector3d* tau0 = nullptr,
+                                      Eigen::MatrixXd* dtau = nullptr) const;
 
   Model model_;
   int strand_count_ = 0;
   std::vector<int> strand_muscle_;
   std::vector<int> phys_;                 ///< indices of physiological pulleys
   std::vector<double> coupling_fraction_;  ///< per elastic: GL material fraction ξ (couplings)
+  std::vector<int> coupling_muscle_;       ///< per elastic: the coupled muscle's index (couplings; else -1)
 };
 
 }  // namespace strabo
