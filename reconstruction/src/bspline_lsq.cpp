@@ -9,6 +9,19 @@
 
 namespace strabo::recon {
 
+Eigen::MatrixXd controlMatrix(const BSplineSurface& surface) {
+  const auto& cp = surface.controlPoints();
+  Eigen::MatrixXd P(static_cast<Eigen::Index>(cp.size()), 3);
+  for (size_t k = 0; k < cp.size(); ++k) P.row(static_cast<Eigen::Index>(k)) = cp[k].transpose();
+  return P;
+}
+
+void setControlMatrix(BSplineSurface& surface, const Eigen::MatrixXd& P) {
+  std::vector<Eigen::Vector3d> cp(static_cast<size_t>(P.rows()));
+  for (Eigen::Index k = 0; k < P.rows(); ++k) cp[static_cast<size_t>(k)] = P.row(k).transpose();
+  surface.setControlPoints(std::move(cp));
+}
+
 Eigen::MatrixXd solveThinPlateUpdate(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, const Eigen::MatrixXd& P0,
                                      const Eigen::MatrixXd& K, double alpha, double beta, const Eigen::MatrixXd* P_ref) {
   if (A.cols() != P0.rows() || C.rows() != A.rows() || C.cols() != P0.cols())

@@ -5,6 +5,8 @@
 #pragma once
 #include <Eigen/Core>
 
+#include "core/bspline.hpp"
+
 namespace strabo::recon {
 
 /// The update D (n × 3) of control points P0 (n × 3) minimising
@@ -15,6 +17,10 @@ namespace strabo::recon {
 /// control point). P_ref = nullptr: the thin plate acts on the update D itself (P_ref = P0).
 /// Normal equations (AᵀA + αK + βI) D = Aᵀ(C − A P0) − αK(P0 − P_ref), solved by SVD.
 /// @throws Error if the sizes disagree.
+/// A surface's control points as an n × 3 matrix (row k = control point k), and back.
+Eigen::MatrixXd controlMatrix(const BSplineSurface& surface);
+void setControlMatrix(BSplineSurface& surface, const Eigen::MatrixXd& P);
+
 Eigen::MatrixXd solveThinPlateUpdate(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, const Eigen::MatrixXd& P0,
                                      const Eigen::MatrixXd& K, double alpha, double beta,
                                      const Eigen::MatrixXd* P_ref = nullptr);

@@ -18,8 +18,7 @@ GlobeContactResult keepOutsideGlobe(BSplineSurface& surface, const Eigen::Vector
     for (int i = 0; i < nu; ++i) A.row(i + nu * j) = surface.basisRow(double(i) / nu, double(j) / (nv - 1));
   GlobeContactResult res;
   for (int round = 0; round <= 12; ++round) {
-    Eigen::MatrixXd P0(N, 3);
-    for (int k = 0; k < N; ++k) P0.row(k) = surface.controlPoints()[static_cast<size_t>(k)].transpose();
+    const Eigen::MatrixXd P0 = controlMatrix(surface);
     const Eigen::MatrixXd S = A * P0;
     double deepest = 0;
     for (int r = 0; r < S.rows(); ++r) {
@@ -33,9 +32,7 @@ GlobeContactResult keepOutsideGlobe(BSplineSurface& surface, const Eigen::Vector
     res.max_penetration_after_mm = std::max(0.0, deepest);
     if (deepest <= tol || round == 12) break;
     const Eigen::MatrixXd D = solveThinPlateUpdate(A, C, P0, K, alpha, beta);
-    std::vector<Eigen::Vector3d> P(static_cast<size_t>(N));
-    for (int k = 0; k < N; ++k) P[static_cast<size_t>(k)] = (P0.row(k) + D.row(k)).transpose();
-    surface.setControlPoints(std::move(P));
+    setControlMatrix(surface, P0 + D);
     res.rounds = round + 1;
   }
   return res;

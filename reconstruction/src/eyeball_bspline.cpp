@@ -124,12 +124,7 @@ GlobeBSpline fitGlobeBSpline(const std::vector<Eigen::Vector3d>& points, const E
     }
   const Eigen::MatrixXd K = g.surface.thinPlateMatrix();
   const Eigen::MatrixXd P_ell = solveThinPlateNormalEquations(ne0.AtA, ne0.AtR, Pzero, K, 0.0, 1e-9);
-  auto setControl = [&](const Eigen::MatrixXd& P) {
-    std::vector<Eigen::Vector3d> cp(n);
-    for (int k = 0; k < n; ++k) cp[k] = P.row(k).transpose();
-    g.surface.setControlPoints(std::move(cp));
-  };
-  setControl(P_ell);
+  setControlMatrix(g.surface, P_ell);
 
   // The points the B-spline covers; the caps are left to the Loop surface (step 5).
   std::vector<Eigen::Vector3d> pts;
@@ -167,7 +162,7 @@ GlobeBSpline fitGlobeBSpline(const std::vector<Eigen::Vector3d>& points, const E
     const Eigen::MatrixXd D = solveThinPlateNormalEquations(ne.AtA, ne.AtR, P, K, opt.alpha, opt.beta, &P_ell);
     if (!D.allFinite()) throw Error("fitGlobeBSpline: the least-squares solve diverged");
     P += D;
-    setControl(P);
+    setControlMatrix(g.surface, P);
     g.iterations = it + 1;
   }
   residuals(&g.rms_mm, &g.max_mm);

@@ -393,8 +393,8 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
       // cylinder), or with smooth_from_template on the deformation from the registered
       // template P − P_template; β‖D‖² pins control points no data reaches.
       const int N = f.surf.numControlPoints();
-      Eigen::MatrixXd A(f.accepted.size(), N), C(f.accepted.size(), 3), P0(N, 3);
-      for (int k = 0; k < N; ++k) P0.row(k) = f.surf.controlPoints()[k].transpose();
+      Eigen::MatrixXd A(f.accepted.size(), N), C(f.accepted.size(), 3);
+      const Eigen::MatrixXd P0 = controlMatrix(f.surf);
       for (size_t r = 0; r < f.accepted.size(); ++r) {
         const Eigen::Vector3d& c = ctx.edges[f.accepted[r]].p_world;
         const Eigen::Vector2d uv = f.surf.refineClosestParameters(c, f.accepted_uv[r].x(), f.accepted_uv[r].y());
@@ -403,10 +403,7 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
         C.row(r) = c.transpose();
       }
       Eigen::MatrixXd Pinit;
-      if (prm.smooth_from_template) {
-        Pinit.resize(N, 3);
-        for (int k = 0; k < N; ++k) Pinit.row(k) = initial[i].controlPoints()[k].transpose();
-      }
+      if (prm.smooth_from_template) Pinit = controlMatrix(initial[i]);
       const Eigen::MatrixXd D =
           solveThinPlateUpdate(A, C, P0, f.K, prm.alpha, prm.beta, prm.smooth_from_template ? &Pinit : nullptr);
       // Step 19 (Eq 3.9): P ← P_prev + (P_solved − P_prev)/ω.

@@ -35,18 +35,20 @@ GlobeFit fitSphere(const std::vector<Eigen::Vector3d>& pts) {
   return f;
 }
 
+std::vector<Eigen::Vector3d> fibonacciSphere(int n) {
+  std::vector<Eigen::Vector3d> dirs;
+  dirs.reserve(static_cast<size_t>(std::max(0, n)));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
+    dirs.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+  }
+  return dirs;
+}
+
 namespace {
 
 struct ShellSampler {
-  std::vector<Eigen::Vector3d> dirs;
-  ShellSampler() {
-    // 60 roughly uniform directions (Fibonacci sphere)
-    const int n = 60;
-    for (int i = 0; i < n; ++i) {
-      const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
-      dirs.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
-    }
-  }
+  std::vector<Eigen::Vector3d> dirs = fibonacciSphere(60);  // 60 roughly uniform directions
 };
 
 double meanAt(const Volume& v, const Eigen::Vector3d& c, double r, const std::vector<Eigen::Vector3d>& dirs, int& inside) {
@@ -169,11 +171,7 @@ std::vector<RadialHit> radialWallPoints(const Volume& v, const GlobeFit& g0, dou
   const int n_dirs = 400;
   const double h = 0.25, s_max = g0.radius_mm + 6.0;
   const int ns = static_cast<int>(s_max / h) + 1;
-  std::vector<Eigen::Vector3d> dirs;
-  for (int i = 0; i < n_dirs; ++i) {
-    const double z = 1 - 2 * (i + 0.5) / n_dirs, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
-    dirs.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
-  }
+  const std::vector<Eigen::Vector3d> dirs = fibonacciSphere(n_dirs);
   std::vector<std::vector<double>> prof;
   std::vector<int> ray_dir;
   for (int d = 0; d < n_dirs; ++d) {

@@ -55,6 +55,10 @@ GlobeFit findGlobe(const Volume& v, const std::vector<EdgePoint>& edges, EyeSide
 /// Returns `provisional` unchanged if too few rays qualify or the result moves > 4 mm.
 GlobeFit refineGlobeRadial(const Volume& v, const std::vector<EdgePoint>& edges, const GlobeFit& provisional);
 
+/// n roughly uniform unit directions (a Fibonacci sphere: z = 1 − 2(i + ½)/n, golden-angle
+/// azimuth steps).
+std::vector<Eigen::Vector3d> fibonacciSphere(int n);
+
 /// Refines the coarse centre with a robust (trimmed) least-squares sphere on edge points.
 /// @throws Error if fewer than 30 edge points support a sphere of radius 9–16 mm.
 GlobeFit fitGlobe(const std::vector<EdgePoint>& edges, const Eigen::Vector3d& coarse_center);

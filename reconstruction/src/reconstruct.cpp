@@ -132,9 +132,9 @@ Eigen::Matrix3d estimateOrbitRotation(const Volume& v, const ContrastSamples& cs
 }
 
 // Orbit size and orientation: the orbit scale (scaledOrbit) on a 0.05 grid over 0.9–1.2, then
-// ±0.025, each with its best rotation. CHOSEN range: Colin27's orbits score best at 1.10 and
-// 1.09 (right, left), the phantom (the template's own size) at 1.0; ±10 % about the template
-// covers adult orbital depth (40–45 mm, orbit_data.md §1.1) with margin.
+// ±0.025, each with its best rotation. CHOSEN range 0.9–1.2: Colin27's orbits score best at
+// 1.125 and 1.175 (right, left), the phantom (the template's own size) at 1.025; the range
+// covers adult orbital depth (40–45 mm, orbit_data.md §1.1) about the template with margin.
 struct OrbitRegistration {
   double scale = 1.0;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -206,9 +206,7 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
   // Texture prior from the registered recti; fat intensity from the shell around the globe.
   std::vector<float> shell;
   std::vector<Eigen::Vector3d> shell_points;
-  for (int i = 0; i < 400; ++i) {
-    const double z = 1 - 2 * (i + 0.5) / 400, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
-    const Eigen::Vector3d d(r * std::cos(phi), r * std::sin(phi), z);
+  for (const Eigen::Vector3d& d : fibonacciSphere(400)) {
     if (d.y() > -0.3) continue;  // posterior part: orbital fat behind the globe
     const Eigen::Vector3d p = rec.globe.center_mm + (rec.globe.radius_mm + 3.0) * d;
     const double val = volume.sampleWorld(p, std::nan(""));

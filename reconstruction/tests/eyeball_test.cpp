@@ -25,6 +25,7 @@
 #include "eyeball.hpp"
 #include "eyeball_bspline.hpp"
 #include "eyeball_reconstruct.hpp"
+#include "globe.hpp"
 #include "strabo_test.hpp"
 #include "subdivision.hpp"
 #include "synthetic_globe.hpp"
@@ -184,10 +185,8 @@ struct SurfaceErrors {
 // Samples of the true corneal cap: points of the corneal sphere outside the ellipsoid.
 std::vector<Eigen::Vector3d> corneaCapSamples() {
   std::vector<Eigen::Vector3d> out;
-  const int n = 20000;
-  for (int i = 0; i < n; ++i) {
-    const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
-    const Eigen::Vector3d p = corneaCenter() + kCorneaRadius * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+  for (const Eigen::Vector3d& d : fibonacciSphere(20000)) {
+    const Eigen::Vector3d p = corneaCenter() + kCorneaRadius * d;
     if (!inside(p, false)) out.push_back(p);
   }
   return out;
@@ -240,10 +239,7 @@ TEST(ReconEyeball, BSplineSurfaceFitsAKnownShapeBetweenItsCaps) {
   const BumpyGlobe truth;
   std::vector<Eigen::Vector3d> pts;
   const int n = 3000;
-  for (int i = 0; i < n; ++i) {
-    const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), phi = i * M_PI * (3 - std::sqrt(5.0));
-    pts.push_back(truth.point(Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z)));
-  }
+  for (const Eigen::Vector3d& d : fibonacciSphere(n)) pts.push_back(truth.point(d));
   const Ellipsoid ell = fitEllipsoid(pts);
   const Eigen::Vector3d pole(0.1, 0.2, 1.0);
   const GlobeBSpline g = fitGlobeBSpline(pts, ell, pole);
