@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/units.hpp"
 
 namespace strabo {
 
@@ -67,6 +68,50 @@ namespace {
 // Insertions are attachment points on the globe surface: allowed radial tolerance (mm).
 constexpr double kInsertionRadiusTolerance_mm = 0.05;
 
+// Physical ranges of the model's quantities, checked at reading (and after every Model ->
+// Model transformation). They bound what can be a human (or at least a mammalian) orbit, not
+// what is typical: a value outside is a typing or unit error, never a patient. Each range
+// gives its source or says CHOSEN and why; docs/model-ranges.md lists them as a table.
+struct Range {
+  double lo, hi;
+  bool lo_open;     ///< (lo, hi] rather than [lo, hi]
+  const char* why;  ///< the source or the reason
+};
+// Globe. Adult axial length 20-27 mm, up to ~35 mm in extreme myopia, ~17 mm at birth
+// (Bekerman et al. 2014, J Ophthalmol): radius 8-18 mm; CHOSEN [5, 20] mm for margin.
+constexpr Range kGlobeRadius{5, 20, false, "globe radius 8-18 mm from birth to extreme myopia (Bekerman et al. 2014)"};
+// Globe mass 7-8 g in adults (Wei §5.3.1: 7.5 g); CHOSEN [0.5, 30] g.
+constexpr Range kGlobeMass{0.5e-3, 30e-3, false, "adult globe 7-8 g (Wei §5.3.1); CHOSEN 0.5-30 g"};
+// Orbital restraint: Robinson (1981) 0.5 gf/deg; CHOSEN up to 40x for restrictions.
+constexpr Range kRestraintGfPerDeg{0, 20, false, "Robinson 1981: 0.5 gf/deg; CHOSEN up to 20 gf/deg for restrictions"};
+constexpr Range kRestraintTau{0, 1, false, "the plant's time constants are 0.01-0.3 s (Robinson 1981); CHOSEN <= 1 s"};
+// Muscle law (dimensionless strains e = l/L0 - 1, forces in units of Fmax).
+constexpr Range kPeakStrain{-0.5, 1, false, "CHOSEN: the active peak lies within -50 %..+100 % of the relaxed length"};
+constexpr Range kActiveWidth{0.05, 2, false, "CHOSEN: narrower than 5 % strain or wider than 200 % is no muscle curve"};
+constexpr Range kSlackStrain{-0.5, 1, false, "CHOSEN: slack below half the relaxed length makes passive force at every length"};
+constexpr Range kPassiveSlope{1e-3, 20, false, "CHOSEN: 0.42 Fmax per unit strain in the shipped law; 20x either way is not a muscle"};
+constexpr Range kToeStrain{0, 0.5, true, "CHOSEN: the toe region is a small strain (0.01 shipped)"};
+constexpr Range kLeashStrain{0, 2, true, "CHOSEN: the leash engages within 200 % strain of slack"};
+constexpr Range kLeashExponent{0, 100, true, "CHOSEN: exp(100 x) already overflows force at x > 7"};
+constexpr Range kHillA{0.05, 1, false, "Hill's a/F0 is 0.1-0.5 in skeletal muscle (Hill 1938; Zajac 1989)"};
+constexpr Range kEccentricMax{1, 2.5, false, "eccentric force 1.3-1.8 F0 (Katz 1939; Zajac 1989); CHOSEN [1, 2.5]"};
+// Muscles. The orbit is 40-45 mm deep (Rootman 2003, Diseases of the Orbit): points of the
+// orbit lie within CHOSEN 80 mm of the globe centre.
+constexpr double kOrbitReach_mm = 80;
+constexpr Range kRelaxedLength{5, 80, false, "extraocular muscles are 30-45 mm long (Wei Table 5.1); CHOSEN 5-80 mm"};
+constexpr Range kStrandRelaxedLength{1, 80, false, "a strand is part of a muscle (CHOSEN 1-80 mm)"};
+constexpr Range kCrossSection{0.1, 200, false, "EOM cross-sections 10-35 mm2 (Miller et al. 1989; Wei Table 5.1); CHOSEN 0.1-200"};
+constexpr Range kMaxForceGf{0.1, 2000, false, "EOM strengths 50-300 gf (Wei Table 5.1); CHOSEN 0.1-2000 gf"};
+constexpr Range kMaxVelocity{0.5, 50, false, "unloaded shortening 2-15 L0/s in mammalian muscle (Close 1972); CHOSEN 0.5-50"};
+constexpr Range kPassiveFactor{0, 100, true, "CHOSEN: a 100-fold stiffer muscle is beyond any fibrosis model"};
+// Pulleys and elastic strands.
+constexpr Range kPulleyMass{0, 1e-3, true, "a pulley ring weighs milligrams (1 mg shipped); CHOSEN <= 1 g"};
+constexpr Range kPulleyDamping{0, 10, true, "0.0005-0.02 mN s/mm shipped; CHOSEN <= 10"};
+constexpr Range kElasticRest{1e-3, 100, false, "CHOSEN: 1 um to 100 mm (the orbit is < 50 mm deep)"};
+constexpr Range kElasticScaleGf{0, 1000, false, "CHOSEN: tissue bands carry at most a muscle's strength (< 300 gf) with margin"};
+constexpr Range kElasticExponent{0, 50, false, "CHOSEN: exp(50 (stretch - 1)) overflows force beyond a 15-fold stretch"};
+constexpr Range kCouplingAttach{0, 50, true, "CHOSEN: a GL-OL coupling spans part of the muscle (< 50 mm)"};
+
 std::string where(const Model& m, const std::string& element) {
   return (m.source.empty() ? std::string("model") : "'" + m.source + "'") + ": " + element;
 }
@@ -89,15 +134,38 @@ void requireNonNegative(const Model& m, const std::string& element, const std::s
   }
 }
 
+/// `v` (in the unit of the field name) within the range r.
+void requireRange(const Model& m, const std::string& element, const std::string& field, double v,
+                  const Range& r) {
+  const bool ok = std::isfinite(v) && (r.lo_open ? v > r.lo : v >= r.lo) && v <= r.hi;
+  if (ok) return;
+  std::ostringstream os;
+  os << where(m, element) << ": " << field << " = " << v << " is outside its physical range "
+     << (r.lo_open ? "(" : "[") << r.lo << ", " << r.hi << "] (" << r.why << ")";
+  throw Error(os.str());
+}
+
 void requireFinite(const Model& m, const std::string& element, const std::string& field,
                    const Eigen::Vector3d& v) {
   if (!v.allFinite())
     throw Error(where(m, element) + ": " + field + " has a non-finite coordinate");
 }
 
+void requireInOrbit(const Model& m, const std::string& element, const std::string& field,
+                    const Eigen::Vector3d& p) {
+  requireFinite(m, element, field, p);
+  if (p.norm() > kOrbitReach_mm) {
+    std::ostringstream os;
+    os << where(m, element) << ": " << field << " (" << p.transpose() << ") mm is " << p.norm()
+       << " mm from the globe centre: points of the orbit lie within " << kOrbitReach_mm
+       << " mm (the orbit is 40-45 mm deep, Rootman 2003)";
+    throw Error(os.str());
+  }
+}
+
 void requireOutsideGlobe(const Model& m, const std::string& element, const std::string& field,
                          const Eigen::Vector3d& p) {
-  requireFinite(m, element, field, p);
+  requireInOrbit(m, element, field, p);
   if (p.norm() <= m.globe.radius_mm + 0.01) {
     std::ostringstream os;
     os << where(m, element) << ": " << field << " (" << p.transpose() << ") mm lies inside the globe "
@@ -113,37 +181,56 @@ void validateModel(const Model& m) {
     throw Error(where(m, "<strabo>") + ": unknown format_version " +
                 std::to_string(m.format_version) + " (this strabo reads version " +
                 std::to_string(kModelFormatVersion) + ")");
-  requirePositive(m, "globe", "radius", m.globe.radius_mm);
-  requirePositive(m, "globe", "mass", m.globe.mass_kg);
+  requireRange(m, "globe", "radius_mm", m.globe.radius_mm, kGlobeRadius);
+  requireRange(m, "globe", "mass_kg", m.globe.mass_kg, kGlobeMass);
   requirePositive(m, "globe", "inertia", m.globe.inertia_kgmm2);
+  // A body whose mass lies within the sphere has I <= m r^2 about its centre (a solid
+  // sphere 0.4 m r^2, a shell 0.67 m r^2).
+  if (m.globe.inertia_kgmm2 > m.globe.mass_kg * m.globe.radius_mm * m.globe.radius_mm) {
+    std::ostringstream os;
+    os << where(m, "globe") << ": inertia " << m.globe.inertia_kgmm2 * 1e-6 << " kg m2 exceeds mass x radius^2 = "
+       << m.globe.mass_kg * m.globe.radius_mm * m.globe.radius_mm * 1e-6
+       << " kg m2 (impossible for mass inside the sphere; a solid sphere has 0.4 m r^2)";
+    throw Error(os.str());
+  }
   requireNonNegative(m, "restraint", "stiffness", m.globe.restraint.stiffness_mNmm_per_rad);
   requireNonNegative(m, "restraint", "damping", m.globe.restraint.damping_mNmms_per_rad);
+  {
+    const double k = m.globe.restraint.stiffness_mNmm_per_rad;
+    const double gf_per_deg = units::milliNewtonToGf(k / (m.globe.radius_mm * units::kDegPerRad));
+    requireRange(m, "restraint", "stiffness_gf_per_deg", gf_per_deg, kRestraintGfPerDeg);
+    if (k > 0)
+      requireRange(m, "restraint", "time_constant_s", m.globe.restraint.damping_mNmms_per_rad / k, kRestraintTau);
+  }
 
   const auto& L = m.law;
-  requirePositive(m, "muscle_law", "active_width", L.active_width);
-  requirePositive(m, "muscle_law", "passive_slope", L.passive_slope);
-  requirePositive(m, "muscle_law", "passive_toe_strain", L.passive_toe_strain);
-  requirePositive(m, "muscle_law", "leash_strain", L.leash_strain);
-  requirePositive(m, "muscle_law", "leash_exponent", L.leash_exponent);
-  requirePositive(m, "muscle_law", "hill_a", L.hill_a);
-  if (!std::isfinite(L.active_peak_strain) || !std::isfinite(L.passive_slack_strain))
-    throw Error(where(m, "muscle_law") + ": strains must be finite");
-  if (!(L.eccentric_max >= 1.0) || !std::isfinite(L.eccentric_max))
-    throw Error(where(m, "muscle_law") + ": eccentric_max must be >= 1");
+  requireRange(m, "muscle_law", "active_peak_strain", L.active_peak_strain, kPeakStrain);
+  requireRange(m, "muscle_law", "active_width", L.active_width, kActiveWidth);
+  requireRange(m, "muscle_law", "passive_slack_strain", L.passive_slack_strain, kSlackStrain);
+  requireRange(m, "muscle_law", "passive_slope", L.passive_slope, kPassiveSlope);
+  requireRange(m, "muscle_law", "passive_toe_strain", L.passive_toe_strain, kToeStrain);
+  requireRange(m, "muscle_law", "leash_strain", L.leash_strain, kLeashStrain);
+  requireRange(m, "muscle_law", "leash_exponent", L.leash_exponent, kLeashExponent);
+  requireRange(m, "muscle_law", "hill_a", L.hill_a, kHillA);
+  requireRange(m, "muscle_law", "eccentric_max", L.eccentric_max, kEccentricMax);
 
-  for (const auto& p : m.pulleys) {
+  for (std::size_t i = 0; i < m.pulleys.size(); ++i) {
+    const auto& p = m.pulleys[i];
     const std::string el = "pulley '" + p.name + "'";
+    for (std::size_t j = 0; j < i; ++j)
+      if (m.pulleys[j].name == p.name) throw Error(where(m, el) + ": pulley defined twice");
     requireOutsideGlobe(m, el, "position", p.position_mm);
     requireFinite(m, el, "axis", p.axis);
     if (std::abs(p.axis.norm() - 1.0) > 1e-6)
       throw Error(where(m, el) + ": axis must be a unit vector");
     if (p.kind != PulleyKind::Fixed) {
-      requirePositive(m, el, "mass", p.mass_kg);
-      requirePositive(m, el, "damping", p.damping_mNs_per_mm);
+      requireRange(m, el, "mass_kg", p.mass_kg, kPulleyMass);
+      requireRange(m, el, "damping_mNs_per_mm", p.damping_mNs_per_mm, kPulleyDamping);
     }
   }
 
   std::vector<std::string> seen;
+  std::vector<std::string> pulley_user(m.pulleys.size());  // the muscle routed through each pulley
   for (const auto& mu : m.muscles) {
     const std::string el = "muscle '" + mu.name + "'";
     if (!isMuscleName(mu.name))
@@ -162,28 +249,57 @@ void validateModel(const Model& m) {
     }
     requirePositive(m, el, "relaxed_length_mm", mu.relaxed_length_mm);
     requirePositive(m, el, "tendon_length_mm", mu.tendon_length_mm);
-    requirePositive(m, el, "cross_section_mm2", mu.cross_section_mm2);
-    requirePositive(m, el, "max_force", mu.max_force_mN);
-    requirePositive(m, el, "max_velocity", mu.max_velocity_L0_per_s);
+    requireRange(m, el, "relaxed_length_mm", mu.relaxed_length_mm, kRelaxedLength);
+    requireRange(m, el, "cross_section_mm2", mu.cross_section_mm2, kCrossSection);
+    requireRange(m, el, "max_force_gf", units::milliNewtonToGf(mu.max_force_mN), kMaxForceGf);
+    requireRange(m, el, "max_velocity_per_s", mu.max_velocity_L0_per_s, kMaxVelocity);
     requireNonNegative(m, el, "innervation_gain", mu.innervation_gain);
     if (mu.innervation_gain > 1.0) throw Error(where(m, el) + ": innervation_gain must be in [0, 1]");
-    requirePositive(m, el, "passive_factor", mu.passive_factor);
+    requireRange(m, el, "passive_factor", mu.passive_factor, kPassiveFactor);
     for (double c : mu.segment_area)
       if (!(c > 0 && c <= 1.0) || !std::isfinite(c))
         throw Error(where(m, el) + ": segment_area values must be in (0, 1]");
+    // The path origin -> via points -> insertion as a polyline: the wrapped path is at least
+    // as long, so a tendon shorter than this leaves the contractile part a positive length.
+    double chord_mm = 0;
+    Eigen::Vector3d prev = mu.origin_mm;
     for (const auto& v : mu.via) {
+      Eigen::Vector3d here;
       if (v.is_pulley) {
-        if (m.pulleyIndex(v.name) < 0)
-          throw Error(where(m, el) + ": via pulley '" + v.name + "' is not defined");
+        const int k = m.pulleyIndex(v.name);
+        if (k < 0) throw Error(where(m, el) + ": via pulley '" + v.name + "' is not defined");
+        auto& user = pulley_user[static_cast<std::size_t>(k)];
+        if (!user.empty() && user != mu.name)
+          throw Error(where(m, el) + ": is routed via pulley '" + v.name + "', which already carries muscle '" +
+                      user + "' (a pulley carries one muscle)");
+        user = mu.name;
+        here = m.pulleys[static_cast<std::size_t>(k)].position_mm;
       } else {
         requireOutsideGlobe(m, el, "via point '" + v.name + "'", v.position_mm);
+        here = v.position_mm;
       }
+      chord_mm += (here - prev).norm();
+      prev = here;
+    }
+    chord_mm += (mu.insertion_mm - prev).norm();
+    if (!(mu.tendon_length_mm < chord_mm)) {
+      std::ostringstream os;
+      os << where(m, el) << ": tendon_length_mm = " << mu.tendon_length_mm
+         << " is not shorter than the path from origin to insertion (at least " << chord_mm
+         << " mm): the muscle would have no length";
+      throw Error(os.str());
     }
     if (mu.strands.empty()) throw Error(where(m, el) + ": has no <strand>");
     double frac = 0;
-    for (const auto& s : mu.strands) {
+    for (std::size_t si = 0; si < mu.strands.size(); ++si) {
+      const auto& s = mu.strands[si];
       const std::string sel = el + " strand '" + s.name + "'";
+      for (std::size_t sj = 0; sj < si; ++sj)
+        if (mu.strands[sj].name == s.name)
+          throw Error(where(m, sel) + ": strand name used twice in the muscle" +
+                      (s.name.empty() ? " (a muscle with several strands names each)" : ""));
       requireNonNegative(m, sel, "relaxed_length_mm", s.relaxed_length_mm);
+      if (s.relaxed_length_mm > 0) requireRange(m, sel, "relaxed_length_mm", s.relaxed_length_mm, kStrandRelaxedLength);
       if (s.inserts_on_pulley) {
         if (mu.via.empty() || !mu.via.front().is_pulley ||
             m.pulley(mu.via.front().name).kind != PulleyKind::Physiological)
@@ -206,24 +322,47 @@ void validateModel(const Model& m) {
   for (const auto& name : muscleNames())
     if (std::find(seen.begin(), seen.end(), name) == seen.end())
       throw Error(where(m, "<strabo>") + ": required muscle '" + name + "' is missing");
-  for (const auto& e : m.elastics) {
+  for (std::size_t i = 0; i < m.elastics.size(); ++i) {
+    const auto& e = m.elastics[i];
     const std::string el = "elastic '" + e.name + "'";
+    for (std::size_t j = 0; j < i; ++j)
+      if (m.elastics[j].name == e.name) throw Error(where(m, el) + ": elastic name used twice");
     requirePositive(m, el, "rest_length_mm", e.rest_length_mm);
+    requireRange(m, el, "rest_length_mm", e.rest_length_mm, kElasticRest);
     requireNonNegative(m, el, "scale", e.scale_mN);
+    requireRange(m, el, "scale_gf", units::milliNewtonToGf(e.scale_mN), kElasticScaleGf);
     requireNonNegative(m, el, "exponent", e.exponent);
+    requireRange(m, el, "exponent", e.exponent, kElasticExponent);
     for (const ElasticEnd* end : {&e.a, &e.b}) {
       if (e.kind == ElasticSpec::Kind::Coupling && end == &e.b) break;
-      requireFinite(m, el, "end position", end->position_mm);
+      const std::string which = end == &e.a ? "end a" : "end b";
+      requireFinite(m, el, which + " position", end->position_mm);
       if (end->kind == ElasticEnd::Kind::Pulley &&
           (m.pulleyIndex(end->pulley) < 0 || m.pulley(end->pulley).kind != PulleyKind::Physiological))
         throw Error(where(m, el) + ": end pulley '" + end->pulley + "' is not a physiological pulley");
+      if (end->kind == ElasticEnd::Kind::Orbit) requireOutsideGlobe(m, el, which + " (orbit)", end->position_mm);
+      if (end->kind == ElasticEnd::Kind::Globe) {
+        // A point of the sclera: CHOSEN within 5 mm of the surface (tissue thickness and the
+        // fitted ends of derived models), never deep inside the globe.
+        const double r = end->position_mm.norm();
+        if (!(r >= 0.9 * m.globe.radius_mm && r <= m.globe.radius_mm + 5.0)) {
+          std::ostringstream os;
+          os << where(m, el) << ": " << which << " (globe) is " << r << " mm from the globe centre; a globe "
+             << "attachment lies on the globe (radius " << m.globe.radius_mm << " mm, CHOSEN tolerance -10 % / +5 mm)";
+          throw Error(os.str());
+        }
+      }
     }
     if (e.kind == ElasticSpec::Kind::Coupling) {
       if (!isMuscleName(e.muscle)) throw Error(where(m, el) + ": unknown muscle '" + e.muscle + "'");
       const auto& mu = m.muscle(e.muscle);
       requirePositive(m, el, "attach_mm", e.attach_mm);
+      requireRange(m, el, "attach_mm", e.attach_mm, kCouplingAttach);
       if (e.a.kind != ElasticEnd::Kind::Pulley || mu.via.empty() || mu.via.front().name != e.a.pulley)
         throw Error(where(m, el) + ": a GL-OL coupling joins a muscle's first pulley to its GL");
+    } else if (e.a.kind == ElasticEnd::Kind::Pulley && e.b.kind == ElasticEnd::Kind::Pulley &&
+               e.a.pulley == e.b.pulley) {
+      throw Error(where(m, el) + ": both ends are pulley '" + e.a.pulley + "'");
     }
   }
 }

@@ -4,8 +4,10 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <iomanip>
 #include <set>
 #include <sstream>
@@ -108,11 +110,208 @@ class Reader {
 
 Eigen::Vector3d toMm(const urdf::Vector3& v) { return 1000.0 * Eigen::Vector3d(v.x, v.y, v.z); }
 
+// Bounded work: both XML parsers (TinyXML here, urdfdom's) recurse once per nesting level, so
+// a deeply nested document overflows the stack before either reports anything. The text is
+// scanned first (no recursion) and refused beyond these caps. CHOSEN: a model file nests 5
+// levels and holds a few hundred elements; the caps leave two orders of magnitude of room.
+constexpr int kMaxXmlDepth = 64;
+constexpr long kMaxXmlElements = 100000;
+constexpr std::size_t kMaxXmlBytes = 64u << 20;  // 64 MiB
+
+void checkXmlBounds(const std::string& xml, const std::string& source) {
+  if (xml.size() > kMaxXmlBytes)
+    throw Error("'" + source + "' is " + std::to_string(xml.size() >> 20) +
+                " MiB: a model file is at most " + std::to_string(kMaxXmlBytes >> 20) + " MiB");
+  const std::size_t n = xml.size();
+  int depth = 0;
+  long elements = 0;
+  std::size_t i = 0;
+  auto at = [&](std::size_t k, const char* lit) { return xml.compare(k, std::strlen(lit), lit) == 0; };
+  while ((i = xml.find('<', i)) != std::string::npos) {
+    std::size_t close;
+    if (at(i, "<!--")) {
+      close = xml.find("-->", i + 4);
+      i = close == std::string::npos ? n : close + 3;
+    } else if (at(i, "<![CDATA[")) {
+      close = xml.find("]]>", i + 9);
+      i = close == std::string::npos ? n : close + 3;
+    } else if (at(i, "<?")) {
+      close = xml.find("?>", i + 2);
+      i = close == std::string::npos ? n : close + 2;
+    } else if (at(i, "<!")) {  // DOCTYPE and the like: TinyXML reads them up to the first '>'
+      close = xml.find('>', i + 2);
+      i = close == std::string::npos ? n : close + 1;
+    } else if (at(i, "</")) {
+      if (depth > 0) --depth;
+      close = xml.find('>', i + 2);
+      i = close == std::string::npos ? n : close + 1;
+    } else {
+      // A start tag: up to its '>' outside quoted attribute values.
+      std::size_t k = i + 1;
+      char quote = 0;
+      for (; k < n; ++k) {
+        const char c = xml[k];
+        if (quote) {
+          if (c == quote) quote = 0;
+        } else if (c == '"' || c == '\'') {
+          quote = c;
+        } else if (c == '>') {
+          break;
+        }
+      }
+      if (++elements > kMaxXmlElements)
+        throw Error("'" + source + "' has more than " + std::to_string(kMaxXmlElements) +
+                    " XML elements: a model file holds a few hundred (refused, to bound the work)");
+      if (k >= n || xml[k - 1] != '/') {
+        if (++depth > kMaxXmlDepth) {
+          const long line = 1 + static_cast<long>(std::count(xml.begin(), xml.begin() + static_cast<long>(i), '\n'));
+          throw Error("'" + source + "' line " + std::to_string(line) + ": XML elements nested more than " +
+                      std::to_string(kMaxXmlDepth) + " deep: a model file nests a few levels (refused, "
+                      "to bound the work)");
+        }
+      }
+      i = k;
+    }
+  }
+}
+
+/// Parses a finite number occupying the whole of `text` (leading/trailing spaces allowed).
+bool parseFinite(const char* text, double& out) {
+  if (!text) return false;
+  char* end = nullptr;
+  out = std::strtod(text, &end);
+  if (end == text) return false;
+  while (*end == ' ' || *end == '\t' || *end == '\n' || *end == '\r') ++end;
+  return *end == '\0' && std::isfinite(out);
+}
+
+/// The URDF part checked element by element before urdfdom sees it: urdfdom reports any
+/// problem as one failed parse (its own messages go to console_bridge), so the file, the
+/// element and the rule are named here. Checks what urdfdom needs and strabo reads: unique
+/// link and joint names, known joint types, parent and child links that exist, one parent per
+/// link, one root, finite numbers in <origin>, <axis>, <limit>, <dynamics>, <mass>, <inertia>
+/// and the geometries, and a <limit> with effort and velocity on revolute/prismatic joints.
+void checkUrdfPart(const TiXmlElement* robot, const std::string& source) {
+  auto fail = [&](const TiXmlElement* el, const std::string& msg) {
+    std::string l = el->Value();
+    if (const char* nm = el->Attribute("name")) l += " name=\"" + std::string(nm) + "\"";
+    throw Error("'" + source + "' line " + std::to_string(el->Row()) + ": <" + l + ">: " + msg);
+  };
+  auto numbers = [&](const TiXmlElement* el, const char* attr, int count, bool required) {
+    const char* v = el->Attribute(attr);
+    if (!v) {
+      if (required) fail(el, std::string("missing required attribute '") + attr + "'");
+      return;
+    }
+    std::istringstream is(v);
+    std::string tok;
+    int k = 0;
+    bool ok = true;
+    double d;
+    while (ok && is >> tok) {
+      ok = parseFinite(tok.c_str(), d);
+      ++k;
+    }
+    if (!ok || k != count)
+      fail(el, std::string("attribute '") + attr + "' = '" + v + "' must be " +
+                   (count == 1 ? std::string("a finite number") : std::to_string(count) + " finite numbers"));
+  };
+  auto origin = [&](const TiXmlElement* parent) {
+    if (const TiXmlElement* o = parent->FirstChildElement("origin")) {
+      numbers(o, "xyz", 3, false);
+      numbers(o, "rpy", 3, false);
+    }
+  };
+  if (!robot->Attribute("name")) fail(robot, "missing required attribute 'name'");
+  std::set<std::string> links;
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+    const char* name = l->Attribute("name");
+    if (!name || !*name) fail(l, "missing required attribute 'name'");
+    if (!links.insert(name).second) fail(l, "link defined twice");
+    if (const TiXmlElement* in = l->FirstChildElement("inertial")) {
+      origin(in);
+      const TiXmlElement* mass = in->FirstChildElement("mass");
+      if (!mass) fail(in, "missing required <mass>");
+      numbers(mass, "value", 1, true);
+      const TiXmlElement* I = in->FirstChildElement("inertia");
+      if (!I) fail(in, "missing required <inertia>");
+      for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) numbers(I, a, 1, true);
+    }
+    for (const char* part : {"visual", "collision"})
+      for (const TiXmlElement* v = l->FirstChildElement(part); v; v = v->NextSiblingElement(part)) {
+        origin(v);
+        const TiXmlElement* g = v->FirstChildElement("geometry");
+        if (!g) fail(v, "missing required <geometry>");
+        const TiXmlElement* shape = g->FirstChildElement();
+        if (!shape) fail(g, "needs a <sphere>, <box>, <cylinder> or <mesh>");
+        const std::string kind = shape->Value();
+        if (kind == "sphere") numbers(shape, "radius", 1, true);
+        else if (kind == "box") numbers(shape, "size", 3, true);
+        else if (kind == "cylinder") numbers(shape, "radius", 1, true), numbers(shape, "length", 1, true);
+        else if (kind == "mesh") numbers(shape, "scale", 3, false);
+        else fail(shape, "unknown geometry (expected sphere, box, cylinder or mesh)");
+      }
+  }
+  if (links.empty()) fail(robot, "has no <link>");
+  std::set<std::string> joints, children;
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const char* name = j->Attribute("name");
+    if (!name || !*name) fail(j, "missing required attribute 'name'");
+    if (!joints.insert(name).second) fail(j, "joint defined twice");
+    const char* type = j->Attribute("type");
+    if (!type) fail(j, "missing required attribute 'type'");
+    const std::string t = type;
+    if (t != "revolute" && t != "continuous" && t != "prismatic" && t != "fixed" && t != "floating" &&
+        t != "planar")
+      fail(j, "type '" + t + "' is not a URDF joint type (revolute, continuous, prismatic, fixed, "
+              "floating, planar)");
+    std::string ends[2];
+    int k = 0;
+    for (const char* which : {"parent", "child"}) {
+      const TiXmlElement* e = j->FirstChildElement(which);
+      if (!e) fail(j, std::string("missing required <") + which + ">");
+      const char* link = e->Attribute("link");
+      if (!link) fail(e, "missing required attribute 'link'");
+      if (!links.count(link)) fail(j, std::string(which) + " link '" + link + "' is not a <link> of the robot");
+      ends[k++] = link;
+    }
+    if (ends[0] == ends[1]) fail(j, "parent and child are the same link '" + ends[0] + "'");
+    if (!children.insert(ends[1]).second) fail(j, "link '" + ends[1] + "' already has a parent joint");
+    origin(j);
+    if (const TiXmlElement* ax = j->FirstChildElement("axis")) numbers(ax, "xyz", 3, false);
+    const TiXmlElement* lim = j->FirstChildElement("limit");
+    if (lim) {
+      for (const char* a : {"lower", "upper"}) numbers(lim, a, 1, false);
+      for (const char* a : {"effort", "velocity"}) numbers(lim, a, 1, t == "revolute" || t == "prismatic");
+    } else if (t == "revolute" || t == "prismatic") {
+      fail(j, "a " + t + " joint needs a <limit> (with effort and velocity)");
+    }
+    if (const TiXmlElement* d = j->FirstChildElement("dynamics"))
+      for (const char* a : {"damping", "friction"}) numbers(d, a, 1, false);
+  }
+  if (children.size() + 1 != links.size())
+    fail(robot, std::to_string(links.size() - children.size()) +
+                    " links have no parent joint: a URDF tree has exactly one root link");
+}
+
 }  // namespace
 
 Model readModelFromString(const std::string& xml, const std::string& source,
                           const ReadOptions& opt) {
   Reader r(source, opt);
+  checkXmlBounds(xml, source);
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error())
+    throw Error("'" + source + "' is not a valid URDF document: XML error at line " +
+                std::to_string(doc.ErrorRow()) + ", column " + std::to_string(doc.ErrorCol()) + ": " +
+                doc.ErrorDesc());
+  const TiXmlElement* robot = doc.RootElement();
+  if (!robot || std::string(robot->Value()) != "robot")
+    throw Error("'" + source + "' is not a valid URDF document: the root element must be <robot>" +
+                (robot ? std::string(", got <") + robot->Value() + ">" : std::string()));
+  checkUrdfPart(robot, source);
+
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
   const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(xml);
   if (!urdf_model)
@@ -120,11 +319,7 @@ Model readModelFromString(const std::string& xml, const std::string& source,
                 "XML, that every joint names an existing parent and child link, and that there "
                 "is exactly one root link)");
 
-  TiXmlDocument doc;
-  doc.Parse(xml.c_str());
-  if (doc.Error()) throw Error("'" + source + "': XML error: " + doc.ErrorDesc());
-  const TiXmlElement* robot = doc.RootElement();
-  const TiXmlElement* ext = robot ? robot->FirstChildElement("strabo") : nullptr;
+  const TiXmlElement* ext = robot->FirstChildElement("strabo");
   if (!ext)
     throw Error("'" + source + "': no <strabo> extension element under <robot>: this URDF "
                 "carries no oculomotor model");
@@ -134,11 +329,19 @@ Model readModelFromString(const std::string& xml, const std::string& source,
   Model m;
   m.source = source;
   m.name = urdf_model->getName();
-  m.format_version = static_cast<int>(r.num(ext, "format_version"));
-  if (m.format_version != kModelFormatVersion)
-    r.fail("strabo", "unknown format_version " + r.str(ext, "format_version") +
-                         " (this strabo reads version " + std::to_string(kModelFormatVersion) +
-                         ")");
+  {
+    // The version is an integer written plainly: "1.5", "1e0", "01" or " 1" are not version 1.
+    const std::string v = r.str(ext, "format_version");
+    const bool plain = !v.empty() && v.size() < 6 && v[0] >= '1' && v[0] <= '9' &&
+                       std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; });
+    if (!plain)
+      r.fail("strabo", "format_version '" + v + "' is not a version number (an integer written "
+                       "plainly; this strabo reads \"" + std::to_string(kModelFormatVersion) + "\")");
+    if (std::stoi(v) != kModelFormatVersion)
+      r.fail("strabo", "unknown format_version " + v + " (this strabo reads version " +
+                           std::to_string(kModelFormatVersion) + ")");
+    m.format_version = kModelFormatVersion;
+  }
   try {
     m.eye = parseEyeSide(r.str(ext, "eye"));
   } catch (const Error& e) {
@@ -146,6 +349,7 @@ Model readModelFromString(const std::string& xml, const std::string& source,
   }
 
   bool have_globe = false, have_law = false;
+  std::set<std::string> pulley_joints;
   for (const TiXmlElement* el = ext->FirstChildElement(); el; el = el->NextSiblingElement()) {
     const std::string tag = el->Value();
     if (tag == "globe") {
@@ -204,6 +408,8 @@ Model readModelFromString(const std::string& xml, const std::string& source,
       const std::string jname = r.str(el, "joint");
       const auto joint = urdf_model->getJoint(jname);
       if (!joint) r.fail(Reader::label(el), "joint '" + jname + "' is not a URDF joint");
+      if (!pulley_joints.insert(jname).second)
+        r.fail(Reader::label(el), "joint '" + jname + "' already carries another pulley (one joint per pulley)");
       if (joint->parent_link_name != urdf_model->getRoot()->name)
         r.fail(Reader::label(el), "joint '" + jname + "' must hang from the root (head) link");
       const auto& X = joint->parent_to_joint_origin_transform;
