@@ -14,8 +14,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/io.hpp"
@@ -67,6 +71,15 @@ bool readSlice(const std::string& file, Slice& s, std::string& series, std::stri
   gdcm::ImageReader reader;
   reader.SetFileName(file.c_str());
   if (!reader.Read()) {
+    // A file with the DICOM preamble that GDCM cannot read is a damaged slice of the series,
+    // not a stranger in the directory: skipping it would leave a gap or a shorter volume.
+    char head[132] = {};
+    if (std::FILE* f = std::fopen(file.c_str(), "rb")) {
+      const std::size_t got = std::fread(head, 1, sizeof head, f);
+      std::fclose(f);
+      if (got == sizeof head && std::memcmp(head + 128, "DICM", 4) == 0)
+        throw Error("DICOM file '" + file + "' could not be read (truncated or corrupt)");
+    }
     why = "not a DICOM image";
     return false;
   }
@@ -92,13 +105,55 @@ bool readSlice(const std::string& file, Slice& s, std::string& series, std::stri
   s.col_lps = Eigen::Vector3d(dc[3], dc[4], dc[5]);
   s.dx = im.GetSpacing(0);
   s.dy = im.GetSpacing(1);
-  std::vector<char> buf(im.GetBufferLength());
-  if (!im.GetBuffer(buf.data())) {
-    why = "pixel data could not be decoded";
-    return false;
+  // Geometry a slice cannot be used without: a named error, not a skipped file (the series
+  // would otherwise be read without it, or reported as holding no images at all).
+  std::ostringstream bad;
+  // PixelSpacing as written (GDCM substitutes a default for values it cannot parse).
+  const std::string spacing = getString(ds, 0x0028, 0x0030);
+  if (!spacing.empty()) {
+    const auto sep = spacing.find('\\');
+    const std::string a = spacing.substr(0, sep), b = sep == std::string::npos ? "" : spacing.substr(sep + 1);
+    char* e1 = nullptr;
+    char* e2 = nullptr;
+    const double row = std::strtod(a.c_str(), &e1), col = std::strtod(b.c_str(), &e2);
+    auto blank = [](const char* e) {
+      while (*e == ' ') ++e;
+      return *e == '\0';
+    };
+    if (sep == std::string::npos || e1 == a.c_str() || e2 == b.c_str() || !blank(e1) || !blank(e2) ||
+        !(std::isfinite(row) && std::isfinite(col) && row > 0 && col > 0))
+      throw Error("DICOM slice '" + file + "': PixelSpacing is '" + spacing +
+                  "': must be two positive finite numbers (mm)");
   }
+  if (!(std::isfinite(s.dx) && std::isfinite(s.dy) && s.dx > 0 && s.dy > 0))
+    bad << "PixelSpacing is " << s.dx << "\\" << s.dy << " mm: must be two positive finite numbers";
+  else if (!s.position_lps.allFinite())
+    bad << "ImagePositionPatient is not three finite numbers";
+  else if (!s.row_lps.allFinite() || !s.col_lps.allFinite() || std::abs(s.row_lps.norm() - 1) > 1e-3 ||
+           std::abs(s.col_lps.norm() - 1) > 1e-3 || std::abs(s.row_lps.dot(s.col_lps)) > 1e-3)
+    bad << "ImageOrientationPatient is not two orthogonal unit vectors";
+  else if (s.nx == 0 || s.ny == 0 || static_cast<double>(s.nx) * s.ny > 1e8)
+    bad << "image size " << s.nx << "x" << s.ny << " is not a slice strabo reads";
+  if (!bad.str().empty()) throw Error("DICOM slice '" + file + "': " + bad.str());
   const size_t n = static_cast<size_t>(s.nx) * s.ny;
+  // The pixel data element must hold the whole slice (GDCM pads a short one).
+  const unsigned bytes_per_pixel = im.GetPixelFormat().GetPixelSize();
+  if (const gdcm::DataElement& pd = ds.GetDataElement(gdcm::Tag(0x7fe0, 0x0010)); !pd.IsEmpty()) {
+    if (const gdcm::ByteValue* bv = pd.GetByteValue(); bv && bv->GetLength() < n * bytes_per_pixel)
+      throw Error("DICOM slice '" + file + "' is truncated: its pixel data holds " +
+                  std::to_string(bv->GetLength()) + " bytes, " + std::to_string(s.nx) + "x" + std::to_string(s.ny) +
+                  " pixels of " + std::to_string(bytes_per_pixel) + " bytes need " +
+                  std::to_string(n * bytes_per_pixel));
+  } else {
+    throw Error("DICOM slice '" + file + "' has no pixel data");
+  }
+  std::vector<char> buf(im.GetBufferLength());
+  if (buf.size() < n * bytes_per_pixel)
+    throw Error("DICOM slice '" + file + "': pixel data shorter than the image size");
+  if (!im.GetBuffer(buf.data())) throw Error("DICOM slice '" + file + "': pixel data could not be decoded");
   const double a = im.GetSlope(), b = im.GetIntercept();
+  if (!std::isfinite(a) || !std::isfinite(b))
+    throw Error("DICOM slice '" + file + "': RescaleSlope/RescaleIntercept are not finite");
   switch (im.GetPixelFormat().GetScalarType()) {
     case gdcm::PixelFormat::UINT8: convert<uint8_t>(buf, n, a, b, s.pixels); break;
     case gdcm::PixelFormat::INT8: convert<int8_t>(buf, n, a, b, s.pixels); break;
@@ -109,10 +164,6 @@ bool readSlice(const std::string& file, Slice& s, std::string& series, std::stri
     case gdcm::PixelFormat::FLOAT32: convert<float>(buf, n, a, b, s.pixels); break;
     case gdcm::PixelFormat::FLOAT64: convert<double>(buf, n, a, b, s.pixels); break;
     default: why = "unsupported pixel format"; return false;
-  }
-  if (buf.size() < n * im.GetPixelFormat().GetPixelSize()) {
-    why = "pixel data shorter than the image size";
-    return false;
   }
   return true;
 }
