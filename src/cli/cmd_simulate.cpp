@@ -26,21 +26,7 @@ PiecewiseLinearInnervation readInnervationCsv(const Model& model, const std::str
   }();
   const auto strands = model.strandNames();
   const auto tonic = model.tonicInnervation();
-  std::vector<int> colOf(strands.size(), -1);
-  for (std::size_t c = 0; c < t.columns.size(); ++c) {
-    if (c == tcol) continue;
-    const std::string& name = t.columns[c];
-    if (name.rfind("a_", 0) != 0)
-      throw Error("'" + path + "': column '" + name + "' is neither t_s nor a_<strand|muscle>");
-    const std::string key = name.substr(2);
-    bool matched = false;
-    for (std::size_t i = 0; i < strands.size(); ++i)
-      if (strands[i] == key || strands[i].rfind(key + "_", 0) == 0) {
-        colOf[i] = static_cast<int>(c);
-        matched = true;
-      }
-    if (!matched) throw Error("'" + path + "': column '" + name + "' names no strand or muscle of the model");
-  }
+  const std::vector<int> colOf = strandColumns(t, strands, "a_", {"t_s"}, path);
   std::vector<double> times;
   std::vector<std::vector<double>> values;
   for (const auto& row : t.rows) {

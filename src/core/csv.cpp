@@ -48,8 +48,10 @@ void writeCsvAtomic(const std::string& path, const CsvTable& table, int precisio
   writeFileAtomic(path, os.str());
 }
 
-CsvTable readCsv(const std::string& path) {
-  std::stringstream in(readFile(path));
+CsvTable readCsv(const std::string& path) { return readCsvFromString(readFile(path), path); }
+
+CsvTable readCsvFromString(const std::string& text, const std::string& path) {
+  std::stringstream in(text);
   CsvTable t;
   std::string line;
   int lineno = 0;
@@ -58,6 +60,16 @@ CsvTable readCsv(const std::string& path) {
     if (trim(line).empty() || trim(line)[0] == '#') continue;
     auto cells = splitComma(line);
     if (t.columns.empty()) {
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        if (cells[i].empty())
+          throw Error("'" + path + "' line " + std::to_string(lineno) + ": header column " +
+                      std::to_string(i + 1) + " has no name");
+        for (std::size_t j = 0; j < i; ++j)
+          if (cells[j] == cells[i])
+            throw Error("'" + path + "' line " + std::to_string(lineno) + ": column '" + cells[i] +
+                        "' appears twice (columns " + std::to_string(j + 1) + " and " +
+                        std::to_string(i + 1) + ")");
+      }
       t.columns = cells;
       continue;
     }
@@ -78,6 +90,33 @@ CsvTable readCsv(const std::string& path) {
   }
   if (t.columns.empty()) throw Error("'" + path + "' is empty: expected a header row");
   return t;
+}
+
+std::vector<int> strandColumns(const CsvTable& t, const std::vector<std::string>& strands,
+                               const std::string& prefix, const std::vector<std::string>& ignore,
+                               const std::string& path) {
+  std::vector<int> col_of(strands.size(), -1);
+  for (std::size_t c = 0; c < t.columns.size(); ++c) {
+    const std::string& name = t.columns[c];
+    bool skip = false;
+    for (const auto& i : ignore) skip = skip || i == name;
+    if (skip) continue;
+    if (name.compare(0, prefix.size(), prefix) != 0)
+      throw Error("'" + path + "': column '" + name + "' is neither " +
+                  (ignore.empty() ? std::string() : ignore.front() + " nor ") + prefix + "<strand|muscle>");
+    const std::string key = name.substr(prefix.size());
+    bool matched = false;
+    for (std::size_t i = 0; i < strands.size(); ++i) {
+      if (!(strands[i] == key || strands[i].rfind(key + "_", 0) == 0)) continue;
+      matched = true;
+      if (col_of[i] >= 0)
+        throw Error("'" + path + "': columns '" + t.columns[static_cast<std::size_t>(col_of[i])] + "' and '" +
+                    name + "' both give strand " + strands[i] + " (use one of them)");
+      col_of[i] = static_cast<int>(c);
+    }
+    if (!matched) throw Error("'" + path + "': column '" + name + "' names no strand or muscle of the model");
+  }
+  return col_of;
 }
 
 }  // namespace strabo

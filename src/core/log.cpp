@@ -4,6 +4,9 @@
 
 #include <atomic>
 #include <cstdio>
+#include <mutex>
+#include <string>
+#include <unordered_map>
 
 #include "core/error.hpp"
 
@@ -12,10 +15,41 @@ namespace strabo {
 namespace {
 std::atomic<int> g_level{static_cast<int>(LogLevel::Warning)};
 std::atomic<int> g_warnings{0};
+std::atomic<WarningObserver> g_observer{nullptr};
 void emit(const char* tag, const std::string& msg) {
   std::fprintf(stderr, "strabo: %s%s\n", tag, msg.c_str());
 }
+
+// Repeated warnings are summarised: each distinct message is printed kRepeatShown times, and
+// at most kWarningLines warning lines are printed in all; the rest are counted and reported
+// once (flushWarningSummary, also at exit). CHOSEN: enough to see a pattern, never a flood.
+constexpr int kRepeatShown = 3;
+constexpr int kWarningLines = 100;
+constexpr std::size_t kDistinctTracked = 10000;
+struct WarningBook {
+  std::mutex mutex;
+  std::unordered_map<std::string, long> seen;
+  long printed = 0;
+  long suppressed = 0;
+  ~WarningBook() { summarise(); }
+  void summarise() {
+    if (suppressed == 0) return;
+    std::fprintf(stderr, "strabo: warning: %ld further warning%s not shown (repeats of those above, or beyond the "
+                 "first %d)\n", suppressed, suppressed == 1 ? " was" : "s were", kWarningLines);
+    suppressed = 0;
+  }
+};
+WarningBook& book() {
+  static WarningBook b;
+  return b;
+}
 }  // namespace
+
+void flushWarningSummary() {
+  WarningBook& b = book();
+  std::lock_guard<std::mutex> lock(b.mutex);
+  b.summarise();
+}
 
 void setLogLevel(LogLevel level) { g_level = static_cast<int>(level); }
 LogLevel logLevel() { return static_cast<LogLevel>(g_level.load()); }
@@ -29,9 +63,27 @@ LogLevel parseLogLevel(const std::string& name) {
 }
 
 void logError(const std::string& msg) { emit("error: ", msg); }
+void setWarningObserver(WarningObserver observer) { g_observer = observer; }
+
 void logWarning(const std::string& msg) {
   ++g_warnings;
-  if (g_level >= static_cast<int>(LogLevel::Warning)) emit("warning: ", msg);
+  if (const WarningObserver obs = g_observer.load()) obs(msg);
+  if (g_level < static_cast<int>(LogLevel::Warning)) return;
+  WarningBook& b = book();
+  std::lock_guard<std::mutex> lock(b.mutex);
+  long times = 1;
+  if (auto it = b.seen.find(msg); it != b.seen.end()) times = ++it->second;
+  else if (b.seen.size() < kDistinctTracked) b.seen.emplace(msg, 1);
+  if (times > kRepeatShown || b.printed >= kWarningLines) {
+    ++b.suppressed;
+    return;
+  }
+  ++b.printed;
+  if (times == kRepeatShown) emit("warning: ", msg + " (shown " + std::to_string(kRepeatShown) +
+                                  " times; further repeats are counted, not printed)");
+  else if (b.printed == kWarningLines) emit("warning: ", msg + " (" + std::to_string(kWarningLines) +
+                                            " warnings printed; further ones are counted, not printed)");
+  else emit("warning: ", msg);
 }
 void logInfo(const std::string& msg) {
   if (g_level >= static_cast<int>(LogLevel::Info)) emit("", msg);
@@ -40,7 +92,14 @@ void logDebug(const std::string& msg) {
   if (g_level >= static_cast<int>(LogLevel::Debug)) emit("debug: ", msg);
 }
 int warningCount() { return g_warnings; }
-void resetWarningCount() { g_warnings = 0; }
+void resetWarningCount() {
+  g_warnings = 0;
+  WarningBook& b = book();
+  std::lock_guard<std::mutex> lock(b.mutex);
+  b.seen.clear();
+  b.printed = 0;
+  b.suppressed = 0;
+}
 
 Progress::Progress(std::string label, long total)
     : label_(std::move(label)),

@@ -389,12 +389,16 @@ std::string fmt(double v) {
 }  // namespace
 
 TriangleMesh readMesh(const std::string& path) {
-  const std::string data = readFile(path);
-  const std::string ext = fileExtension(path);
-  if (ext == "obj") return readObj(path, data);
-  if (ext == "ply") return readPly(path, data);
-  if (ext == "stl") return readStl(path, data);
-  fail(path, 0, "unsupported mesh extension '." + ext + "' (expected .obj, .ply or .stl)");
+  return readMeshFromString(readFile(path), fileExtension(path), path);
+}
+
+TriangleMesh readMeshFromString(const std::string& data, const std::string& format,
+                                const std::string& source) {
+  const std::string ext = lower(format);
+  if (ext == "obj") return readObj(source, data);
+  if (ext == "ply") return readPly(source, data);
+  if (ext == "stl") return readStl(source, data);
+  fail(source, 0, "unsupported mesh extension '." + ext + "' (expected .obj, .ply or .stl)");
 }
 
 void writeObj(const std::string& path, const TriangleMesh& mesh) {
