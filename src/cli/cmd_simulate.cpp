@@ -5,6 +5,7 @@
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
 #include "core/csv.hpp"
+#include "core/input_text.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "plant/equilibrium.hpp"

@@ -1,4 +1,5 @@
 #include "core/csv.hpp"
+#include "core/input_text.hpp"
 
 #include <cmath>
 #include <cstdlib>

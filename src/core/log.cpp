@@ -1,4 +1,5 @@
 #include "core/log.hpp"
+#include "core/input_text.hpp"
 
 #include <unistd.h>
 

@@ -17,18 +17,9 @@ void logWarning(const std::string& msg);
 void logInfo(const std::string& msg);
 void logDebug(const std::string& msg);
 
-/// Counts warnings emitted since the last reset (strict modes and tests use this). Every
-/// warning is counted; repeats are summarised on stderr: a message is printed at most three
-/// times and at most 100 warning lines in all, the rest reported as one count by
-/// flushWarningSummary() (and at exit).
+/// Counts warnings emitted since the last reset (strict modes and tests use this).
 int warningCount();
 void resetWarningCount();
-void flushWarningSummary();
-
-/// Called with every warning message (after counting, before printing); nullptr removes it.
-/// Tests install one to fail on unexpected warnings.
-using WarningObserver = void (*)(const std::string& msg);
-void setWarningObserver(WarningObserver observer);
 
 /// Progress bar on stderr: "label [#####     ] 52%". Silent when stderr is not a tty or the
 /// log level is below Info. finish() (or the destructor) ends the line.

@@ -1,4 +1,5 @@
 #include "core/mesh.hpp"
+#include "core/input_text.hpp"
 
 #include <Eigen/Geometry>
 

@@ -24,10 +24,6 @@ struct TriangleMesh {
 /// unsupported extension, an out-of-range index, or an empty mesh.
 TriangleMesh readMesh(const std::string& path);
 
-/// Same, from the file's bytes; `format` is "obj", "ply" or "stl"; `source` names it in messages.
-TriangleMesh readMeshFromString(const std::string& data, const std::string& format,
-                                const std::string& source);
-
 /// Writes Wavefront OBJ (v/f lines, 1-based indices) atomically. Labels are not stored.
 /// @throws Error on failure.
 void writeObj(const std::string& path, const TriangleMesh& mesh);
