@@ -37,10 +37,11 @@ if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_library(strabo_test_support INTERFACE)
   target_include_directories(strabo_test_support INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/tests/support")
-  target_link_libraries(strabo_test_support INTERFACE GTest::gtest)
+  target_link_libraries(strabo_test_support INTERFACE GTest::gtest PkgConfig::TINYXML)  # TinyXML: tests/support/model_xml.hpp
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+include(StraboChecks)  # STRABO_SANITIZE, STRABO_FUZZ, STRABO_WERROR
 
 # Libraries by layer: core -> model -> plant -> control -> (clinic) ; cli on top.
 add_subdirectory(src)
@@ -53,6 +54,9 @@ endif()
 
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(STRABO_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(BUILD_EXAMPLES)
   add_subdirectory(examples)

@@ -14,3 +14,11 @@ target_link_libraries(test_cablepath PRIVATE ${Simbody_LIBRARIES})
 target_include_directories(test_cablepath SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 strabo_add_test(NAME test_pulleys SOURCES test_pulleys.cpp LIBS strabo_control strabo_clinic)
 strabo_add_test(NAME test_segments SOURCES test_segments.cpp LIBS strabo_control strabo_results)
+# Input reliability (truncated images, ambiguous CSV, the CLI's reproducers); GDCM to damage
+# test DICOM slices.
+if(TARGET strabo_volume)
+  strabo_add_test(NAME test_inputs SOURCES test_inputs.cpp LIBS strabo_volume strabo_core TIMEOUT 120)
+  target_include_directories(test_inputs PRIVATE ${GDCM_INCLUDE_DIR})
+  target_link_libraries(test_inputs PRIVATE ${GDCM_gdcmMSFF_LIBRARY} ${GDCM_gdcmDSED_LIBRARY} ${GDCM_gdcmCommon_LIBRARY})
+  add_dependencies(test_inputs strabo)
+endif()

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/json.hpp"
+#include "model_xml.hpp"
 #include "strabo_test.hpp"
 
 namespace fs = std::filesystem;
@@ -32,36 +33,44 @@ const std::string kModel = sourcePath("models/normal_idealized.urdf");
 }  // namespace
 
 TEST(Cli, MalformedModelsFailWithTheirMessageAndWriteNothing) {
+  using strabo::test::ModelXml;
+  std::string truncated = ModelXml().str();
+  truncated.resize(truncated.rfind("</robot>"));
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"bad_unknown_muscle.urdf", "unknown muscle name 'XO'"},
-      {"bad_missing_field.urdf", "missing required attribute 'relaxed_length_mm'"},
-      {"bad_negative_length.urdf", "must be a positive finite number, got -1"},
-      {"bad_zero_length.urdf", "must be a positive finite number, got 0"},
-      {"bad_insertion_off_globe.urdf", "insertion is not on the globe"},
-      {"bad_nan.urdf", "is not a finite number"},
-      {"bad_format_version.urdf", "unknown format_version 99"},
-      {"bad_missing_muscle.urdf", "required muscle 'IO' is missing"},
-      {"bad_xml.urdf", "is not a valid URDF document"},
+      {ModelXml().set("muscle", "IO", "name", "XO").str(), "unknown muscle name 'XO'"},
+      {ModelXml().erase("muscle", "LR", "relaxed_length_mm").str(), "missing required attribute 'relaxed_length_mm'"},
+      {ModelXml().set("muscle", "LR", "tendon_length_mm", "-1").str(), "must be a positive finite number, got -1"},
+      {ModelXml().set("muscle", "MR", "relaxed_length_mm", "0").str(), "must be a positive finite number, got 0"},
+      {ModelXml().set("muscle", "LR", "insertion_mm", "12 8 0").str(), "insertion is not on the globe"},
+      {ModelXml().set("muscle", "SO", "max_force_gf", "nan").str(), "is not a finite number"},
+      {ModelXml().set("strabo", "", "format_version", "99").str(), "unknown format_version 99"},
+      {ModelXml().eraseElement("muscle", "IO").str(), "required muscle 'IO' is missing"},
+      {truncated, "is not a valid URDF document"},
   };
-  for (const auto& [file, msg] : cases) {
+  const fs::path model = tmp("bad.urdf");
+  for (const auto& [xml, msg] : cases) {
+    std::ofstream(model) << xml;
     const fs::path out = tmp("eq.json");
     fs::remove(out);
-    const CliRun r = run("equilibrium " + sourcePath("tests/data/" + file) + " --out " + out.string());
-    EXPECT_EQ(r.code, 1) << file;
-    EXPECT_NE(r.err.find(msg), std::string::npos) << file << ": " << r.err;
-    EXPECT_FALSE(fs::exists(out)) << file;
+    const CliRun r = run("equilibrium " + model.string() + " --out " + out.string());
+    EXPECT_EQ(r.code, 1) << msg;
+    EXPECT_NE(r.err.find(msg), std::string::npos) << msg << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << msg;
   }
+  fs::remove(model);
 }
 
 TEST(Cli, StrictTurnsUnknownElementsIntoErrors) {
   const fs::path out = tmp("info.json");
   fs::remove(out);
-  CliRun r = run("info " + sourcePath("tests/data/warn_unknown_element.urdf") + " --out " + out.string());
+  const fs::path model = tmp("notes.urdf");
+  std::ofstream(model) << strabo::test::ModelXml().add("strabo", "", "<surgeon_notes text=\"x\"/>").str();
+  CliRun r = run("info " + model.string() + " --out " + out.string());
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(out));
   fs::remove(out);
-  r = run("info " + sourcePath("tests/data/warn_unknown_element.urdf") + " --strict --out " + out.string());
+  r = run("info " + model.string() + " --strict --out " + out.string());
   EXPECT_EQ(r.code, 1);
   EXPECT_FALSE(fs::exists(out));
 }

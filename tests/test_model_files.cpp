@@ -1,16 +1,23 @@
 // Model files: reading, validation messages, round trip, mirror, shipped-model checks.
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
 #include <string>
+#include <tuple>
 
 #include "core/error.hpp"
+#include "core/input_text.hpp"
 #include "core/io.hpp"
 #include "core/log.hpp"
 #include "model/urdf.hpp"
 #include "plant/mechanics.hpp"
+#include "fail_on_warning.hpp"
+#include "model_xml.hpp"
 #include "strabo_test.hpp"
 
 using namespace strabo;
+using strabo::test::ExpectWarnings;
+using strabo::test::ModelXml;
 using strabo::test::near;
 using strabo::test::sourcePath;
 
@@ -27,6 +34,20 @@ std::string errorOf(const std::string& file, bool strict = false) {
   }
   return "";
 }
+
+/// The message readModelFromString gives for `xml` ("" if it reads).
+std::string errorOfXml(const std::string& xml, const std::string& source = "inline.urdf", bool strict = false) {
+  try {
+    ReadOptions o;
+    o.strict = strict;
+    readModelFromString(xml, source, o);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kPhysiological = "models/normal_physiological.urdf";
 }  // namespace
 
 TEST(ModelFiles, DefaultModelReadsWithoutWarnings) {
@@ -86,33 +107,152 @@ TEST(ModelFiles, PulleyAxesAreTheMuscleTangentInPrimaryPosition) {
 }
 
 TEST(ModelFiles, MalformedModelsGiveTheirDocumentedErrors) {
+  // One rule per case, each the shipped model with one change (inline XML, no file copies).
+  std::string truncated = ModelXml().str();
+  truncated.resize(truncated.rfind("</robot>"));
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"bad_unknown_muscle.urdf", "unknown muscle name 'XO'"},
-      {"bad_missing_field.urdf", "missing required attribute 'relaxed_length_mm'"},
-      {"bad_negative_length.urdf", "tendon_length_mm must be a positive finite number, got -1"},
-      {"bad_zero_length.urdf", "relaxed_length_mm must be a positive finite number, got 0"},
-      {"bad_insertion_off_globe.urdf", "insertion is not on the globe"},
-      {"bad_nan.urdf", "attribute 'max_force_gf' = 'nan' is not a finite number"},
-      {"bad_format_version.urdf", "unknown format_version 99"},
-      {"bad_missing_muscle.urdf", "required muscle 'IO' is missing"},
-      {"bad_xml.urdf", "is not a valid URDF document"},
+      {ModelXml().set("muscle", "IO", "name", "XO").str(), "unknown muscle name 'XO'"},
+      {ModelXml().erase("muscle", "LR", "relaxed_length_mm").str(), "missing required attribute 'relaxed_length_mm'"},
+      {ModelXml().set("muscle", "LR", "tendon_length_mm", "-1").str(), "tendon_length_mm must be a positive finite number, got -1"},
+      {ModelXml().set("muscle", "MR", "relaxed_length_mm", "0").str(), "relaxed_length_mm must be a positive finite number, got 0"},
+      {ModelXml().set("muscle", "LR", "insertion_mm", "12 8 0").str(), "insertion is not on the globe"},
+      {ModelXml().set("muscle", "SO", "max_force_gf", "nan").str(), "attribute 'max_force_gf' = 'nan' is not a finite number"},
+      {ModelXml().set("strabo", "", "format_version", "99").str(), "unknown format_version 99"},
+      {ModelXml().eraseElement("muscle", "IO").str(), "required muscle 'IO' is missing"},
+      {truncated, "is not a valid URDF document"},
   };
-  for (const auto& [file, msg] : cases) {
-    const std::string err = errorOf("tests/data/" + file);
-    EXPECT_NE(err.find(msg), std::string::npos) << file << ": got '" << err << "'";
-    EXPECT_NE(err.find(file), std::string::npos) << "message should name the file: " << err;
+  for (const auto& [xml, msg] : cases) {
+    const std::string err = errorOfXml(xml, "case.urdf");
+    EXPECT_NE(err.find(msg), std::string::npos) << msg << ": got '" << err << "'";
+    EXPECT_NE(err.find("case.urdf"), std::string::npos) << "message should name the file: " << err;
   }
   const std::string err = errorOf("tests/data/no_such_file.urdf");
   EXPECT_NE(err.find("cannot read"), std::string::npos) << err;
 }
 
 TEST(ModelFiles, UnknownExtensionElementsWarnOrFailWhenStrict) {
-  resetWarningCount();
-  EXPECT_NO_THROW(readModel(sourcePath("tests/data/warn_unknown_element.urdf")));
-  EXPECT_EQ(warningCount(), 1);
-  const std::string err = errorOf("tests/data/warn_unknown_element.urdf", true);
+  const std::string xml = ModelXml().add("strabo", "", "<surgeon_notes text=\"x\"/>").str();
+  {
+    ExpectWarnings expect;
+    resetWarningCount();
+    EXPECT_NO_THROW(readModelFromString(xml, "notes.urdf"));
+    EXPECT_EQ(warningCount(), 1);
+    EXPECT_EQ(expect.seen(), 1);
+  }
+  const std::string err = errorOfXml(xml, "notes.urdf", true);
   EXPECT_NE(err.find("unknown element <surgeon_notes>"), std::string::npos) << err;
   EXPECT_NE(err.find("--strict"), std::string::npos) << err;
+}
+
+// Finite but non-physical values: each read before as a model that gave wrong numbers (a
+// negative muscle length, 8.9 million gf, NaN residuals, a hang in simulate).
+TEST(ModelFiles, NonPhysicalValuesAreRefusedWithTheirRange) {
+  const std::vector<std::tuple<std::string, std::string, std::string, std::string, std::string>> cases = {
+      {"muscle", "LR", "tendon_length_mm", "100", "is not shorter than the path from origin to insertion"},
+      {"muscle_law", "", "passive_slack_strain", "-1", "passive_slack_strain = -1 is outside its physical range"},
+      {"muscle", "LR", "origin_mm", "1e308 0 0", "points of the orbit lie within 80 mm"},
+      {"muscle", "MR", "relaxed_length_mm", "1e300", "relaxed_length_mm = 1e+300 is outside its physical range"},
+      {"muscle", "MR", "relaxed_length_mm", "1e-300", "relaxed_length_mm = 1e-300 is outside its physical range"},
+      {"muscle", "SR", "max_velocity_per_s", "1e-300", "max_velocity_per_s = 1e-300 is outside its physical range"},
+      {"muscle", "IR", "max_force_gf", "1e9", "max_force_gf = 1e+09 is outside its physical range"},
+      {"muscle_law", "", "hill_a", "1e-9", "hill_a = 1e-09 is outside"},
+      {"restraint", "", "stiffness_gf_per_deg", "1e6", "stiffness_gf_per_deg = 1e+06 is outside"},
+      {"sphere", "", "radius", "1", "radius_mm = 1000 is outside its physical range"},
+  };
+  for (const auto& [tag, name, attr, value, msg] : cases) {
+    const std::string err = errorOfXml(ModelXml().set(tag, name, attr, value).str());
+    EXPECT_NE(err.find(msg), std::string::npos) << attr << "=" << value << ": got '" << err << "'";
+  }
+  // Shipped models all lie inside every range.
+  for (const char* f : {"models/normal_idealized.urdf", "models/normal_idealized_segmented.urdf",
+                        "models/normal_physiological.urdf", "models/lr_sag_physiological.urdf"})
+    EXPECT_EQ(errorOf(f), "") << f;
+}
+
+TEST(ModelFiles, CorruptTopologyIsRefused) {
+  struct Case {
+    std::string xml, msg;
+  };
+  const std::vector<Case> cases = {
+      {ModelXml().set("pulley", "pulley_MR", "joint", "pulley_LR").str(), "joint 'pulley_LR' already carries another pulley"},
+      {ModelXml().setNth("muscle", "MR", "via", 0, "pulley", "pulley_LR").str(), "which already carries muscle 'LR'"},
+      {ModelXml().setNth("muscle", "LR", "strand", 1, "name", "GL").str(), "strand name used twice"},
+      {ModelXml(kPhysiological).set("elastic", "band_SR_LR", "name", "band_LR_IO").str(), "elastic name used twice"},
+      {ModelXml(kPhysiological).set("elastic", "suspension_LR_sup", "a_position_mm", "0 0 0").str(), "lies inside the globe"},
+      {ModelXml(kPhysiological).set("elastic", "band_LR_IO", "b_position_mm", "173 0 0").str(), "a globe attachment lies on the globe"},
+      {ModelXml(kPhysiological).set("elastic", "suspension_LR_sup", "a_position_mm", "173 0 0").str(), "points of the orbit lie within"},
+  };
+  for (const auto& c : cases) {
+    const std::string err = errorOfXml(c.xml);
+    EXPECT_NE(err.find(c.msg), std::string::npos) << c.msg << ": got '" << err << "'";
+  }
+}
+
+TEST(ModelFiles, FormatVersionMustBeWrittenPlainly) {
+  for (const char* v : {"1.5", "1.999", "1e0", "01", " 1", "1 ", "+1", "0x1", ""}) {
+    const std::string err = errorOfXml(ModelXml().set("strabo", "", "format_version", v).str());
+    EXPECT_NE(err.find("is not a version number"), std::string::npos) << "'" << v << "': " << err;
+  }
+  EXPECT_EQ(errorOfXml(ModelXml().set("strabo", "", "format_version", "1").str()), "");
+}
+
+TEST(ModelFiles, UrdfLevelErrorsNameTheElement) {
+  struct Case {
+    std::string xml, msg;
+  };
+  const std::vector<Case> cases = {
+      // The globe's <mass> was reported as "needs a <visual> <sphere>".
+      {ModelXml().set("mass", "", "value", "nan").str(), "<mass>: attribute 'value' = 'nan' must be a finite number"},
+      {ModelXml().set("joint", "pulley_LR", "type", "sliding").str(), "<joint name=\"pulley_LR\">: type 'sliding' is not a URDF joint type"},
+      {ModelXml().set("parent", "", "link", "nolink").str(), "parent link 'nolink' is not a <link> of the robot"},
+      {ModelXml().set("child", "", "link", "head").str(), "parent and child are the same link 'head'"},
+      {ModelXml().eraseElement("limit", "").str(), "a prismatic joint needs a <limit>"},
+      {ModelXml().set("origin", "", "xyz", "0 0").str(), "<origin>: attribute 'xyz' = '0 0' must be 3 finite numbers"},
+      {ModelXml().set("link", "globe_fick_h", "name", "globe_fick_v").str(), "link defined twice"},
+      {ModelXml().set("sphere", "", "radius", "abc").str(), "<sphere>: attribute 'radius' = 'abc' must be a finite number"},
+  };
+  for (const auto& c : cases) {
+    const std::string err = errorOfXml(c.xml);
+    EXPECT_NE(err.find(c.msg), std::string::npos) << c.msg << ": got '" << err << "'";
+    EXPECT_EQ(err.find("is not a valid URDF document (urdfdom"), std::string::npos) << err;
+  }
+}
+
+TEST(ModelFiles, DeepNestingAndElementFloodsAreRefusedQuickly) {
+  const std::string base = ModelXml().str();
+  const std::size_t at = base.find("</strabo>");
+  for (const std::size_t where : {at, base.find("</link>")}) {
+    std::string deep;
+    for (int i = 0; i < 50000; ++i) deep += "<x>";
+    for (int i = 0; i < 50000; ++i) deep += "</x>";
+    std::string xml = base;
+    xml.insert(where, deep);
+    const std::string err = errorOfXml(xml);
+    EXPECT_NE(err.find("XML elements nested more than 64 deep"), std::string::npos) << err.substr(0, 300);
+  }
+  std::string flood;
+  for (int i = 0; i < 200000; ++i) flood += "<x/>";
+  std::string xml = base;
+  xml.insert(at, flood);
+  const std::string err = errorOfXml(xml);
+  EXPECT_NE(err.find("has more than 100000 XML elements"), std::string::npos) << err.substr(0, 300);
+}
+
+TEST(ModelFiles, RepeatedWarningsAreSummarised) {
+  std::string many;
+  for (int i = 0; i < 5000; ++i) many += "<unknown_thing/>";
+  std::string xml = ModelXml().str();
+  xml.insert(xml.find("</strabo>"), many);
+  ExpectWarnings expect;
+  resetWarningCount();
+  ::testing::internal::CaptureStderr();
+  EXPECT_NO_THROW(readModelFromString(xml, "many.urdf"));
+  flushWarningSummary();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(warningCount(), 5000);  // every warning counted
+  const auto lines = std::count(err.begin(), err.end(), '\n');
+  EXPECT_LE(lines, 4) << err;  // three copies and one summary, not 5000 lines
+  EXPECT_NE(err.find("4997 further warnings were not shown"), std::string::npos) << err;
 }
 
 TEST(ModelFiles, LeftEyeIsTheMirrorImage) {
