@@ -22,3 +22,5 @@ if(TARGET strabo_volume)
   target_link_libraries(test_inputs PRIVATE ${GDCM_gdcmMSFF_LIBRARY} ${GDCM_gdcmDSED_LIBRARY} ${GDCM_gdcmCommon_LIBRARY})
   add_dependencies(test_inputs strabo)
 endif()
+# Crashing inputs the fuzzers found (tests/data/fuzz/), replayed.
+strabo_add_test(NAME test_fuzz_regressions SOURCES test_fuzz_regressions.cpp LIBS strabo_core)

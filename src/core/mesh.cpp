@@ -18,6 +18,8 @@
 namespace strabo {
 namespace {
 
+std::string fmt(double v);
+
 std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -258,7 +260,9 @@ TriangleMesh readPly(const std::string& path, const std::string& data) {
           } else {
             cnt = readBinaryScalar(data, pos, p.count_type, big, path);
           }
-          if (cnt < 0 || cnt != std::floor(cnt)) fail(path, ascii ? ascii_line : 0, "bad list count");
+          // A face of more than 2^20 vertices is no mesh strabo reads (and the count must fit a long).
+          if (!(cnt >= 0 && cnt <= 1048576.0) || cnt != std::floor(cnt))
+            fail(path, ascii ? ascii_line : 0, "bad list count");
           for (long j = 0; j < static_cast<long>(cnt); ++j) {
             double v = 0;
             if (ascii) {
@@ -266,7 +270,11 @@ TriangleMesh readPly(const std::string& path, const std::string& data) {
             } else {
               v = readBinaryScalar(data, pos, p.type, big, path);
             }
-            if (int(k) == ifaces) poly.push_back(static_cast<int>(v));
+            if (int(k) == ifaces) {
+              if (!(v >= 0 && v < 2147483647.0) || v != std::floor(v))
+                fail(path, ascii ? ascii_line : 0, "face index " + fmt(v) + " is not a vertex index");
+              poly.push_back(static_cast<int>(v));
+            }
           }
         }
       }
@@ -274,7 +282,12 @@ TriangleMesh readPly(const std::string& path, const std::string& data) {
         Eigen::Vector3d v(scalars[ix], scalars[iy], scalars[iz]);
         if (!finite3(v)) fail(path, ascii ? ascii_line : 0, "non-finite vertex coordinate");
         m.vertices.push_back(v);
-        if (ilabel >= 0) m.vertex_labels.push_back(static_cast<int>(scalars[ilabel]));
+        if (ilabel >= 0) {
+          const double l = scalars[ilabel];
+          if (!(std::abs(l) < 2147483647.0) || l != std::floor(l))
+            fail(path, ascii ? ascii_line : 0, "vertex label " + fmt(l) + " is not an integer");
+          m.vertex_labels.push_back(static_cast<int>(l));
+        }
       } else if (is_face) {
         addPolygon(m, poly, path, ascii ? ascii_line : 0);
       }
