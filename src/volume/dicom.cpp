@@ -1,6 +1,9 @@
 // DICOM series reading/writing through GDCM. DICOM patient coordinates are LPS+; Volume uses
 // NIfTI's RAS+, so x and y change sign.
 #include <gdcmDataSet.h>
+#include <gdcmExplicitDataElement.h>
+#include <gdcmFileMetaInformation.h>
+#include <gdcmImplicitDataElement.h>
 #include <gdcmFile.h>
 #include <gdcmImage.h>
 #include <gdcmImageHelper.h>
@@ -82,6 +85,23 @@ bool readSlice(const std::string& file, Slice& s, std::string& series, std::stri
     }
     why = "not a DICOM image";
     return false;
+  }
+  {
+    // GDCM reads a file cut short with the missing pixel data as zeros ("Incomplete Pixel
+    // Data"): its elements' encoded length must fit in the file.
+    const gdcm::FileMetaInformation& meta = reader.GetFile().GetHeader();
+    const gdcm::DataSet& all = reader.GetFile().GetDataSet();
+    const std::uint64_t need =
+        static_cast<std::uint64_t>(meta.GetFullLength()) +
+        static_cast<std::uint64_t>(meta.GetDataSetTransferSyntax().IsImplicit()
+                                       ? all.GetLength<gdcm::ImplicitDataElement>()
+                                       : all.GetLength<gdcm::ExplicitDataElement>());
+    std::error_code ec;
+    const std::uintmax_t have = fs::file_size(file, ec);
+    if (!ec && have < need)
+      throw Error("DICOM file '" + file + "' is truncated: it holds " + std::to_string(have) +
+                  " bytes, its elements need " + std::to_string(need) +
+                  ": refusing to read missing pixels as 0");
   }
   const gdcm::Image& im = reader.GetImage();
   const unsigned* dims = im.GetDimensions();

@@ -149,6 +149,22 @@ void readPayload(const std::string& path, const std::string& file, long offset, 
   }
   if (const std::string z = zerror(); !z.empty())
     throw Error("image '" + path + "' is corrupt: " + z + " (the compressed stream is damaged or cut short)");
+  // zlib stops at the end of the input without reading a cut-off gzip trailer when the data
+  // ended exactly where a read did: compare the trailer's length field (ISIZE, the
+  // uncompressed size mod 2^32) with what the stream gave.
+  if (std::FILE* raw = std::fopen(file.c_str(), "rb")) {
+    unsigned char magic[2] = {0, 0}, tail[4] = {0, 0, 0, 0};
+    const bool gz = std::fread(magic, 1, 2, raw) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
+    const bool have_tail = gz && std::fseek(raw, -4, SEEK_END) == 0 && std::fread(tail, 1, 4, raw) == 4;
+    std::fclose(raw);
+    const std::uint32_t isize = static_cast<std::uint32_t>(tail[0]) | (static_cast<std::uint32_t>(tail[1]) << 8) |
+                                (static_cast<std::uint32_t>(tail[2]) << 16) | (static_cast<std::uint32_t>(tail[3]) << 24);
+    const auto total = static_cast<std::uint32_t>(static_cast<std::uint64_t>(offset) + got + extra);
+    if (gz && (!have_tail || isize != total))
+      throw Error("image '" + path + "' is corrupt: its gzip trailer does not match the data (" +
+                  std::to_string(isize) + " vs " + std::to_string(total) +
+                  " bytes): the file is cut short or damaged");
+  }
   if (extra > 0)
     logWarning("image '" + path + "' has " + std::to_string(extra) + " bytes after the voxel data its header "
                "declares (" + what + "); they are ignored");
