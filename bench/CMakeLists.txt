@@ -3,3 +3,8 @@
 add_executable(strabo_bench bench_plant.cpp)
 target_link_libraries(strabo_bench PRIVATE strabo_clinic benchmark::benchmark)
 target_compile_definitions(strabo_bench PRIVATE STRABO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The C++ reference for the Python bindings' budget (bench/bench_python.py).
+add_executable(strabo_bench_api bench_api.cpp)
+target_link_libraries(strabo_bench_api PRIVATE strabo_api benchmark::benchmark)
+target_compile_definitions(strabo_bench_api PRIVATE STRABO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -42,6 +42,35 @@ target_link_libraries(strabo_results PUBLIC strabo_plant)
 add_library(strabo_plot STATIC plot/plot.cpp)
 target_link_libraries(strabo_plot PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT)
 
+# api: the operations the commands and the Python bindings share (each builds a command's result).
+add_library(strabo_api STATIC api/api.cpp)
+target_link_libraries(strabo_api PUBLIC strabo_clinic strabo_results)
+
+# scene: the orbit's drawable parts at a pose (meshes for OBJ/VTP/PVD, frames for the viewer).
+add_library(strabo_scene STATIC scene/scene.cpp)
+target_link_libraries(strabo_scene PUBLIC strabo_plant strabo_results)
+
+# viewer: the JavaScript and CSS that strabo view embeds in its pages (three.js, vendored with
+# its licence in third_party/three, and viewer/), compiled in as string constants.
+set(STRABO_VIEWER_ASSETS
+  "three_module=${PROJECT_SOURCE_DIR}/third_party/three/three.module.min.js"
+  "orbit_controls=${PROJECT_SOURCE_DIR}/third_party/three/OrbitControls.js"
+  "viewer_js=${PROJECT_SOURCE_DIR}/viewer/viewer.js"
+  "viewer_css=${PROJECT_SOURCE_DIR}/viewer/viewer.css")
+set(STRABO_VIEWER_ASSET_FILES)
+foreach(entry IN LISTS STRABO_VIEWER_ASSETS)
+  string(REGEX REPLACE "^[^=]*=" "" f "${entry}")
+  list(APPEND STRABO_VIEWER_ASSET_FILES "${f}")
+endforeach()
+add_custom_command(OUTPUT "${PROJECT_BINARY_DIR}/generated/viewer_assets.cpp"
+  COMMAND ${CMAKE_COMMAND} -E make_directory "${PROJECT_BINARY_DIR}/generated"
+  COMMAND ${CMAKE_COMMAND} "-DOUT=${PROJECT_BINARY_DIR}/generated/viewer_assets.cpp"
+          "-DASSETS=${STRABO_VIEWER_ASSETS}" -P "${PROJECT_SOURCE_DIR}/cmake/EmbedViewerAssets.cmake"
+  DEPENDS ${STRABO_VIEWER_ASSET_FILES} "${PROJECT_SOURCE_DIR}/cmake/EmbedViewerAssets.cmake"
+  COMMENT "Embedding the viewer's JavaScript")
+target_sources(strabo PRIVATE "${PROJECT_BINARY_DIR}/generated/viewer_assets.cpp")
+target_link_libraries(strabo PRIVATE strabo_scene)
+
 file(GLOB STRABO_CLI_COMMANDS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp")
 target_sources(strabo PRIVATE ${STRABO_CLI_COMMANDS})
-target_link_libraries(strabo PRIVATE strabo_control strabo_clinic strabo_results strabo_plot)
+target_link_libraries(strabo PRIVATE strabo_control strabo_clinic strabo_results strabo_plot strabo_api strabo_scene)

@@ -1,10 +1,9 @@
 // strabo equilibrium: the forward static problem.
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
 #include "core/json.hpp"
-#include "plant/equilibrium.hpp"
-#include "results/results.hpp"
 
 namespace strabo::cli {
 namespace {
@@ -27,13 +26,11 @@ int runEquilibrium(int argc, char** argv) {
     const Model model = loadModel(margs);
     const OrbitMechanics mech(model);
     const auto a = parseInnervation(model, innervation, model.tonicInnervation());
-    const EquilibriumResult eq = solveEquilibrium(mech, a);
     Json j;
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
-    Json st = stateJson(mech, eq.pose, a);
-    for (auto it = st.begin(); it != st.end(); ++it) j[it.key()] = it.value();
-    j["solver"] = {{"residual_torque_mNmm", eq.residual_torque_mNmm}, {"iterations", eq.iterations}};
+    const Json body = api::equilibriumJson(mech, a);
+    for (auto it = body.begin(); it != body.end(); ++it) j[it.key()] = it.value();
     writeJsonAtomic(out, j);
     return 0;
   });

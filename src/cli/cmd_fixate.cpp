@@ -1,46 +1,16 @@
 // strabo fixate: static inverse problem for one gaze.
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
 #include "control/fixation.hpp"
-#include "core/error.hpp"
 #include "core/json.hpp"
-#include "results/results.hpp"
 
 namespace strabo::cli {
 
 FixationTarget parseFixationTarget(const std::string& gaze, const std::string& torsion) {
   const auto g = parsePair(gaze, "--gaze");
-  FixationTarget t;
-  t.horizontal_deg = g[0];
-  t.vertical_deg = g[1];
-  if (torsion == "listing") t.torsion = TorsionMode::Listing;
-  else if (torsion == "free") t.torsion = TorsionMode::Free;
-  else {
-    char* end = nullptr;
-    t.torsion_deg = std::strtod(torsion.c_str(), &end);
-    if (torsion.empty() || *end != '\0' || !std::isfinite(t.torsion_deg))
-      throw Error("--torsion: '" + torsion + "' must be listing, free or a Fick torsion in degrees");
-    t.torsion = TorsionMode::Fixed;
-  }
-  return t;
-}
-
-Json fixationJson(const OrbitMechanics& mech, const FixationResult& r) {
-  const auto& model = mech.model();
-  Json j;
-  j["target"] = orientationJson(r.target_q, model.eye);
-  j["target_quaternion"] = quaternionJson(r.target_q);
-  Json st = stateJson(mech, r.achieved.pose, r.strand_innervation);
-  for (auto it = st.begin(); it != st.end(); ++it) j[it.key()] = it.value();
-  j["error_deg"] = roundTo(r.error_deg, 6);
-  j["converged"] = r.converged;
-  Json lb = Json::object();
-  for (std::size_t m = 0; m < model.muscles.size(); ++m) lb[model.muscles[m].name] = roundTo(r.lower_bound[m], 6);
-  j["innervation_lower_bound"] = lb;
-  j["solver"] = {{"qp_iterations", r.iterations},
-                 {"equilibrium_residual_torque_mNmm", r.achieved.residual_torque_mNmm}};
-  return j;
+  return api::fixationTarget(g[0], g[1], torsion);
 }
 
 namespace {
@@ -69,7 +39,7 @@ int runFixate(int argc, char** argv) {
     Json j;
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
-    Json body = fixationJson(mech, r);
+    Json body = api::fixationJson(mech, r);
     for (auto it = body.begin(); it != body.end(); ++it) j[it.key()] = it.value();
     writeJsonAtomic(out, j);
     return 0;

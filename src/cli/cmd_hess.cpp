@@ -1,6 +1,7 @@
 // strabo hess: binocular alignment over a gaze grid, and the Hess/Lancaster chart.
 #include <cmath>
 
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
@@ -83,65 +84,31 @@ int runHess(int argc, char** argv) {
     ReadOptions ro;
     ro.strict = margs.strict;
     const EyeSide affected = parseEyeSide(margs.eye);
-    const EyeSide other = affected == EyeSide::Right ? EyeSide::Left : EyeSide::Right;
     int n = 0;
     if (grid == "3x3") n = 3;
     else if (grid == "5x5") n = 5;
     else throw Error("--grid must be 3x3 or 5x5, got '" + grid + "'");
     if (!(range > 0 && range <= 40)) throw Error("--range must be in (0, 40] degrees");
-    clinic::BinocularSetup s;
-    if (hering == "literal") s.hering = clinic::HeringMode::Literal;
-    else if (hering != "command") throw Error("--hering must be command or literal");
-    s.affected = affected;
+    api::HessOptions ho;
+    ho.affected = affected;
+    ho.fixing = fixing;
+    ho.n = n;
+    ho.range_deg = range;
+    ho.hering = hering;
+    ho.pulleys = margs.pulleys;
     const Model base = readModel(margs.path, ro);
     const Model fellow_base = fellow.empty() ? base : readModel(fellow, ro);
-    Model aff0 = modelForEye(base, affected), fel0 = modelForEye(fellow_base, other);
-    if (!margs.pulleys.empty()) {
-      aff0 = withPulleyHypothesis(aff0, margs.pulleys);
-      fel0 = withPulleyHypothesis(fel0, margs.pulleys);
-    }
-    const Model aff = applyClinical(aff0, margs, affected), fel = applyClinical(fel0, margs, affected);
-    (affected == EyeSide::Right ? s.right : s.left) = aff;
-    (affected == EyeSide::Right ? s.left : s.right) = fel;
-    (affected == EyeSide::Right ? s.right_normal : s.left_normal) = aff0;
-    (affected == EyeSide::Right ? s.left_normal : s.right_normal) = fel0;
-    EyeSide fix;
-    if (fixing == "healthy") fix = other;
-    else if (fixing == "affected") fix = affected;
-    else fix = parseEyeSide(fixing);
-
-    auto field = [&](EyeSide fixing_eye, Progress* pr, int offset) {
-      std::vector<Deviation> devs;
-      for (int j = n - 1; j >= 0; --j)
-        for (int i = 0; i < n; ++i) {
-          const double r = -range + 2 * range * i / (n - 1), u = -range + 2 * range * j / (n - 1);
-          devs.push_back(clinic::deviationAt(s, fixing_eye, r, u));
-          if (pr) pr->update(offset + static_cast<long>(devs.size()));
-        }
-      return devs;
-    };
     Progress pr("hess", plot.empty() ? n * n : 2 * n * n);
-    const auto devs = field(fix, &pr, 0);
-    Json pts = Json::array();
-    for (const auto& d : devs) {
-      Json p;
-      p["gaze"] = {{"right_deg", d.right_deg}, {"up_deg", d.up_deg}};
-      Json dev;
-      dev["horizontal_deg"] = roundTo(d.horizontal_deg, 4);
-      dev["vertical_deg"] = roundTo(d.vertical_deg, 4);
-      dev["torsion_deg"] = roundTo(d.torsion_deg, 4);
-      dev["horizontal_pd"] = roundTo(units::degToPrismDioptre(d.horizontal_deg), 3);
-      dev["vertical_pd"] = roundTo(units::degToPrismDioptre(d.vertical_deg), 3);
-      p["deviation"] = dev;
-      const EyeSide ne = fix == EyeSide::Right ? EyeSide::Left : EyeSide::Right;
-      p["non_fixing"] = {{"eye", eyeSideName(ne)}, {"achieved", orientationJson(d.non_fixing_q, ne)}};
-      pts.push_back(p);
-    }
+    const api::HessRun run = api::runHess(
+        base, fellow_base, ho, [&](const Model& m, EyeSide aff) { return applyClinical(m, margs, aff); },
+        [&](long done) { pr.update(done); });
+    const EyeSide fix = run.fixing;
+    const auto& devs = run.points;
     Json j;
     j["model"] = margs.path;
     j["fellow_model"] = fellow.empty() ? margs.path : fellow;
-    j["affected_eye"] = eyeSideName(affected);
-    j["fixing_eye"] = eyeSideName(fix);
+    j["affected_eye"] = run.json["affected_eye"];
+    j["fixing_eye"] = run.json["fixing_eye"];
     j["hering"] = hering;
     j["palsy"] = margs.palsy;
     j["stiff"] = margs.stiff;
@@ -149,10 +116,13 @@ int runHess(int argc, char** argv) {
     j["surgery"] = margs.surgery;
     j["grid"] = grid;
     j["range_deg"] = range;
-    j["points"] = pts;
+    j["points"] = run.json["points"];
     if (!plot.empty()) {
-      const auto rf = fix == EyeSide::Left ? devs : field(EyeSide::Left, &pr, n * n);   // right eye's field
-      const auto lf = fix == EyeSide::Right ? devs : field(EyeSide::Right, &pr, n * n);  // left eye's field
+      auto field = [&](EyeSide fixing_eye) {
+        return api::hessField(run.setup, fixing_eye, ho, [&](long done) { pr.update(n * n + done); });
+      };
+      const auto rf = fix == EyeSide::Left ? devs : field(EyeSide::Left);   // right eye's field
+      const auto lf = fix == EyeSide::Right ? devs : field(EyeSide::Right);  // left eye's field
       plot::writePanels(plot, {fieldPanel(lf, n, EyeSide::Left, range, "Left eye (right eye fixing)"),
                                fieldPanel(rf, n, EyeSide::Right, range, "Right eye (left eye fixing)")},
                         2, 1200, 600);

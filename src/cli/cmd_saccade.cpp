@@ -2,6 +2,7 @@
 #include <iostream>
 #include <memory>
 
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
@@ -72,18 +73,8 @@ int runSaccadeCmd(int argc, char** argv) {
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
     j["drive"] = drive;
-    const auto& m = run.metrics;
-    j["amplitude_deg"] = roundTo(m.amplitude_deg, 4);
-    j["desired_duration_s"] = roundTo(run.desired_duration_s, 5);
-    j["desired_peak_velocity_dps"] = roundTo(MainSequence::peakVelocityDps(m.amplitude_deg), 3);
-    j["peak_velocity_dps"] = roundTo(m.peak_velocity_dps, 3);
-    j["duration_s"] = roundTo(m.duration_s, 5);
-    j["end_error_deg"] = roundTo(m.end_error_deg, 5);
-    j["end_listing_torsion_deg"] = roundTo(m.end_listing_torsion_deg, 5);
-    j["max_tracking_error_deg"] = roundTo(m.max_tracking_error_deg, 5);
-    j["settled_tracking_error_deg"] = roundTo(m.settled_tracking_error_deg, 5);
-    j["achieved"] = orientationJson(run.samples.back().q_HG, model.eye);
-    j["qp"] = {{"solves", run.controller.solves}, {"failures", run.controller.failures}};
+    const Json body = api::saccadeSummaryJson(model, run);
+    for (auto it = body.begin(); it != body.end(); ++it) j[it.key()] = it.value();
     writeCsvAtomic(out, table);
     if (!plot.empty()) plotMotion(plot, table, "saccade " + from + " -> " + to + " (" + drive + ")");
     writeOrPrint(summary, j.dump(2) + "\n");

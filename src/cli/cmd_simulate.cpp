@@ -1,62 +1,18 @@
 // strabo simulate: forward dynamics for an innervation time series.
 #include <cmath>
 
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
-#include "plant/equilibrium.hpp"
 #include "plant/plant.hpp"
 #include "results/results.hpp"
 
 namespace strabo::cli {
 namespace {
-
-/// Reads t_s plus a_<strand> or a_<muscle> columns; missing strands stay tonic.
-PiecewiseLinearInnervation readInnervationCsv(const Model& model, const std::string& path) {
-  const CsvTable t = readCsv(path);
-  const std::size_t tcol = [&] {
-    try {
-      return t.column("t_s");
-    } catch (const Error&) {
-      throw Error("'" + path + "' has no t_s column (time in seconds)");
-    }
-  }();
-  const auto strands = model.strandNames();
-  const auto tonic = model.tonicInnervation();
-  std::vector<int> colOf(strands.size(), -1);
-  for (std::size_t c = 0; c < t.columns.size(); ++c) {
-    if (c == tcol) continue;
-    const std::string& name = t.columns[c];
-    if (name.rfind("a_", 0) != 0)
-      throw Error("'" + path + "': column '" + name + "' is neither t_s nor a_<strand|muscle>");
-    const std::string key = name.substr(2);
-    bool matched = false;
-    for (std::size_t i = 0; i < strands.size(); ++i)
-      if (strands[i] == key || strands[i].rfind(key + "_", 0) == 0) {
-        colOf[i] = static_cast<int>(c);
-        matched = true;
-      }
-    if (!matched) throw Error("'" + path + "': column '" + name + "' names no strand or muscle of the model");
-  }
-  std::vector<double> times;
-  std::vector<std::vector<double>> values;
-  for (const auto& row : t.rows) {
-    times.push_back(row[tcol]);
-    std::vector<double> a = tonic;
-    for (std::size_t i = 0; i < strands.size(); ++i)
-      if (colOf[i] >= 0) a[i] = row[static_cast<std::size_t>(colOf[i])];
-    values.push_back(std::move(a));
-  }
-  if (times.empty()) throw Error("'" + path + "' has no data rows");
-  try {
-    return PiecewiseLinearInnervation(times, values);
-  } catch (const Error& e) {
-    throw Error("'" + path + "': " + e.what());
-  }
-}
 
 int runSimulate(int argc, char** argv) {
   CLI::App app("Forward dynamics: integrate the plant (Simbody) under an innervation time series, "
@@ -80,30 +36,14 @@ int runSimulate(int argc, char** argv) {
              "Columns: t_s,horizontal_deg,vertical_deg,torsion_deg,qw,qx,qy,qz,a_<strand>...");
   return runApp(app, argc, argv, [&] {
     const Model model = loadModel(margs);
-    const auto source = readInnervationCsv(model, innervation);
-    const auto bps = source.breakpoints();
-    const double t0 = bps.front();
-    if (duration < 0) duration = bps.back() - t0;
-    if (!(duration > 0)) throw Error("--duration must be positive (the CSV spans no time)");
+    const auto source = api::innervationSeries(model, readCsv(innervation), innervation);
     const Plant plant(model);
-    std::vector<double> a0;
-    source.innervationAt(t0, a0);
-    const EquilibriumResult eq = solveEquilibrium(plant.mechanics(), a0);
-    PlantState init;
-    init.t_s = t0;
-    init.pose = eq.pose;
-    init.rates.pulley_v_mm_s.assign(eq.pose.pulley_s_mm.size(), 0.0);
-    SimulationOptions opt;
-    opt.accuracy = accuracy;
-    opt.sample_interval_s = dt;
-    if (integrator == "cpodes") opt.integrator = IntegratorKind::CPodes;
-    else if (integrator != "rk-merson") throw Error("--integrator must be rk-merson or cpodes");
     Progress progress("simulate", 1000);
-    opt.progress = [&](double t, double T) { progress.update(static_cast<long>(1000 * t / T)); };
-    const SimulationResult r = plant.simulate(source, init, duration, opt);
+    const SimulationResult r = api::simulateSeries(plant, source, duration, accuracy, dt, integrator,
+                                                   [&](double t, double T) { progress.update(static_cast<long>(1000 * t / T)); });
     progress.finish();
     writeCsvAtomic(out, trajectoryTable(model, r.samples));
-    logInfo("simulated " + std::to_string(duration) + " s in " + std::to_string(r.integrator_steps) + " steps");
+    logInfo("simulated " + std::to_string(r.samples.empty() ? 0.0 : r.samples.back().t_s - r.samples.front().t_s) + " s in " + std::to_string(r.integrator_steps) + " steps");
     return 0;
   });
 }
