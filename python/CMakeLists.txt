@@ -26,9 +26,6 @@ target_link_libraries(strabo_python PRIVATE strabo_api strabo_clinic strabo_cont
 add_custom_command(TARGET strabo_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different "${CMAKE_CURRENT_SOURCE_DIR}/strabo/__init__.py"
           "${STRABO_PYTHON_DIR}/strabo/__init__.py")
-if(TARGET strabo)
-  add_dependencies(strabo strabo_python)  # `cmake --build build --target strabo` (scripts/setup) builds it too
-endif()
 
 if(BUILD_TESTING)
   execute_process(COMMAND "${Python_EXECUTABLE}" -c "import pytest, numpy" RESULT_VARIABLE STRABO_HAVE_PYTEST

@@ -62,12 +62,13 @@ foreach(entry IN LISTS STRABO_VIEWER_ASSETS)
   string(REGEX REPLACE "^[^=]*=" "" f "${entry}")
   list(APPEND STRABO_VIEWER_ASSET_FILES "${f}")
 endforeach()
+string(REPLACE ";" "|" STRABO_VIEWER_ASSETS_ARG "${STRABO_VIEWER_ASSETS}")
 add_custom_command(OUTPUT "${PROJECT_BINARY_DIR}/generated/viewer_assets.cpp"
   COMMAND ${CMAKE_COMMAND} -E make_directory "${PROJECT_BINARY_DIR}/generated"
   COMMAND ${CMAKE_COMMAND} "-DOUT=${PROJECT_BINARY_DIR}/generated/viewer_assets.cpp"
-          "-DASSETS=${STRABO_VIEWER_ASSETS}" -P "${PROJECT_SOURCE_DIR}/cmake/EmbedViewerAssets.cmake"
+          "-DASSETS=${STRABO_VIEWER_ASSETS_ARG}" -P "${PROJECT_SOURCE_DIR}/cmake/EmbedViewerAssets.cmake"
   DEPENDS ${STRABO_VIEWER_ASSET_FILES} "${PROJECT_SOURCE_DIR}/cmake/EmbedViewerAssets.cmake"
-  COMMENT "Embedding the viewer's JavaScript")
+  COMMENT "Embedding the viewer's JavaScript" VERBATIM)
 target_sources(strabo PRIVATE "${PROJECT_BINARY_DIR}/generated/viewer_assets.cpp")
 target_link_libraries(strabo PRIVATE strabo_scene)
 

@@ -10,10 +10,8 @@ import tempfile
 import time
 
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         # WebGL on the CPU: with --disable-gpu, Chromium draws WebGL only through SwiftShader,
-         # which it no longer falls back to unless asked.
-         "--enable-unsafe-swiftshader", "--use-angle=swiftshader"]
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+# (WebGL is then drawn on the CPU by SwiftShader.)
 
 
 def chromium_path():
