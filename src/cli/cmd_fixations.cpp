@@ -2,6 +2,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
@@ -16,8 +17,7 @@
 
 namespace strabo::cli {
 
-Json fixationJson(const OrbitMechanics& mech, const FixationResult& r);  // cmd_fixate.cpp
-FixationTarget parseFixationTarget(const std::string& gaze, const std::string& torsion);
+FixationTarget parseFixationTarget(const std::string& gaze, const std::string& torsion);  // cmd_fixate.cpp
 
 namespace {
 
@@ -70,7 +70,7 @@ int runFixations(int argc, char** argv) {
         const FixationResult r = solveFixation(mech, parseFixationTarget(g.str(), torsion));
         Json p;
         p["gaze"] = {{"horizontal_deg", h}, {"vertical_deg", v}};
-        Json body = fixationJson(mech, r);
+        Json body = api::fixationJson(mech, r);
         for (auto it = body.begin(); it != body.end(); ++it) p[it.key()] = it.value();
         points.push_back(p);
         worst = std::max(worst, r.error_deg);
