@@ -18,11 +18,11 @@
   scene.background = new THREE.Color(0xeef1f4);
   const camera = new THREE.PerspectiveCamera(30, 1, 1, 2000);
   camera.up.set(0, 0, 1);
-  // In front of the subject, a little to the eye's lateral side and above (the orbit's apex
-  // is behind the globe, at y < 0).
+  // In front of the subject, to the eye's lateral side and above, so that the cornea and the
+  // muscles' paths back to the orbital apex (y < 0) are both in view.
   const lateral = data.eye === 'left' ? -1 : 1;
-  const target = new THREE.Vector3(0, -12, 0);
-  camera.position.set(45 * lateral, 100, 38);
+  const target = new THREE.Vector3(0, -13, 0);
+  camera.position.set(80 * lateral, 82, 48);
   const controls = new window.THREE_OrbitControls(camera, renderer.domElement);
   controls.target.copy(target);
   controls.update();
@@ -250,11 +250,16 @@
 
   // ------------------------------------------------------------------ start
   resize();
-  const hash = new URLSearchParams(location.hash.slice(1));
-  let k0 = 0;
-  if (hash.has('frame')) k0 = Number(hash.get('frame'));
-  else if (hash.has('t')) k0 = frameAt(Number(hash.get('t')));
-  setFrame(Number.isFinite(k0) ? k0 : 0);
+  function applyHash() {  // #frame=K or #t=SECONDS
+    const hash = new URLSearchParams(location.hash.slice(1));
+    let k0 = 0;
+    if (hash.has('frame')) k0 = Number(hash.get('frame'));
+    else if (hash.has('t')) k0 = frameAt(Number(hash.get('t')));
+    pause();
+    setFrame(Number.isFinite(k0) ? k0 : 0);
+  }
+  window.addEventListener('hashchange', applyHash);
+  applyHash();
   window.strabo = {
     frameCount: N,
     get frame() { return current; },
@@ -262,5 +267,6 @@
     renderer, camera, scene, controls,
   };
   document.body.dataset.frameCount = String(N);
+  document.body.dataset.readyMs = performance.now().toFixed(0);  // since navigation started
   document.body.dataset.straboReady = 'true';
 })();

@@ -31,15 +31,16 @@ class Browser:
         to_browser_r, self._to_browser = os.pipe()
         self._from_browser, from_browser_w = os.pipe()
 
-        def fds():  # in the child: the pipes on fds 3 and 4
-            os.dup2(to_browser_r, 3)
-            os.dup2(from_browser_w, 4)
+        def fds():  # in the child: the pipes on fds 3 and 4 (via fresh copies: either may be 3 or 4)
+            a, b = os.dup(to_browser_r), os.dup(from_browser_w)
+            os.dup2(a, 3)
+            os.dup2(b, 4)
 
         self.proc = subprocess.Popen(
             [exe, *FLAGS, f"--user-data-dir={self.profile}", f"--window-size={width},{height}",
              "--remote-debugging-pipe", "about:blank"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-            preexec_fn=fds, pass_fds=(to_browser_r, from_browser_w))
+            preexec_fn=fds, close_fds=False)
         os.close(to_browser_r)
         os.close(from_browser_w)
         self._buf = b""

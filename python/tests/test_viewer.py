@@ -5,9 +5,10 @@ A 20 deg abducting saccade of the right eye is written by `strabo saccade`, turn
 (build/viewer/saccade_start.png, saccade_end.png). Oracles:
 - the picture is not blank (many colours, most pixels not the background);
 - the limbus (drawn in pure magenta, a colour nothing else uses) is found where the CSV's
-  quaternion puts it: the centroid of its pixels lies within 10 px of the projection, through
-  the page's own camera, of the limbus centre R_HG(q)·(0, sqrt(R^2 - r^2), 0) (the ring's
-  pixels are not symmetric about its centre under perspective, hence the tolerance); and it
+  quaternion puts it: the centroid of its pixels in the canvas lies within 10 px of the projection, through
+  the page's own camera, of the limbus centre R_HG(q)·(0, sqrt(R^2 - r^2), 0) (the ring is
+  ~140 px across and seen obliquely, and the corneal bulge hides part of its far side, which
+  shifts the centroid by up to ~8 px; a frame's error of 1 deg moves it ~3 px); and it
   moved between the frames in the projected direction of the head's +x (abduction of a right eye).
 """
 import json
@@ -66,10 +67,13 @@ def read_png(path):
     return (img[:, :, :3] * 255).round().astype(int)
 
 
-def limbus_pixels(img):
-    r, g, b = img[:, :, 0], img[:, :, 1], img[:, :, 2]
+def limbus_pixels(img, rect):
+    """Magenta pixels inside the canvas (the side panel's legend has a magenta swatch too)."""
+    left, top, width, height = (int(round(v)) for v in rect)
+    sub = img[top:top + height, left:left + width]
+    r, g, b = sub[:, :, 0], sub[:, :, 1], sub[:, :, 2]
     ys, xs = np.nonzero((r > 200) & (b > 200) & (g < 90))
-    return xs, ys
+    return xs + left, ys + top
 
 
 def test_page_is_self_contained(page):
@@ -101,7 +105,10 @@ def test_saccade_in_browser(page, saccade, browser):
         colours = len(np.unique(img.reshape(-1, 3) // 8, axis=0))
         assert not_bg > 0.08, f"{name}: only {not_bg:.1%} of the picture differs from the background"
         assert colours > 200, f"{name}: only {colours} colours"
-        xs, ys = limbus_pixels(img)
+        # canvas pixels -> screenshot pixels (the canvas fills #scene, at the page's left top)
+        rect = browser.evaluate("(() => { const r = strabo.renderer.domElement.getBoundingClientRect();"
+                                " return [r.left, r.top, r.width, r.height]; })()")
+        xs, ys = limbus_pixels(img, rect)
         assert len(xs) > 100, f"{name}: limbus not visible ({len(xs)} magenta pixels)"
         # Expected position: the limbus centre turned by the CSV's quaternion, through the camera.
         qw, qx, qy, qz = (rows[c][k] for c in ("qw", "qx", "qy", "qz"))
@@ -111,9 +118,6 @@ def test_saccade_in_browser(page, saccade, browser):
         centre = Rm @ np.array([0, np.sqrt(R * R - rho * rho), 0])
         P = np.array(browser.evaluate("strabo.camera.projectionMatrix.elements")).reshape(4, 4).T
         V = np.array(browser.evaluate("strabo.camera.matrixWorldInverse.elements")).reshape(4, 4).T
-        # canvas pixels -> screenshot pixels (the canvas fills #scene, at the page's left top)
-        rect = browser.evaluate("(() => { const r = strabo.renderer.domElement.getBoundingClientRect();"
-                                " return [r.left, r.top, r.width, r.height]; })()")
 
         def project(p):
             c = P @ V @ np.append(p, 1.0)
@@ -130,11 +134,13 @@ def test_saccade_in_browser(page, saccade, browser):
     assert np.linalg.norm(moved) > 15, f"the limbus moved only {moved} px in a 20 deg saccade"
     assert moved @ abduction > 0.8 * np.linalg.norm(moved) * np.linalg.norm(abduction), \
         f"the limbus moved {moved}, not along +x on screen ({abduction})"
-    print(f"ready after {ready_s:.2f} s (navigation to data-strabo-ready), {count} frames, "
+    page_ms = browser.evaluate("document.body.dataset.readyMs")
+    print(f"ready after {ready_s:.2f} s (navigation to data-strabo-ready; {page_ms} ms by the page's clock), {count} frames, "
           f"page {os.path.getsize(page) / 1e6:.2f} MB, canvas {w}x{h}")
 
 
 def test_hess_panel_and_playback(page, browser):
+    browser.open("about:blank", ready="true")
     browser.open(page.resolve().as_uri() + "#t=0.05")
     assert browser.evaluate("document.getElementById('hess-section').style.display") == ""
     assert browser.evaluate("document.querySelectorAll('#hess svg circle').length") == 18  # 9 targets + 9 positions
@@ -143,10 +149,17 @@ def test_hess_panel_and_playback(page, browser):
     assert abs(t - 0.05) < 0.0015  # #t= selects the frame at that time
     browser.evaluate("strabo.play()")
     import time
-    time.sleep(0.5)
+    t0 = time.monotonic()
+    while browser.evaluate("strabo.frame") == k and time.monotonic() - t0 < 10:
+        time.sleep(0.1)
     assert browser.evaluate("strabo.frame") > k  # playing advances the frames
     browser.evaluate("strabo.pause()")
     assert "t = " in browser.evaluate("document.getElementById('readout').textContent")
+    browser.evaluate("location.hash = 'frame=7'")
+    t0 = time.monotonic()
+    while browser.evaluate("strabo.frame") != 7 and time.monotonic() - t0 < 10:
+        time.sleep(0.1)
+    assert browser.evaluate("strabo.frame") == 7  # a changed #frame= selects that frame
 
 
 def test_single_gaze_page(browser):
