@@ -127,7 +127,7 @@ TEST(Cli, EquilibriumAndInfoOutputsHaveTheDocumentedFields) {
 
 TEST(Cli, EveryCommandHasHelpWithAnExample) {
   for (const std::string c : {"info", "equilibrium", "simulate", "fixate", "tonic", "scene", "fixations",
-                              "saccade", "pursuit", "hess", "compare-pulleys", "pulleys"}) {
+                              "saccade", "pursuit", "hess", "compare-pulleys", "pulleys", "view"}) {
     const std::string cmd = cliPath() + " " + c + " --help";
     FILE* p = popen(cmd.c_str(), "r");
     ASSERT_NE(p, nullptr);
