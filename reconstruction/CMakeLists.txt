@@ -1,4 +1,4 @@
-# reconstruction/: subject-specific orbit models from MRI (issue 5). See README.md.
+# reconstruction/: subject-specific orbit models from MRI. See README.md.
 #
 # strabo_volume: NIfTI / DICOM image volumes in world (RAS) millimetres. Sources live in
 # src/volume/ so that strain/ can use it; it must not depend on OpenCV.

@@ -87,7 +87,7 @@ TEST(Clinic, SoTuckWithYokeIrRecessionHalvesTheHypertropia) {
 }
 
 TEST(Clinic, MrRecessionAndLrResectionShiftTowardsExo) {
-  // Parks' dose–response (orbit_data.md §10.4): MR recession and LR resection correct
+  // Parks' dose–response (docs/reference/anatomy.md §10.4): MR recession and LR resection correct
   // esotropia, i.e. shift a normal eye's alignment towards exo. Here 4 mm each.
   for (const auto& [muscle, op] : {std::pair<std::string, std::string>{"MR", "recess"}, {"LR", "resect"}}) {
     const auto s = setup([&](Model m) { return applySurgery(m, muscle, op, 4); });

@@ -70,7 +70,7 @@ TEST(Fixation, ReciprocalInnervationEmergesWithoutBeingImposed) {
 TEST(Fixation, FreeTorsionSettlesAtLeastEffortNearListing) {
   // --torsion free: the torsion is where the least effort puts it; it must be an effort
   // minimum (closed-form check: ±1° costs more) and, for a healthy eye, near Listing's
-  // plane (thickness < 1°, orbit_data.md §10.2) — reported, checked loosely (< 3°).
+  // plane (thickness < 1°, docs/reference/anatomy.md §10.2) — reported, checked loosely (< 3°).
   const OrbitMechanics& mech = plant().mechanics();
   FixationTarget t = gaze(15, 10);
   t.torsion = TorsionMode::Free;
@@ -120,7 +120,7 @@ TEST(Saccade, MainSequenceWithinHumanNorms) {
 
 TEST(Saccade, AntagonistSilentAndAgonistPulseSlideStep) {
   // Sylvestre & Cullen 1999: the antagonist may cease firing during saccades (Eq 5.2 lets its
-  // floor reach 0 above 20 °/s); the agonist shows a pulse–slide–step (orbit_data.md §6).
+  // floor reach 0 above 20 °/s); the agonist shows a pulse–slide–step (docs/reference/anatomy.md §6).
   const SaccadeRun r = runSaccade(plant(), 0, 0, 20, 0);
   const auto v = sampleSpeedsDps(r.samples);
   double mr_fast_max = 0, lr_peak = 0;

@@ -66,7 +66,7 @@ TEST(ModelFiles, WriteThenReadIsIdentical) {
 }
 
 TEST(ModelFiles, PulleyAxesAreTheMuscleTangentInPrimaryPosition) {
-  // modeling-notes.md: d ∝ û(next) − û(previous) makes primary position a pulley equilibrium.
+  // docs/reference/modeling.md: d ∝ û(next) − û(previous) makes primary position a pulley equilibrium.
   const Model m = readModel(sourcePath(kDefault));
   const OrbitMechanics mech(m);
   OrbitPose pose;

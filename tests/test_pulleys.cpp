@@ -18,7 +18,7 @@ using namespace strabo;
 TEST(Pulleys, FixedPulleysStayPutAndIdealizedOnesSlide) {
   // Closed form: a fixed pulley is a point of the orbit (displacement 0 in every gaze); an
   // idealized one slides to where the path's two halves make equal angles with its rod, so in
-  // vertical gaze the horizontal recti's rings move (modeling-notes.md).
+  // vertical gaze the horizontal recti's rings move (docs/reference/modeling.md).
   const Model base = readModel(test::sourcePath("models/normal_idealized.urdf"));
   FixationTarget t;
   t.vertical_deg = 20;
@@ -318,7 +318,7 @@ TEST(PhysiologicalPulleys, SuperiorObliquePalsyPattern) {
 
 TEST(PhysiologicalPulleys, ListingThicknessIsReportedForEveryHypothesis) {
   // The least-effort (free) torsion is finite and bounded for each hypothesis on the same
-  // anatomy (values in the README: fixed 3.8°, idealized 2.9°, physiological 2.6° on 3×3).
+  // anatomy (plane thickness over the 3×3 ±20° grid, README: fixed 3.83°, idealized 2.92°, physiological 3.26°).
   const Model base = readModel(test::sourcePath("models/normal_idealized.urdf"));
   for (const std::string h : {"fixed", "idealized", "physiological"}) {
     const OrbitMechanics mech(applyPulleyHypothesis(base, h));

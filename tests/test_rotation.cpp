@@ -36,7 +36,7 @@ TEST(Rotation, SignsInTheHeadFrame) {
 }
 
 TEST(Rotation, ListingFalseTorsionClosedForm) {
-  // modeling-notes.md: a Listing orientation at 20° abduction, 20° elevation has Fick torsion
+  // docs/reference/modeling.md: a Listing orientation at 20° abduction, 20° elevation has Fick torsion
   // 3.56° of extorsion; to second order +θφ/2 (rad). Exact value for Fick: atan-based; we
   // check 3.56 ± 0.01 and the small-angle law at 5°,5°.
   for (EyeSide side : {EyeSide::Right, EyeSide::Left}) {

@@ -73,7 +73,7 @@ TEST(Wrapping, ClosedFormMatchesBruteForceShortestPath) {
 
 TEST(Wrapping, PrimaryPositionStrandLengthsEqualClosedForm) {
   // Every strand in primary position: straight segments + tangent + great-circle arc, against
-  // the brute-force oracle for the globe segment (≤ 0.01 mm, the tolerance).
+  // the brute-force oracle for the globe segment (≤ 0.01 mm, the specified tolerance).
   const Model m = defaultModel();
   const OrbitMechanics mech(m);
   OrbitPose pose;
@@ -87,7 +87,7 @@ TEST(Wrapping, PrimaryPositionStrandLengthsEqualClosedForm) {
     const double oracle = straight + bruteForceLength(pts[nvia], paths[k].insertion_H_mm, m.globe.radius_mm);
     EXPECT_TRUE(near(paths[k].path_length_mm, oracle, 0.01)) << m.muscles[k].name;
   }
-  // Published check (orbit_data.md §1.7, Orbit_Norm LR path 51.2 mm, arc 5.1 mm on a 12.01 mm
+  // Published check (docs/reference/anatomy.md §1.7, Orbit_Norm LR path 51.2 mm, arc 5.1 mm on a 12.01 mm
   // globe; ours is on the 12.43 mm globe with the insertion projected: 51.37 mm).
   EXPECT_TRUE(near(paths[0].path_length_mm, 51.2, 0.3));
 }

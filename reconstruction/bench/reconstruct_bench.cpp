@@ -1,4 +1,4 @@
-// Timing of one orbit reconstruction (issue 5 target: < 30 s on one core) on the synthetic
+// Timing of one orbit reconstruction (target when written: < 30 s on one core) on the synthetic
 // phantom (0.3125 mm × 2 mm, 205 × 205 × 23 voxels) and, if installed, the Colin27 head
 // (1 mm, 181 × 217 × 181). For the one-core figure pin it to one core:
 //   taskset -c 0 build-<you>/reconstruction/reconstruction_bench

@@ -30,7 +30,7 @@ StructureAnatomy& OrbitAnatomy::updStructure(const std::string& name) {
 OrbitAnatomy defaultOrbitAnatomy() {
   OrbitAnatomy a;
   // Globe radius 12.43 mm: Volkmann (1869) via the SEE++ manual, the dissertation's value
-  // (orbit_data.md §1.2).
+  // (docs/reference/anatomy.md §1.2).
   a.globe_radius_mm = 12.43;
   using V = Eigen::Vector3d;
   auto rectus = [](std::string n, V o, V p, V i, double a_pg, double a_7) {
@@ -46,16 +46,16 @@ OrbitAnatomy defaultOrbitAnatomy() {
     s.aspect = 1.6;  // CHOSEN: width/thickness of the rectus belly section
     return s;
   };
-  // Origins, pulleys, insertions: Orbit_Norm as carried in SEE++ "Orbit-Data" (orbit_data.md
+  // Origins, pulleys, insertions: Orbit_Norm as carried in SEE++ "Orbit-Data" (docs/reference/anatomy.md
   // §1.3, [D]). Areas (mm²) at the posterior globe and 7 mm behind it: PubMed 19643971
-  // (orbit_data.md §3.2) — MR 25.5/19.1, IR 26.9/29.5, LR 17.3/32.3; SR: the study reports the
+  // (docs/reference/anatomy.md §3.2) — MR 25.5/19.1, IR 26.9/29.5, LR 17.3/32.3; SR: the study reports the
   // superior muscle group SR + levator (28.2/24.1); CHOSEN: SR = 0.6 × SMG.
   a.structures.push_back(rectus("MR", V(-17, -30, 1.0), V(-13.0, -6.0, 0.1), V(-9.6, 8.8, 0.0), 25.5, 19.1));
   a.structures.push_back(rectus("LR", V(-13, -34, -1.0), V(13.0, -6.0, 0.3), V(10.1, 6.5, 0.0), 17.3, 32.3));
   a.structures.push_back(rectus("SR", V(-15, -31.8, 3.6), V(-4.5, -6.0, 13.0), V(1.5, 6.3, 10.6), 0.6 * 28.2, 0.6 * 24.1));
   a.structures.push_back(rectus("IR", V(-17, -31.8, -2.4), V(-4.5, -6.0, -13.0), V(1.5, 7.0, -10.1), 26.9, 29.5));
   {
-    // SO: annulus origin, trochlea, insertion (orbit_data.md §1.3); areas 10.5/9.7 mm²
+    // SO: annulus origin, trochlea, insertion (docs/reference/anatomy.md §1.3); areas 10.5/9.7 mm²
     // (§3.2). CHOSEN: 3 mm² reflected tendon; 12 rings (96 control points, dissertation §3.3).
     StructureAnatomy s;
     s.name = "SO";
@@ -69,7 +69,7 @@ OrbitAnatomy defaultOrbitAnatomy() {
     a.structures.push_back(s);
   }
   {
-    // IO: origin and insertion (orbit_data.md §1.3). No MRI area in §3.2: CHOSEN 12 mm².
+    // IO: origin and insertion (docs/reference/anatomy.md §1.3). No MRI area in §3.2: CHOSEN 12 mm².
     StructureAnatomy s;
     s.name = "IO";
     s.path_mm = {V(-13, 8.0, -15.5), V(9.2, -7.0, -4.1)};
@@ -79,7 +79,7 @@ OrbitAnatomy defaultOrbitAnatomy() {
     a.structures.push_back(s);
   }
   {
-    // Optic nerve: CHOSEN geometry (no source in orbit_data.md): from the optic canal near the
+    // Optic nerve: CHOSEN geometry (no source in docs/reference/anatomy.md): from the optic canal near the
     // annulus (−16, −33, 1) to the globe 3 mm nasal of the posterior pole, circular, 4 mm
     // diameter (12.6 mm²).
     StructureAnatomy s;

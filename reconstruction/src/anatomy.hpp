@@ -42,8 +42,8 @@ const std::vector<std::string>& structureNames();
 bool isRectus(const std::string& name);
 
 /// Default right-eye anatomy: globe radius 12.43 mm (Volkmann via SEE++, the dissertation's
-/// value, orbit_data.md §1.2); origins, pulleys, trochlea and insertions of Orbit_Norm
-/// (orbit_data.md §1.3); cross-sections from MRI (orbit_data.md §3.2, PubMed 19643971).
+/// value, docs/reference/anatomy.md §1.2); origins, pulleys, trochlea and insertions of Orbit_Norm
+/// (docs/reference/anatomy.md §1.3); cross-sections from MRI (docs/reference/anatomy.md §3.2, PubMed 19643971).
 OrbitAnatomy defaultOrbitAnatomy();
 
 /// Mirror to the left eye (x → −x).

@@ -1,4 +1,4 @@
-// A synthetic orbit phantom with known surfaces, for validating the reconstruction (issue 5):
+// A synthetic orbit phantom with known surfaces, for validating the reconstruction:
 // T1-like contrast (bright fat, dark vitreous and bone, intermediate muscle), quasi-coronal
 // 2 mm slices with 0.3125 mm pixels, partial volume by supersampling, Gaussian noise, and a
 // look-alike tissue outside the lateral orbital wall whose intensity mean and spread match

@@ -134,7 +134,7 @@ Eigen::Matrix3d estimateOrbitRotation(const Volume& v, const ContrastSamples& cs
 // Orbit size and orientation: the orbit scale (scaledOrbit) on a 0.05 grid over 0.9–1.2, then
 // ±0.025, each with its best rotation. CHOSEN range 0.9–1.2: Colin27's orbits score best at
 // 1.125 and 1.175 (right, left), the phantom (the template's own size) at 1.025; the range
-// covers adult orbital depth (40–45 mm, orbit_data.md §1.1) about the template with margin.
+// covers adult orbital depth (40–45 mm, docs/reference/anatomy.md §1.1) about the template with margin.
 struct OrbitRegistration {
   double scale = 1.0;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();

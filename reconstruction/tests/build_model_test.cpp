@@ -1,4 +1,4 @@
-// strabo build-model (issue 5): a simulator model from a reconstruction's orbit.json.
+// strabo build-model: a simulator model from a reconstruction's orbit.json.
 // (1) Round trip: an orbit.json synthesised from the template model's own anatomy (each
 //     muscle's primary-position path origin → pulley/trochlea → tangent point → arc →
 //     insertion, densely sampled, as its centroid path) gives back the template's origins,

@@ -51,7 +51,7 @@ double area(const Reconstruction& r, const std::string& name, double depth_mm) {
 // the posterior-globe plane, and the SR 2.17× of SR + levator; all others ≤ 1.8×; without the
 // orbital-wall model up to 3.1×, so the test fails on that fit). The globe: its radius within
 // 11–13 mm (CHOSEN: ±1 mm about the model radii 12.43 mm, Volkmann, and 11.99 mm, Miller &
-// Demer, orbit_data.md §1.2, §1.5; measured 12.48 / 12.29 mm; the slice-wise Canny sphere
+// Demer, docs/reference/anatomy.md §1.2, §1.5; measured 12.48 / 12.29 mm; the slice-wise Canny sphere
 // gave 13.76 / 13.65 mm, so the test fails on it). The published values are means of 80 adults at high
 // resolution; Colin27 is one subject, 1 mm, blurred by averaging 27 scans (partial volume adds
 // about half a voxel all round a 3–4 mm thick muscle), and the SR row includes the levator.

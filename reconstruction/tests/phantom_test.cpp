@@ -1,6 +1,6 @@
 // Tests of the synthetic orbit phantom: geometry (slice spacing, tilt, world placement), tissue
 // intensities where the ground truth says each tissue is (oracle: the contrast model), the
-// look-alike tissue's mean and spread equal to muscle's (the requirement), and the
+// look-alike tissue's mean and spread equal to muscle's (the validation's requirement), and the
 // template's closed, outward-oriented meshes.
 #include <Eigen/Geometry>
 #include <cmath>
@@ -48,7 +48,7 @@ TEST(ReconTemplate, MeshesAreClosedAndOutward) {
 }
 
 TEST(ReconTemplate, RectusSectionsMatchPublishedAreas) {
-  // Oracle: the areas the template was built from (orbit_data.md §3.2) at the plane 7 mm
+  // Oracle: the areas the template was built from (docs/reference/anatomy.md §3.2) at the plane 7 mm
   // behind the posterior pole, y = −(12.43 + 7). The ring scaling makes the cubic section
   // pass through the ellipse at 8 nodes only; between nodes it bulges slightly: allow 12 %.
   const OrbitAnatomy a = defaultOrbitAnatomy();

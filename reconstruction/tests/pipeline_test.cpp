@@ -1,4 +1,4 @@
-// End to end (issues 5 and 6): MRI → reconstruct → strain → register, through the CLI on the
+// End to end (reconstruction and strain): MRI → reconstruct → strain → register, through the CLI on the
 // synthetic phantom. Two scans of the same orbit (independent noise) must give near-zero strain
 // and volume change for each rectus, and the registration must run on reconstruct's outputs.
 // Oracle: the subject did not deform, so the true strain is 0. Tolerance 0.04: over the

@@ -1,5 +1,5 @@
-// Validation of the reconstruction on the synthetic phantom (issue 5): the phantom's surfaces
-// are the oracle. Targets from the issue: per-slice Dice ≥ 0.85 for the four recti behind the
+// Validation of the reconstruction on the synthetic phantom: the phantom's surfaces
+// are the oracle. Validation targets: per-slice Dice ≥ 0.85 for the four recti behind the
 // globe centre, mean surface error ≤ 0.4 mm, globe centre within 0.5 mm (the dissertation
 // reports Dice > 0.83 and RMS 0.37 mm on real data). Region: see ValidationRegion below. Also:
 // the same volume as DICOM and as NIfTI gives the same result, and bad input fails cleanly.

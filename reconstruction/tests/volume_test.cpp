@@ -68,7 +68,7 @@ TEST(Volume, NiftiRoundTripKeepsObliqueSformAndData) {
 
 TEST(Volume, ReadsColin27WithItsSform) {
   // /usr/share/mricron/templates/ch2.nii.gz (Debian mricron-data): 181×217×181, 1 mm, sform
-  // code 4 (MNI), no qform; MNI origin (0,0,0) at voxel (90, 126, 72) (dependencies.md).
+  // code 4 (MNI), no qform; MNI origin (0,0,0) at voxel (90, 126, 72) (docs/reference/dependencies.md).
   const std::string path = "/usr/share/mricron/templates/ch2.nii.gz";
   if (!fs::exists(path)) GTEST_SKIP() << "mricron-data not installed";
   const strabo::Volume v = strabo::readNifti(path);

@@ -65,7 +65,7 @@ Areas evaluate(const Reconstruction& r, const char* label) {
 
 }  // namespace
 
-// Tolerances: the phantom targets (per-slice Dice ≥ 0.85 for the recti behind the globe
+// Tolerances: the validation's phantom targets (per-slice Dice ≥ 0.85 for the recti behind the globe
 // centre, mean surface error ≤ 0.4 mm), and the areas at the two published planes within 20 %
 // of the truth (measured: ≤ 13 %; without the wall model up to 2.7×).
 TEST(ReconWallPhantom, RectusCrossSectionsStayNearTheTruthAgainstAMuscleDarkWall) {

@@ -24,7 +24,7 @@ class Trajectory {
 /// The human saccadic main sequence used by strabo.
 ///  peak velocity V(A) = 462·(1 - exp(-A/9.1°)) °/s — the exponential fit to the horizontal
 ///    video norms of 100 subjects (PMC6143243: 5° 213 ± 29, 15° 352 ± 50, 30° 455 ± 67 °/s;
-///    fit in orbit_data.md §10.1), consistent with Collewijn et al. 1988's 502 ± 32 °/s
+///    fit in docs/reference/anatomy.md §10.1), consistent with Collewijn et al. 1988's 502 ± 32 °/s
 ///    saturation for ≥ 40°;
 ///  profile: velocity ∝ sin(πt/D), whose peak/mean velocity π/2 ≈ 1.57 matches Collewijn et
 ///    al. 1988's ≈ 1.6; so D = (π/2)·A/V(A). Durations then exceed Carpenter 1988's

@@ -1,7 +1,7 @@
 // Units. The engine (Model, Plant, solvers) works in mm–kg–s: length mm, mass kg, time s,
 // force mN (kg·mm/s²), torque mN·mm, angle rad. We use mm rather than m because Simbody's
 // integrator error norm is absolute below 1: in metres a pulley travel of tens of µm would be
-// under-resolved at accuracy 1e-3 (shared/reference/dependencies.md). Degrees and grams-force
+// under-resolved at accuracy 1e-3 (docs/reference/dependencies.md). Degrees and grams-force
 // appear only at the edges (files, CLI, JSON), always in the key name (`_deg`, `_gf`).
 #pragma once
 

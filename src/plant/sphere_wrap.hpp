@@ -6,7 +6,7 @@
 // through the centre, P and I (plus a tangent segment from I if I is above the surface).
 // Lift-off and re-contact need no state: each evaluation decides from the geometry.
 // We use this instead of Simbody 3.7's CablePath, which returns wrong lengths silently with
-// poor hints and mishandles re-contact (shared/reference/dependencies.md).
+// poor hints and mishandles re-contact (docs/reference/dependencies.md).
 #pragma once
 #include <Eigen/Core>
 #include <vector>

@@ -1,5 +1,5 @@
 // NIfTI-1 reading/writing through nifticlib's libniftiio (never libnifti2: same symbol names,
-// different struct layouts — see dependencies.md).
+// different struct layouts — see docs/reference/dependencies.md).
 #include <nifti1_io.h>
 
 #include <cmath>

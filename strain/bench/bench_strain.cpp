@@ -1,4 +1,4 @@
-// Timing of a strain estimate on ~100k-triangle meshes (issue 6: under 1 s). Two phantoms
+// Timing of a strain estimate on ~100k-triangle meshes (target: under 1 s). Two phantoms
 // (tests/phantoms.hpp) tessellated with 250 × 200 quads → 100,500 triangles each.
 #include <benchmark/benchmark.h>
 

@@ -1,5 +1,5 @@
 // Registration (dissertation §4.4.3, Eq 4.4) on the stretched phantom: every control point
-// must end on its plane (≤ 1e-6 mm, issue 6) while the surface still fits the deformed mesh.
+// must end on its plane (≤ 1e-6 mm, the registration's specified tolerance) while the surface still fits the deformed mesh.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 // Strain estimation (dissertation §4.2) on synthetic generalized cylinders with a known
 // non-uniform stretch. Oracle: the analytic stretch λ(Z) of phantoms.hpp integrated over the
-// exact equal-volume segments of the reference. Tolerances: issue 6 (max strain error ≤ 0.01
+// exact equal-volume segments of the reference. Tolerances, as specified for the strain estimate (max strain error ≤ 0.01
 // noise-free, marker error ≤ 0.5 mm on a 0.5 mm mask).
 #include <gtest/gtest.h>
 
@@ -92,7 +92,7 @@ TEST(Strain, CurvedCylinderNonUniformStretchMesh) {
 TEST(Strain, StraightAndCurvedFromMask) {
   // Binary masks at 0.25 mm: max error 0.0049 (straight) and 0.0091 (curved) measured. At
   // 0.5 mm the pixelisation of these 2–3.5 mm-radius sections alone gives 0.012–0.018, above
-  // the issue's 0.01, so the strain target is checked at 0.25 mm (markers at 0.5 mm below).
+  // the specified 0.01, so the strain target is checked at 0.25 mm (markers at 0.5 mm below).
   for (double R : {0.0, 25.0}) {
     Phantom ph;
     ph.R = R;
@@ -110,7 +110,7 @@ TEST(Strain, StraightAndCurvedFromMask) {
 
 TEST(Strain, MarkerPhantomHalfMillimetreMask) {
   // §4.3.1: markers inside the tissue; predicted axial position in the deformed state vs the
-  // true one, φ(Z), on 0.5 mm masks. Issue 6: error ≤ 0.5 mm.
+  // true one, φ(Z), on 0.5 mm masks. Specified tolerance: error ≤ 0.5 mm.
   Phantom ph;
   auto ref = maskSolid(ph.mesh(false), 0.5, "ref");
   auto def = maskSolid(ph.mesh(true), 0.5, "def");

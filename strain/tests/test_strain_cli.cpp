@@ -108,7 +108,7 @@ TEST(StrainCli, BadInputsFailCleanly) {
 #ifdef STRAIN_HAVE_VOLUME
 TEST(StrainCli, ObliqueNiftiMasks) {
   // Masks on a grid rotated 30° about x and 20° about z with 0.25 mm voxels: the affine
-  // must be honoured. Max strain error ≤ 0.01 (issue 6; 0.25 mm, see test_strain.cpp).
+  // must be honoured. Max strain error ≤ 0.01 (the specified tolerance; 0.25 mm, see test_strain.cpp).
   test::Phantom ph;
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitZ()) *
                              Eigen::AngleAxisd(0.52, Eigen::Vector3d::UnitX())).toRotationMatrix();
@@ -142,7 +142,7 @@ TEST(StrainCli, ObliqueNiftiMasks) {
 #endif
 
 TEST(StrainCli, RegisterEndToEnd) {
-  // Two "reconstructions" in the orbit.json layout of `strabo reconstruct` (issue 5).
+  // Two "reconstructions" in the orbit.json layout of `strabo reconstruct`.
   test::Phantom ph;
   ph.n_around = 32;
   ph.n_along = 60;

@@ -31,7 +31,7 @@
   <!-- Rectus pulleys: prismatic joints at the Orbit_Norm pulley positions [Orbit] (all 6 mm
        behind the globe centre, 13 mm off the antero-posterior axis). The axis of each is the
        muscle's tangent at the pulley in primary position, d ∝ û(next) - û(origin)
-       (modeling-notes.md; checked by tests/test_model_files.cpp to 0.5°).
+       (docs/reference/modeling.md; checked by tests/test_model_files.cpp to 0.5°).
        Pulley mass 1 mg and damping 0.0005 N·s/m: CHOSEN. The idealized pulley is massless in
        Wei's model; a Simbody Slider needs a mass. With these values the ring settles in
        ~2 ms (m/c = 2 ms), far faster than a saccade; tests/test_mechanics.cpp checks that
@@ -81,7 +81,7 @@
            horizontal restraint incl. muscles, Collins et al. 1981).
            Time constant 0.013 s, i.e. damping = stiffness x 0.013 s: CHOSEN as the short time
            constant of the classic two-time-constant plant (13 ms, Harris & Wolpert 1998
-           parameters; Robinson's T2 ~ 0.01 s; orbit_data.md §5). The long time constant
+           parameters; Robinson's T2 ~ 0.01 s; docs/reference/anatomy.md §5). The long time constant
            (~0.2 s) emerges from the muscles' force-velocity relation (step response:
            examples/step_response.cpp); a 0.224 s orbital element would need ~45 gf of extra
            agonist force at 400°/s and caps saccades near 280°/s. -->
@@ -89,7 +89,7 @@
     </globe>
 
     <!-- One Hill-type law for all muscles, scaled by each muscle's strength (the Orbit/SEE++
-         practice of scaling every EOM from the LR curves, orbit_data.md §3.1, §4.1).
+         practice of scaling every EOM from the LR curves, docs/reference/anatomy.md §3.1, §4.1).
          Strain e = l/L0 - 1, L0 = relaxed (denervated) length [Orbit].
          passive_slack_strain 0.17: Orbit/SEE++ elastic force is ~0 below 17 % stretch of L0
            [R, SEE++ manual kraeftemodell.htm]; primary-position strains of the Orbit_Norm recti
@@ -102,7 +102,7 @@
          leash_strain 0.20 above slack (strain 0.37), leash_exponent 15: Orbit/SEE++ steepen
            the elastic curve beyond ~40 % stretch of L0 (the "leash") [R, SEE++ manual]; the
            exponent is CHOSEN so the LR reaches ~38 gf at 45° abduction (Collins 1975: ~40 g).
-           The Orbit 1.8 closed-form curves Wei used were not obtainable (orbit_data.md §8);
+           The Orbit 1.8 closed-form curves Wei used were not obtainable (docs/reference/anatomy.md §8);
            tests/test_physiology.cpp checks both Collins data sets.
          hill_a 0.25: Hill's a/F0 (Hill 1938), the classic value; CHOSEN for the shortening branch.
          eccentric_max 1.5: lengthening force plateau (Katz 1939 ~1.5-1.8 F0); CHOSEN. -->
@@ -121,7 +121,7 @@
          max_force_gf: LR 150 gf = the UPAT LR maximal isometric force 1.471 N [UPAT]; the
          others are the LR value times the Orbit/SEE++ relative contractile strengths (the
          cross-section scaling of Orbit) MR 1.04, SR 0.80, IR 0.94, SO 0.41, IO 0.38
-         [Orbit, orbit_data.md §3.1] (UPAT's own values agree within 4 %).
+         [Orbit, docs/reference/anatomy.md §3.1] (UPAT's own values agree within 4 %).
          cross_section_mm2: maximal cross-section [MRI] (larger of the two planes measured);
          SR: the study gives only the SR+levator complex, so SR = 0.80 x LR (CHOSEN, from the
          relative strength); IO: not measured, 0.38 x LR (CHOSEN likewise).

@@ -21,7 +21,7 @@ struct StrainOptions {
   int segments = 20;        ///< N (the dissertation's Fig 4.4 uses 20)
   int stations = 256;       ///< cutting planes for the cumulative volume (chosen)
   AxisOptions axis;         ///< medial-axis options for the reference (start, direction...)
-  double volume_warning_percent = 5.0;  ///< issue 6: warn above a 5% volume change
+  double volume_warning_percent = 5.0;  ///< warn above a 5 % volume change (CHOSEN: the equal-volume segmentation assumes a near-constant volume)
 };
 
 struct SegmentStrain {
@@ -70,7 +70,7 @@ StrainResult estimateStrain(const Solid& reference, const Solid& deformed,
 void addMarkers(StrainResult& result, const std::vector<std::string>& ids,
                 const std::vector<Eigen::Vector3d>& positions_mm);
 
-/// JSON as issue 6 specifies (volume_*, strain[], markers[] when present), followed by
+/// JSON of the strain estimate (volume_*, strain[], markers[] when present), followed by
 /// "warnings", "segments" and "axial_map" (reference/deformed boundaries and axis control
 /// points) that `strabo register` reads back.
 Json toJson(const StrainResult& result);
