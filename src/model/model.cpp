@@ -77,11 +77,11 @@ struct Range {
   bool lo_open;     ///< (lo, hi] rather than [lo, hi]
   const char* why;  ///< the source or the reason
 };
-// Globe. Adult axial length 20-27 mm, up to ~35 mm in extreme myopia, ~17 mm at birth
-// (Bekerman et al. 2014, J Ophthalmol): radius 8-18 mm; CHOSEN [5, 20] mm for margin.
-constexpr Range kGlobeRadius{5, 20, false, "globe radius 8-18 mm from birth to extreme myopia (Bekerman et al. 2014)"};
-// Globe mass 7-8 g in adults (Wei §5.3.1: 7.5 g); CHOSEN [0.5, 30] g.
-constexpr Range kGlobeMass{0.5e-3, 30e-3, false, "adult globe 7-8 g (Wei §5.3.1); CHOSEN 0.5-30 g"};
+// Globe. Adult eyeball diameters are ~24 mm (Bekerman et al. 2014, J Ophthalmol); CHOSEN
+// [5, 20] mm radius to cover infants and high myopia with margin.
+constexpr Range kGlobeRadius{5, 20, false, "adult globe radius ~12 mm (Bekerman et al. 2014); CHOSEN 5-20 mm"};
+// Globe mass: 7.5 g in the shipped models; CHOSEN [0.5, 30] g.
+constexpr Range kGlobeMass{0.5e-3, 30e-3, false, "7.5 g in the shipped models; CHOSEN 0.5-30 g"};
 // Orbital restraint: Robinson (1981) 0.5 gf/deg; CHOSEN up to 40x for restrictions.
 constexpr Range kRestraintGfPerDeg{0, 20, false, "Robinson 1981: 0.5 gf/deg; CHOSEN up to 20 gf/deg for restrictions"};
 constexpr Range kRestraintTau{0, 1, false, "the plant's time constants are 0.01-0.3 s (Robinson 1981); CHOSEN <= 1 s"};
@@ -98,10 +98,10 @@ constexpr Range kEccentricMax{1, 2.5, false, "eccentric force 1.3-1.8 F0 (Katz 1
 // Muscles. The orbit is 40-45 mm deep (Rootman 2003, Diseases of the Orbit): points of the
 // orbit lie within CHOSEN 80 mm of the globe centre.
 constexpr double kOrbitReach_mm = 80;
-constexpr Range kRelaxedLength{5, 80, false, "extraocular muscles are 30-45 mm long (Wei Table 5.1); CHOSEN 5-80 mm"};
+constexpr Range kRelaxedLength{5, 80, false, "EOM layers are 28-41 mm long (Wei 2011 Table 5.1); CHOSEN 5-80 mm"};
 constexpr Range kStrandRelaxedLength{1, 80, false, "a strand is part of a muscle (CHOSEN 1-80 mm)"};
-constexpr Range kCrossSection{0.1, 200, false, "EOM cross-sections 10-35 mm2 (Miller et al. 1989; Wei Table 5.1); CHOSEN 0.1-200"};
-constexpr Range kMaxForceGf{0.1, 2000, false, "EOM strengths 50-300 gf (Wei Table 5.1); CHOSEN 0.1-2000 gf"};
+constexpr Range kCrossSection{0.1, 200, false, "10.5-32.3 mm2 in the shipped models (docs/reference/anatomy.md §3); CHOSEN 0.1-200"};
+constexpr Range kMaxForceGf{0.1, 2000, false, "57-260 gf in the shipped models (docs/reference/anatomy.md §3); CHOSEN 0.1-2000 gf"};
 constexpr Range kMaxVelocity{0.5, 50, false, "unloaded shortening 2-15 L0/s in mammalian muscle (Close 1972); CHOSEN 0.5-50"};
 constexpr Range kPassiveFactor{0, 100, true, "CHOSEN: a 100-fold stiffer muscle is beyond any fibrosis model"};
 // Pulleys and elastic strands.
