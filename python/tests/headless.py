@@ -88,8 +88,11 @@ class Browser:
         return r["result"].get("value")
 
     def open(self, url, ready="document.body && document.body.dataset.straboReady === 'true'",
-             timeout_s=30):
-        """Navigates and waits until `ready` is true; returns the seconds it took."""
+             timeout_s=90):
+        """Navigates (from a blank page, so no earlier page can answer) and waits until `ready`
+        is true; returns the seconds from the navigation to `ready`."""
+        if url != "about:blank":
+            self.call("Page.navigate", session=True, url="about:blank")
         t0 = time.monotonic()
         self.call("Page.navigate", session=True, url=url)
         while time.monotonic() - t0 < timeout_s:

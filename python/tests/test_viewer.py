@@ -140,7 +140,6 @@ def test_saccade_in_browser(page, saccade, browser):
 
 
 def test_hess_panel_and_playback(page, browser):
-    browser.open("about:blank", ready="true")
     browser.open(page.resolve().as_uri() + "#t=0.05")
     assert browser.evaluate("document.getElementById('hess-section').style.display") == ""
     assert browser.evaluate("document.querySelectorAll('#hess svg circle').length") == 18  # 9 targets + 9 positions
@@ -165,7 +164,8 @@ def test_hess_panel_and_playback(page, browser):
 def test_single_gaze_page(browser):
     html = OUT / "gaze.html"
     cli("view", MODEL, "--gaze", "-15,10", "--out", str(html))
-    browser.open(html.resolve().as_uri())
+    ready_s = browser.open(html.resolve().as_uri())
+    print(f"single-gaze page ready after {ready_s:.2f} s")
     assert browser.evaluate("strabo.frameCount") == 1
     g = browser.evaluate("JSON.parse(document.getElementById('strabo-data').textContent).gaze[0]")
     assert abs(g[0] + 15) < 0.05 and abs(g[1] - 10) < 0.05
