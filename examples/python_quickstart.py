@@ -44,6 +44,19 @@ centre = chart["points"][4]["deviation"]
 print(f"right SO palsy, primary position: vertical {centre['vertical_pd']:+.2f} PD (right eye higher), "
       f"torsion {centre['torsion_deg']:+.2f} deg (excyclo)")
 
+# The example checks its own results (exit 1 otherwise): the gaze is held, the saccade lands,
+# and a right SO palsy gives a right hypertropia with excyclotorsion in primary position.
+checks = {
+    "fixate converged within 0.01 deg": fix["converged"] and abs(a["horizontal_deg"] - 20) < 0.01
+    and abs(a["vertical_deg"] - 10) < 0.01,
+    "saccade ends within 0.5 deg": abs(sac["horizontal_deg"][-1] - 20) < 0.5,
+    "SO palsy: right hypertropia and excyclotorsion": centre["vertical_deg"] > 0 and centre["torsion_deg"] > 0,
+}
+for what, ok in checks.items():
+    if not ok:
+        print("FAILED:", what)
+        sys.exit(1)
+
 try:
     import matplotlib
     matplotlib.use("Agg")
