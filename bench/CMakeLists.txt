@@ -3,3 +3,13 @@
 add_executable(strabo_bench bench_plant.cpp)
 target_link_libraries(strabo_bench PRIVATE strabo_clinic benchmark::benchmark)
 target_compile_definitions(strabo_bench PRIVATE STRABO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The MuJoCo peer: the same anatomy (strabo export-mjcf) and muscle law in MuJoCo.
+find_package(mujoco QUIET)
+if(mujoco_FOUND)
+  add_executable(peer_mujoco peer_mujoco.cpp)
+  target_link_libraries(peer_mujoco PRIVATE strabo_control mujoco::mujoco)
+  target_compile_definitions(peer_mujoco PRIVATE STRABO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+else()
+  message(STATUS "MuJoCo (libmujoco-dev) not found: bench/peer_mujoco is not built")
+endif()

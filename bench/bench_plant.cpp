@@ -28,6 +28,23 @@ std::vector<double> abduction20() {
 }
 }  // namespace
 
+namespace {
+/// Per-step QP solver configurations: 0 Ipopt as before (fresh problem, cold start, stock
+/// options), 1 + re-used problem, 2 + warm start, 3 + tuned options (the default), 4 active set.
+QpSolverOptions qpConfig(int k) {
+  QpSolverOptions o;
+  o.method = k == 4 ? QpMethod::ActiveSet : QpMethod::Ipopt;
+  o.reuse_problem = k >= 1;
+  o.warm_start = k >= 2;
+  o.tuned_options = k >= 3;
+  return o;
+}
+const char* qpConfigName(int k) {
+  static const char* names[] = {"ipopt_fresh", "ipopt_reuse", "ipopt_reuse_warm", "ipopt_default", "active_set"};
+  return names[k];
+}
+}  // namespace
+
 static void BM_ForwardEquilibrium(benchmark::State& state) {
   const OrbitMechanics mech(model());
   const auto a = abduction20();
@@ -80,7 +97,10 @@ BENCHMARK(BM_ForwardDynamicsStep20deg)->Unit(benchmark::kMillisecond);
 static void BM_DynamicQpStep(benchmark::State& state) {
   const OrbitMechanics mech(model());
   const SaccadeTrajectory traj(Eigen::Quaterniond::Identity(), listingQuaternion(20, 0, EyeSide::Right), 0.0, 0.08);
-  InnervationController ctl(mech, traj);
+  DynamicOptions dopt;
+  dopt.qp = qpConfig(static_cast<int>(state.range(0)));
+  InnervationController ctl(mech, traj, dopt);
+  state.SetLabel(qpConfigName(static_cast<int>(state.range(0))));
   PlantState s;
   s.t_s = 0.04;
   s.pose.q_HG = traj.orientation(0.04);
@@ -90,15 +110,24 @@ static void BM_DynamicQpStep(benchmark::State& state) {
   std::vector<double> a;
   for (auto _ : state) ctl(s, a);
 }
-BENCHMARK(BM_DynamicQpStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DynamicQpStep)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 /// A 20° saccade, inverse control + forward dynamics (0.02 s fixation, 0.08 s movement,
-/// 0.25 s settling = 346 control steps).
+/// 0.25 s settling = 346 control steps). Arg: the QP configuration (qpConfig).
+/// Counter: simulated seconds per wall second (>= 1: faster than real time).
 static void BM_Saccade20deg(benchmark::State& state) {
   const Plant plant(model());
-  for (auto _ : state) benchmark::DoNotOptimize(runSaccade(plant, 0, 0, 20, 0));
+  SaccadeOptions opt;
+  opt.control.qp = qpConfig(static_cast<int>(state.range(0)));
+  double T = 0;
+  for (auto _ : state) {
+    const SaccadeRun r = runSaccade(plant, 0, 0, 20, 0, opt);
+    T = r.samples.back().t_s - r.samples.front().t_s;
+  }
+  state.SetLabel(qpConfigName(static_cast<int>(state.range(0))));
+  state.counters["x_real_time"] = benchmark::Counter(T * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Saccade20deg)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Saccade20deg)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 /// A 9-gaze Hess chart (right SO palsy, left eye fixing), one core.
 static void BM_Hess3x3(benchmark::State& state) {
@@ -131,11 +160,32 @@ static void BM_PhysiologicalFixation(benchmark::State& state) {
 }
 BENCHMARK(BM_PhysiologicalFixation)->Unit(benchmark::kMillisecond);
 
-/// A 20° saccade with physiological (quasi-static) pulleys.
+/// A 20° saccade with physiological (quasi-static) pulleys. Arg: the QP configuration.
 static void BM_PhysiologicalSaccade20deg(benchmark::State& state) {
   const Plant plant(physiological());
-  for (auto _ : state) benchmark::DoNotOptimize(runSaccade(plant, 0, 0, 20, 0));
+  SaccadeOptions opt;
+  opt.control.qp = qpConfig(static_cast<int>(state.range(0)));
+  double T = 0;
+  for (auto _ : state) {
+    const SaccadeRun r = runSaccade(plant, 0, 0, 20, 0, opt);
+    T = r.samples.back().t_s - r.samples.front().t_s;
+  }
+  state.SetLabel(qpConfigName(static_cast<int>(state.range(0))));
+  state.counters["x_real_time"] = benchmark::Counter(T * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_PhysiologicalSaccade20deg)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PhysiologicalSaccade20deg)->Arg(0)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
+
+/// The 9-gaze SO-palsy Hess chart with physiological pulleys.
+static void BM_PhysiologicalHess3x3(benchmark::State& state) {
+  clinic::BinocularSetup s;
+  s.right_normal = modelForEye(physiological(), EyeSide::Right);
+  s.left_normal = modelForEye(physiological(), EyeSide::Left);
+  s.right = clinic::applyPalsy(s.right_normal, "SO=0");
+  s.left = s.left_normal;
+  for (auto _ : state)
+    for (double r : {-20.0, 0.0, 20.0})
+      for (double u : {-20.0, 0.0, 20.0}) benchmark::DoNotOptimize(clinic::deviationAt(s, EyeSide::Left, r, u));
+}
+BENCHMARK(BM_PhysiologicalHess3x3)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

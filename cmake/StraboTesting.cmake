@@ -1,13 +1,21 @@
-# strabo_add_test(NAME <name> SOURCES <files...> LIBS <targets...>)
+# strabo_add_test(NAME <name> SOURCES <files...> LIBS <targets...> [TIMEOUT s]
+#                 [LABELS fast|slow|mri ...] [QP_CROSSCHECK] [PROPERTIES <prop value>...])
 # One helper for every GoogleTest suite: links gtest_main and the shared test support,
 # registers each TEST with CTest, and runs it from the source tree's tests/ directory so
 # data files resolve. STRABO_SOURCE_DIR is defined for tests that need paths.
+#
+# LABELS (default slow: a suite joins the fast set once its time is measured): fast - the
+# developer's loop, `ctest -L fast` (the whole fast set in under a minute on 2 cores); slow -
+# long simulations and sweeps; mri - needs or reconstructs MRI volumes. PROPERTIES are added
+# to every discovered test (e.g. FIXTURES_REQUIRED, ENVIRONMENT). QP_CROSSCHECK registers the suite a second time (prefix
+# "qp_crosscheck:", label slow) with STRABO_QP_CROSSCHECK=1e-8: every QP the tests pose is
+# solved by both Ipopt and the exact active set, and an objective difference above 1e-8 fails the test.
 include(GoogleTest)
 function(strabo_add_test)
   if(NOT BUILD_TESTING)
     return()
   endif()
-  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "QP_CROSSCHECK" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
   find_package(GTest REQUIRED)
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} strabo_test_support GTest::gtest_main)
@@ -17,8 +25,19 @@ function(strabo_add_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
   endif()
+  if(NOT T_LABELS)
+    set(T_LABELS slow)
+  endif()
   gtest_discover_tests(${T_NAME}
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
     DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${T_TIMEOUT})
+    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}" ${T_PROPERTIES})
+  if(T_QP_CROSSCHECK)
+    gtest_discover_tests(${T_NAME}
+      TEST_PREFIX "qp_crosscheck:"
+      WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
+      DISCOVERY_TIMEOUT 60
+      PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "slow;qp_crosscheck" ENVIRONMENT "STRABO_QP_CROSSCHECK=1e-8"
+                 ${T_PROPERTIES})
+  endif()
 endfunction()

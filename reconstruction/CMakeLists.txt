@@ -51,7 +51,7 @@ add_library(strabo::reconstruction ALIAS strabo_reconstruction)
 target_include_directories(strabo_reconstruction PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_include_directories(strabo_reconstruction SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(strabo_reconstruction PUBLIC strabo_core strabo_volume strabo_model strabo_plant
-                      PRIVATE strabo_control opencv_core opencv_imgproc opencv_imgcodecs PkgConfig::IPOPT)
+                      PRIVATE strabo_control strabo_optim opencv_core opencv_imgproc opencv_imgcodecs)
 
 if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_phantom_test SOURCES tests/phantom_test.cpp LIBS strabo_reconstruction TIMEOUT 120)

@@ -12,7 +12,7 @@ set_target_properties(strabo PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINA
 target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
 
 # model: the orbit as plain data; URDF façade (urdfdom + TinyXML for the extension).
-add_library(strabo_model STATIC model/model.cpp model/urdf.cpp)
+add_library(strabo_model STATIC model/model.cpp model/urdf.cpp model/mjcf.cpp)
 add_library(strabo::model ALIAS strabo_model)
 target_link_libraries(strabo_model PUBLIC strabo_core PRIVATE urdfdom::urdfdom_model PkgConfig::TINYXML)
 
@@ -23,11 +23,17 @@ add_library(strabo::plant ALIAS strabo_plant)
 target_link_libraries(strabo_plant PUBLIC strabo_model PRIVATE ${Simbody_LIBRARIES})
 target_include_directories(strabo_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 
+# optim: the one Ipopt set-up shared by control, strain and reconstruction, and the exact
+# active-set QP solver (Eigen).
+add_library(strabo_optim STATIC optim/ipopt_app.cpp optim/active_set_qp.cpp)
+add_library(strabo::optim ALIAS strabo_optim)
+target_link_libraries(strabo_optim PUBLIC strabo_core PkgConfig::IPOPT)
+
 # control: inverse problems (Ipopt).
 add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp control/trajectory.cpp
   control/dynamic.cpp control/saccade.cpp control/physiological.cpp)
 add_library(strabo::control ALIAS strabo_control)
-target_link_libraries(strabo_control PUBLIC strabo_plant PRIVATE PkgConfig::IPOPT)
+target_link_libraries(strabo_control PUBLIC strabo_plant strabo_optim)
 
 # clinic: pathologies and surgeries (Model -> Model), binocular alignment and Hess charts.
 add_library(strabo_clinic STATIC clinic/clinic.cpp)

@@ -14,7 +14,7 @@ add_library(strabo_strain STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/src/registration.cpp)
 add_library(strabo::strain ALIAS strabo_strain)
 target_include_directories(strabo_strain PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(strabo_strain PUBLIC strabo_core PRIVATE strabo_plot PkgConfig::IPOPT)
+target_link_libraries(strabo_strain PUBLIC strabo_core PRIVATE strabo_plot strabo_optim)
 # NIfTI masks through strabo_volume, which reconstruction/CMakeLists.txt defines after this
 # folder is processed: generator expressions resolve it at generate time, and without it
 # (STRABO_WITH_RECONSTRUCTION=OFF) mask input reports a clear error.
@@ -29,15 +29,15 @@ target_sources(strabo PRIVATE
 target_link_libraries(strabo PRIVATE strabo_strain)
 
 strabo_add_test(NAME strain_mesh_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_mesh.cpp
-                LIBS strabo_core TIMEOUT 120)
+                LIBS strabo_core TIMEOUT 120 LABELS fast)
 strabo_add_test(NAME strain_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_strain.cpp
-                LIBS strabo_strain TIMEOUT 300)
+                LIBS strabo_strain TIMEOUT 300 LABELS fast)
 strabo_add_test(NAME strain_sensitivity_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_sensitivity.cpp
-                LIBS strabo_strain TIMEOUT 300)
+                LIBS strabo_strain TIMEOUT 300 LABELS slow)
 strabo_add_test(NAME strain_registration_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_registration.cpp
-                LIBS strabo_strain TIMEOUT 300)
+                LIBS strabo_strain TIMEOUT 300 LABELS fast)
 strabo_add_test(NAME strain_cli_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_strain_cli.cpp
-                LIBS strabo_strain $<TARGET_NAME_IF_EXISTS:strabo_volume> TIMEOUT 300)
+                LIBS strabo_strain $<TARGET_NAME_IF_EXISTS:strabo_volume> TIMEOUT 300 LABELS slow)
 if(TARGET strain_cli_tests)
   target_compile_definitions(strain_cli_tests PRIVATE $<$<TARGET_EXISTS:strabo_volume>:STRAIN_HAVE_VOLUME>)
   target_include_directories(strain_cli_tests PRIVATE "${PROJECT_SOURCE_DIR}/src")

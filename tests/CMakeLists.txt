@@ -1,16 +1,25 @@
 # Simulator test suites (the strain and reconstruction suites live in their folders).
-strabo_add_test(NAME test_core SOURCES test_rotation.cpp LIBS strabo_core)
-strabo_add_test(NAME test_model SOURCES test_model_files.cpp LIBS strabo_model strabo_plant)
-strabo_add_test(NAME test_geometry SOURCES test_wrapping.cpp LIBS strabo_plant)
-strabo_add_test(NAME test_mechanics SOURCES test_mechanics.cpp LIBS strabo_control)
-strabo_add_test(NAME test_physiology SOURCES test_physiology.cpp LIBS strabo_control)
-strabo_add_test(NAME test_cli SOURCES test_cli.cpp LIBS strabo_core)
+# LABELS (cmake/StraboTesting.cmake): `ctest -L fast` is the developer's loop; slow suites
+# run long simulations (saccades, Hess sweeps, the CLI end to end).
+strabo_add_test(NAME test_core SOURCES test_rotation.cpp LIBS strabo_core LABELS fast)
+strabo_add_test(NAME test_model SOURCES test_model_files.cpp LIBS strabo_model strabo_plant LABELS fast)
+strabo_add_test(NAME test_geometry SOURCES test_wrapping.cpp LIBS strabo_plant LABELS fast)
+strabo_add_test(NAME test_mechanics SOURCES test_mechanics.cpp LIBS strabo_control LABELS fast)
+strabo_add_test(NAME test_physiology SOURCES test_physiology.cpp LIBS strabo_control LABELS fast QP_CROSSCHECK)
+strabo_add_test(NAME test_cli SOURCES test_cli.cpp LIBS strabo_core LABELS slow)
 add_dependencies(test_cli strabo)
-strabo_add_test(NAME test_control SOURCES test_control.cpp LIBS strabo_control)
-strabo_add_test(NAME test_clinic SOURCES test_clinic.cpp LIBS strabo_clinic)
+strabo_add_test(NAME test_control SOURCES test_control.cpp LIBS strabo_control LABELS slow QP_CROSSCHECK)
+strabo_add_test(NAME test_clinic SOURCES test_clinic.cpp LIBS strabo_clinic LABELS fast QP_CROSSCHECK)
 # Cross-check of the closed-form wrap against Simbody's CablePath (the one test that uses it).
-strabo_add_test(NAME test_cablepath SOURCES test_cablepath.cpp LIBS strabo_plant)
+strabo_add_test(NAME test_cablepath SOURCES test_cablepath.cpp LIBS strabo_plant LABELS fast)
 target_link_libraries(test_cablepath PRIVATE ${Simbody_LIBRARIES})
 target_include_directories(test_cablepath SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
-strabo_add_test(NAME test_pulleys SOURCES test_pulleys.cpp LIBS strabo_control strabo_clinic)
-strabo_add_test(NAME test_segments SOURCES test_segments.cpp LIBS strabo_control strabo_results)
+strabo_add_test(NAME test_pulleys SOURCES test_pulleys.cpp LIBS strabo_control strabo_clinic LABELS slow QP_CROSSCHECK)
+strabo_add_test(NAME test_segments SOURCES test_segments.cpp LIBS strabo_control strabo_results LABELS fast)
+# The two QP solvers against each other and against closed forms.
+strabo_add_test(NAME test_qp SOURCES test_qp.cpp LIBS strabo_control LABELS fast)
+# export-mjcf against MuJoCo (libmujoco-dev; skipped without it).
+find_package(mujoco QUIET)
+if(mujoco_FOUND)
+  strabo_add_test(NAME test_mjcf SOURCES test_mjcf.cpp LIBS strabo_plant mujoco::mujoco LABELS fast)
+endif()

@@ -1,7 +1,6 @@
 #include "strands.hpp"
 
 #include <Eigen/Dense>
-#include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #include <algorithm>
@@ -11,6 +10,7 @@
 #include <utility>
 
 #include "core/error.hpp"
+#include "optim/ipopt_app.hpp"
 
 namespace strabo::recon {
 
@@ -294,15 +294,11 @@ class PackingNlp : public Ipopt::TNLP {
 class Packer {
  public:
   Packer() {
-    app_ = IpoptApplicationFactory();
-    auto& o = *app_->Options();
-    o.SetIntegerValue("print_level", 0);
-    o.SetStringValue("sb", "yes");
-    o.SetStringValue("linear_solver", "mumps");  // the only one in Debian's Ipopt
-    o.SetStringValue("mu_strategy", "adaptive");
-    o.SetNumericValue("tol", 1e-10);
-    o.SetIntegerValue("max_iter", 500);
-    if (app_->Initialize() != Ipopt::Solve_Succeeded) throw Error("Ipopt failed to initialise");
+    optim::IpoptSettings settings;
+    settings.tol = 1e-10;
+    settings.max_iter = 500;
+    settings.adaptive_mu = true;
+    app_ = optim::makeIpoptApplication(settings, "strand packing");
   }
 
   /// One solve from x0; returns converged and fills `out` (radius = achieved radius).

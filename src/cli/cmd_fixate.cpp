@@ -59,12 +59,15 @@ int runFixate(int argc, char** argv) {
   app.add_option("--torsion", torsion, "listing (default) | free | Fick torsion in degrees");
   app.add_option("--p-max", pmax, "off-direction position (deg) where the tonic floor reaches 0")->default_val(30);
   app.add_option("--out", out, "result JSON")->required();
+  std::string qp = "ipopt";
+  app.add_option("--qp", qp, "QP solver: ipopt (interior point) | active-set (exact, Eigen)")->default_val("ipopt");
   app.footer("Example:\n  strabo fixate models/normal_idealized.urdf --gaze -20,10 --torsion listing --out fix.json");
   return runApp(app, argc, argv, [&] {
     const Model model = loadModel(margs);
     const OrbitMechanics mech(model);
     FixationOptions opt;
     opt.p_max_deg = pmax;
+    opt.qp.method = parseQpMethod(qp);
     const FixationResult r = solveFixation(mech, parseFixationTarget(gaze, torsion), opt);
     Json j;
     j["model"] = margs.path;

@@ -28,6 +28,9 @@ int runPursuit(int argc, char** argv) {
   app.add_option("--cycles", cycles, "number of periods simulated")->default_val(1);
   app.add_option("--axis", axis, "horizontal | vertical")->default_val("horizontal");
   app.add_option("--out", out, "time series CSV")->required();
+  std::string qp = "ipopt";
+  app.add_option("--qp", qp, "per-step QP solver: ipopt (interior point) | active-set (exact, Eigen)")
+      ->default_val("ipopt");
   app.add_option("--plot", plot, "PNG or SVG figure");
   app.add_option("--summary", summary, "JSON summary (default: stdout)");
   app.footer("Example:\n  strabo pursuit models/normal_idealized_segmented.urdf --amplitude 20 --period 2 --out pursuit.csv --plot pursuit.png\n"
@@ -45,6 +48,7 @@ int runPursuit(int argc, char** argv) {
     s0.rates.w_HG_H = traj.at(0).w;  // already moving with the target
     s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
     DynamicOptions opt;
+    opt.qp.method = parseQpMethod(qp);
     InnervationController ctl(plant.mechanics(), traj, opt);
     SimulationOptions so;
     Progress progress("pursuit", 1000);

@@ -31,6 +31,9 @@ int runSaccadeCmd(int argc, char** argv) {
   app.add_option("--from", from, "start gaze H,V (eye-relative Fick deg)")->default_val("0,0");
   app.add_option("--to", to, "end gaze H,V")->required();
   app.add_option("--drive", drive, "solver | abducens")->default_val("solver");
+  std::string qp = "ipopt";
+  app.add_option("--qp", qp, "per-step QP solver: ipopt (interior point) | active-set (exact, Eigen)")
+      ->default_val("ipopt");
   app.add_option("--onset", opt.onset_s, "fixation before the saccade (s)")->default_val(0.02);
   app.add_option("--settle", opt.settle_s, "simulated after the movement (s)")->default_val(0.25);
   app.add_option("--out", out, "time series CSV")->required();
@@ -43,11 +46,13 @@ int runSaccadeCmd(int argc, char** argv) {
       ->default_val("self");
   app.footer("Example:\n  strabo saccade models/normal_idealized.urdf --from 0,0 --to 20,0 --out sac.csv --plot sac.png\n"
              "  strabo saccade models/normal_idealized.urdf --palsy SO=0 --command normal --from -10,0 --to -10,-20 --out sop.csv\n"
+             "  strabo saccade models/normal_idealized.urdf --to 20,0 --qp active-set --out sac.csv\n"
              "Columns: t_s,horizontal_deg,vertical_deg,torsion_deg,qw,qx,qy,qz,a_<strand>...,\n"
              "horizontal_dps,vertical_dps,torsion_dps,target_{horizontal,vertical,torsion}_deg.\n"
              "a_<strand> at t is the innervation applied from t to the next sample.");
   return runApp(app, argc, argv, [&] {
     const Model model = loadModel(margs);
+    opt.control.qp.method = parseQpMethod(qp);
     if (drive == "solver") opt.drive = SaccadeDrive::Solver;
     else if (drive == "abducens") opt.drive = SaccadeDrive::Abducens;
     else throw Error("--drive must be solver or abducens, got '" + drive + "'");
@@ -72,6 +77,7 @@ int runSaccadeCmd(int argc, char** argv) {
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
     j["drive"] = drive;
+    if (drive == "solver") j["qp_solver"] = qpMethodName(opt.control.qp.method);
     const auto& m = run.metrics;
     j["amplitude_deg"] = roundTo(m.amplitude_deg, 4);
     j["desired_duration_s"] = roundTo(run.desired_duration_s, 5);

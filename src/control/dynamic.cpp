@@ -23,7 +23,7 @@ struct InnervationController::Impl {
   std::vector<double> last_lb;
 
   Impl(const OrbitMechanics& m, const Trajectory& d, const DynamicOptions& o)
-      : mech(m), desired(d), opt(o), on(muscleOnDirections(m)), u(innervationUnknowns(m)) {
+      : mech(m), desired(d), opt(o), qp(o.qp), on(muscleOnDirections(m)), u(innervationUnknowns(m)) {
     const auto& model = m.model();
     const auto n = static_cast<Eigen::Index>(u.muscle.size());
     tonic.resize(n);

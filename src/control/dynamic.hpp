@@ -17,6 +17,7 @@
 #include <memory>
 #include <vector>
 
+#include "control/qp.hpp"
 #include "control/trajectory.hpp"
 #include "plant/mechanics.hpp"
 #include "plant/plant.hpp"
@@ -32,6 +33,7 @@ struct DynamicOptions {
                                     ///< 0.23° at 20°, vs 0.38° with 5 ms, which chatters)
   double control_interval_s = 1e-3;
   double layer_offset = 0.05;       ///< Eq 5.5's Δa (physiological pulleys); see FixationOptions
+  QpSolverOptions qp;               ///< per-step QP solver (Ipopt or the exact active set)
 };
 
 struct ControllerStats {

@@ -223,7 +223,7 @@ std::vector<Eigen::Vector2d> muscleOnDirections(const OrbitMechanics& mech) {
 FixationResult solveFixation(const OrbitMechanics& mech, const FixationTarget& target,
                              const FixationOptions& opt) {
   const auto& model = mech.model();
-  QpSolver solver;
+  QpSolver solver(opt.qp);
   FixationResult r;
   InnerSolution sol;
   if (target.torsion == TorsionMode::Free) {

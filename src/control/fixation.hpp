@@ -33,6 +33,7 @@ struct FixationOptions {
   /// CHOSEN 0.05: Collins et al. 1975 (Fig 5) show a nearly constant OL-over-GL offset, but
   /// its size was not in our sources; 0.05 is about half the tonic level.
   double layer_offset = 0.05;
+  QpSolverOptions qp;  ///< the QP solver (Ipopt or the exact active set)
 };
 
 struct FixationResult {

@@ -1,22 +1,38 @@
-// Dense bounded quadratic programs solved with Ipopt (MUMPS):
+// Dense bounded quadratic programs:
 //   minimise ½ xᵀQx + cᵀx  subject to  A x = b,  G x >= g_lb,  lb <= x <= ub.
 // Used for static fixation (min Σa² with torque balance) and the per-step innervation QP.
+// Two solvers for the same problem: Ipopt (interior point, MUMPS; the default) and an exact
+// dual active-set method on Eigen (optim/active_set_qp.hpp), microseconds for these sizes.
 #pragma once
 #include <Eigen/Core>
 #include <memory>
 #include <string>
 
+#include "optim/active_set_qp.hpp"
+
 namespace strabo {
 
-struct QpProblem {
-  Eigen::MatrixXd Q;   ///< n×n, symmetric positive semi-definite
-  Eigen::VectorXd c;   ///< n
-  Eigen::MatrixXd A;   ///< m×n equality constraints (m may be 0)
-  Eigen::VectorXd b;   ///< m
-  Eigen::VectorXd lb;  ///< n
-  Eigen::VectorXd ub;  ///< n
-  Eigen::MatrixXd G;   ///< k×n inequality constraints G x >= g_lb (k may be 0)
-  Eigen::VectorXd g_lb;
+using QpProblem = optim::DenseQp;
+
+enum class QpMethod { Ipopt, ActiveSet };
+
+/// Distance of two points in the problem's own metric, sqrt((x−y)ᵀQ(x−y)). The per-step QPs
+/// are flat (the effort weight against the rank-3 tracking term): Ipopt's KKT tolerance
+/// (1e-12) leaves up to ~1e-2 in x there (max norm; < 2e-6 in this metric, the objectives
+/// equal to 1e-11), where the active set is exact to rounding.
+double qpDistance(const QpProblem& problem, const Eigen::VectorXd& x, const Eigen::VectorXd& y);
+
+/// "ipopt" | "active-set". @throws Error naming the value otherwise.
+QpMethod parseQpMethod(const std::string& name);
+const char* qpMethodName(QpMethod method);
+
+/// How a QpSolver solves. The Ipopt switches are all on by default; turning them off gives the
+/// plain fresh solve of earlier versions (for measuring what each saves, bench/).
+struct QpSolverOptions {
+  QpMethod method = QpMethod::Ipopt;
+  bool reuse_problem = true;  ///< one problem object, re-optimised while the dimensions stay
+  bool warm_start = true;     ///< start from the last solution's multipliers
+  bool tuned_options = true;  ///< Ipopt options for a small dense convex QP (see qp.cpp)
 };
 
 struct QpResult {
@@ -25,14 +41,20 @@ struct QpResult {
   double constraint_violation = 0;  ///< max |A x - b| and max(g_lb - G x, 0)
   int iterations = 0;
   bool converged = false;
-  std::string status;  ///< Ipopt's status in words
+  std::string status;  ///< the solver's status in words
 };
 
-/// Reusable solver: keeps one Ipopt application (options set once); warm-starts from the
-/// previous solution when the problem size is unchanged.
+/// Reusable solver. With Ipopt: one application (options set once), one problem object
+/// re-optimised while the problem's dimensions stay the same, and a warm start (primal point
+/// and multipliers) from the previous solution. The active-set method needs no start.
+///
+/// Verification hook: with the environment variable STRABO_QP_CROSSCHECK set to a tolerance
+/// (e.g. 1e-8), every solve also runs the other method and throws Error if the two
+/// objectives differ by more than it (relative to 1 + |f|) or only one of them solves.
 class QpSolver {
  public:
-  QpSolver();
+  explicit QpSolver(QpMethod method = QpMethod::Ipopt);
+  explicit QpSolver(const QpSolverOptions& options);
   ~QpSolver();
   QpSolver(const QpSolver&) = delete;
   QpSolver& operator=(const QpSolver&) = delete;
@@ -40,6 +62,7 @@ class QpSolver {
   /// Solves; never throws for infeasibility (check converged/status). @throws Error on bad
   /// dimensions or if Ipopt cannot be initialised.
   QpResult solve(const QpProblem& problem, const Eigen::VectorXd* warm_start = nullptr);
+  QpMethod method() const;
 
  private:
   struct Impl;

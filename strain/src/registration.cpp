@@ -1,6 +1,5 @@
 #include "strain/registration.hpp"
 
-#include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 
 #include <Eigen/Dense>
@@ -9,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "optim/ipopt_app.hpp"
 
 namespace strabo::strain {
 
@@ -197,17 +197,12 @@ RegistrationResult registerSurface(const BSplineSurface& deformed_surface, const
     cp[i] -= (planes[i].normal.dot(cp[i] - planes[i].point_mm)) * planes[i].normal;
   res.surface.setControlPoints(cp);
 
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", 0);
-  app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetStringValue("linear_solver", "mumps");
-  app->Options()->SetStringValue("hessian_constant", "yes");
-  app->Options()->SetStringValue("jac_c_constant", "yes");
-  app->Options()->SetStringValue("jac_d_constant", "yes");
-  app->Options()->SetNumericValue("tol", 1e-9);
-  app->Options()->SetNumericValue("constr_viol_tol", 1e-10);
-  app->Options()->SetIntegerValue("max_iter", 500);
-  if (app->Initialize() != Ipopt::Solve_Succeeded) throw Error("registration: Ipopt failed to initialise");
+  optim::IpoptSettings settings;
+  settings.tol = 1e-9;
+  settings.constr_viol_tol = 1e-10;
+  settings.max_iter = 500;
+  settings.constant_derivatives = true;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = optim::makeIpoptApplication(settings, "registration");
 
   std::vector<Eigen::Vector2d> uv;
   for (int it = 0; it < opt.iterations; ++it) {

@@ -1,0 +1,208 @@
+// The two QP solvers of control/qp.hpp on the same problems. Oracles: closed forms (a
+// separable box-constrained QP; an equality-constrained QP through its KKT system) and, for
+// a randomised suite and the problems the controllers pose, each solver against the other
+// (Ipopt at tol 1e-12 against the exact active set): 1e-8 in the max norm for the random
+// suite and the static fixation QPs; for the controller's per-step QPs, whose flat directions
+// Ipopt resolves only to ~1e-2, the objectives to 1e-8 (control/qp.hpp).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <random>
+
+#include "control/dynamic.hpp"
+#include "control/fixation.hpp"
+#include "control/qp.hpp"
+#include "control/saccade.hpp"
+#include "control/trajectory.hpp"
+#include "core/error.hpp"
+#include "model/urdf.hpp"
+#include "optim/active_set_qp.hpp"
+#include "plant/plant.hpp"
+#include "strabo_test.hpp"
+
+using namespace strabo;
+
+namespace {
+
+constexpr double kTol = 1e-8;
+
+QpProblem boxProblem(const Eigen::VectorXd& q, const Eigen::VectorXd& c, double lo, double hi) {
+  QpProblem p;
+  const auto n = q.size();
+  p.Q = q.asDiagonal();
+  p.c = c;
+  p.A.resize(0, n);
+  p.b.resize(0);
+  p.G.resize(0, n);
+  p.g_lb.resize(0);
+  p.lb = Eigen::VectorXd::Constant(n, lo);
+  p.ub = Eigen::VectorXd::Constant(n, hi);
+  return p;
+}
+
+/// A random strictly convex QP with n unknowns in [0, 1], m equalities and k inequalities,
+/// feasible by construction (all constraints hold at a point inside the box) unless
+/// `infeasible`, which adds two contradicting inequalities.
+QpProblem randomProblem(std::mt19937& rng, int n, int m, int k, bool infeasible = false) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  auto rnd = [&](Eigen::Index r, Eigen::Index c) {
+    Eigen::MatrixXd M(r, c);
+    for (Eigen::Index i = 0; i < r; ++i)
+      for (Eigen::Index j = 0; j < c; ++j) M(i, j) = U(rng);
+    return M;
+  };
+  QpProblem p;
+  const Eigen::MatrixXd B = rnd(n, n);
+  // Condition numbers like the per-step QP's (effort weight against a rank-3 tracking term).
+  const Eigen::MatrixXd H = rnd(3, n);
+  p.Q = 1e-3 * Eigen::MatrixXd::Identity(n, n) + 0.05 * B * B.transpose() + H.transpose() * H;
+  p.c = rnd(n, 1);
+  p.lb = Eigen::VectorXd::Zero(n);
+  p.ub = Eigen::VectorXd::Ones(n);
+  Eigen::VectorXd xf(n);
+  for (int i = 0; i < n; ++i) xf[i] = 0.5 + 0.45 * U(rng);
+  p.A = rnd(m, n);
+  p.b = p.A * xf;
+  p.G = rnd(k + (infeasible ? 2 : 0), n);
+  p.g_lb = p.G * xf;
+  for (int j = 0; j < k; ++j) p.g_lb[j] -= 0.2 * (U(rng) + 1.0);  // some active, some not
+  if (infeasible) {
+    p.G.row(k + 1) = -p.G.row(k);
+    p.g_lb[k] = p.G.row(k).dot(xf) + 0.5;
+    p.g_lb[k + 1] = -p.g_lb[k] + 0.5;  // G_k x >= s + 0.5 and G_k x <= s
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST(ActiveSetQp, SeparableBoxQpIsTheClippedUnconstrainedMinimum) {
+  // Closed form: with diagonal Q, x_i = clamp(-c_i/q_i, lo, hi).
+  Eigen::VectorXd q(5), c(5);
+  q << 1, 2, 3, 4, 5;
+  c << -0.5, -4, 1, -2, 0.3;
+  const QpProblem p = boxProblem(q, c, 0.0, 1.0);
+  QpSolver s(QpMethod::ActiveSet);
+  const QpResult r = s.solve(p);
+  ASSERT_TRUE(r.converged) << r.status;
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(r.x[i], std::clamp(-c[i] / q[i], 0.0, 1.0), 1e-15);
+}
+
+TEST(ActiveSetQp, EqualityConstrainedQpMatchesItsKktSystem) {
+  // Closed form: without active bounds, [Q Aᵀ; A 0][x; -λ] = [-c; b].
+  std::mt19937 rng(7);
+  QpProblem p = randomProblem(rng, 6, 2, 0);
+  p.lb.setConstant(-1e3);
+  p.ub.setConstant(1e3);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(8, 8);
+  K.topLeftCorner(6, 6) = p.Q;
+  K.topRightCorner(6, 2) = p.A.transpose();
+  K.bottomLeftCorner(2, 6) = p.A;
+  Eigen::VectorXd rhs(8);
+  rhs << -p.c, p.b;
+  const Eigen::VectorXd sol = K.fullPivLu().solve(rhs);
+  QpSolver s(QpMethod::ActiveSet);
+  const QpResult r = s.solve(p);
+  ASSERT_TRUE(r.converged) << r.status;
+  EXPECT_LT((r.x - sol.head(6)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(r.constraint_violation, 1e-12);
+}
+
+TEST(ActiveSetQp, RandomisedSuiteAgreesWithIpopt) {
+  // 400 random problems, 3-12 unknowns, 0-3 equalities, 0-6 inequalities, and 40 infeasible
+  // ones: the same solution to 1e-8 (max norm), or both report infeasibility.
+  std::mt19937 rng(20231);
+  std::uniform_int_distribution<int> N(3, 12), M(0, 3), K(0, 6);
+  QpSolver ipopt(QpMethod::Ipopt), active(QpMethod::ActiveSet);
+  double worst = 0, worst_max = 0;
+  for (int trial = 0; trial < 440; ++trial) {
+    const int n = N(rng);
+    const int m = std::min(M(rng), n - 1);
+    const bool infeasible = trial >= 400;
+    const QpProblem p = randomProblem(rng, n, m, K(rng), infeasible);
+    const QpResult a = active.solve(p);
+    const QpResult b = ipopt.solve(p);
+    if (infeasible) {
+      EXPECT_FALSE(a.converged) << "trial " << trial;
+      EXPECT_FALSE(b.converged) << "trial " << trial;
+      continue;
+    }
+    ASSERT_TRUE(a.converged) << "trial " << trial << ": " << a.status;
+    ASSERT_TRUE(b.converged) << "trial " << trial << ": " << b.status;
+    const double d = (a.x - b.x).cwiseAbs().maxCoeff();
+    worst_max = std::max(worst_max, d);
+    worst = std::max(worst, qpDistance(p, a.x, b.x));
+    EXPECT_LT(d, kTol) << "trial " << trial << " n=" << n << " m=" << m;
+    EXPECT_LT(a.constraint_violation, 1e-12) << "trial " << trial;
+    EXPECT_GE(a.x.minCoeff(), -1e-14);
+    EXPECT_LE(a.x.maxCoeff(), 1.0 + 1e-14);
+  }
+  RecordProperty("max_q_norm_difference", std::to_string(worst));
+  RecordProperty("max_abs_difference", std::to_string(worst_max));
+  std::printf("randomised suite: largest difference %.3g (Q-norm), %.3g (max norm)\n", worst, worst_max);
+}
+
+TEST(ActiveSetQp, RejectsAnIndefiniteHessianAndBadDimensions) {
+  Eigen::VectorXd q(2), c(2);
+  q << 1, -1;
+  c << 0, 0;
+  QpSolver s(QpMethod::ActiveSet);
+  EXPECT_THROW(s.solve(boxProblem(q, c, 0, 1)), Error);
+  QpProblem p = boxProblem(Eigen::Vector2d(1, 1), c, 0, 1);
+  p.c.resize(3);
+  EXPECT_THROW(s.solve(p), Error);
+  EXPECT_THROW(parseQpMethod("simplex"), Error);
+  EXPECT_EQ(parseQpMethod("active-set"), QpMethod::ActiveSet);
+}
+
+namespace {
+const Model& modelFile(const std::string& name) {
+  static std::map<std::string, Model> cache;
+  auto it = cache.find(name);
+  if (it == cache.end()) it = cache.emplace(name, readModel(test::sourcePath("models/" + name))).first;
+  return it->second;
+}
+}  // namespace
+
+TEST(ActiveSetQp, FixationGridMatchesIpoptOnEveryModel) {
+  // The static fixation QPs (equality torque balance, tonic floors, layer constraints) of a
+  // 3×3 grid at 20°, every model file: the same innervation from either solver.
+  for (const char* name : {"normal_idealized.urdf", "normal_physiological.urdf"}) {
+    const Plant plant(modelFile(name));
+    for (double h : {-20.0, 0.0, 20.0})
+      for (double v : {-20.0, 0.0, 20.0}) {
+        FixationTarget t;
+        t.horizontal_deg = h;
+        t.vertical_deg = v;
+        FixationOptions oi, oa;
+        oa.qp.method = QpMethod::ActiveSet;
+        const FixationResult ri = solveFixation(plant.mechanics(), t, oi);
+        const FixationResult ra = solveFixation(plant.mechanics(), t, oa);
+        ASSERT_EQ(ri.strand_innervation.size(), ra.strand_innervation.size());
+        for (std::size_t k = 0; k < ri.strand_innervation.size(); ++k)
+          EXPECT_NEAR(ri.strand_innervation[k], ra.strand_innervation[k], kTol)
+              << name << " gaze " << h << "," << v << " strand " << k;
+      }
+  }
+}
+
+TEST(ActiveSetQp, EveryPerStepQpOfASaccadeMatchesIpopt) {
+  // The controller's own QPs: with STRABO_QP_CROSSCHECK every solve runs both solvers and
+  // throws if their objectives differ by more than 1e-8 (relative to 1 + |f|). The points
+  // themselves differ along the QPs' flat directions by up to ~1e-2 (Ipopt's KKT tolerance;
+  // Q-norm < 2e-6), where the active set is exact. A 10° saccade, both pulley models.
+  ASSERT_EQ(setenv("STRABO_QP_CROSSCHECK", "1e-8", 1), 0);
+  for (const char* name : {"normal_idealized.urdf", "normal_physiological.urdf"}) {
+    const Plant plant(modelFile(name));
+    SaccadeOptions opt;
+    opt.settle_s = 0.05;
+    SaccadeRun run;
+    EXPECT_NO_THROW(run = runSaccade(plant, 0, 0, 10, 0, opt)) << name;
+    EXPECT_GT(run.controller.solves, 50) << name;
+    EXPECT_EQ(run.controller.failures, 0) << name;
+  }
+  unsetenv("STRABO_QP_CROSSCHECK");
+}
