@@ -13,3 +13,7 @@ if(mujoco_FOUND)
 else()
   message(STATUS "MuJoCo (libmujoco-dev) not found: bench/peer_mujoco is not built")
 endif()
+# The C++ reference for the Python bindings' budget (bench/bench_python.py).
+add_executable(strabo_bench_api bench_api.cpp)
+target_link_libraries(strabo_bench_api PRIVATE strabo_api benchmark::benchmark)
+target_compile_definitions(strabo_bench_api PRIVATE STRABO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
