@@ -135,7 +135,7 @@ Json saccadeSummaryJson(const Model& model, const SaccadeRun& run) {
 }
 
 PursuitRun runPursuit(const Plant& plant, double amplitude, double period, double cycles,
-                      const std::string& axis, const std::function<void(double, double)>& progress) {
+                      const std::string& axis, const std::function<void(double, double)>& progress, QpMethod qp) {
   const Model& model = plant.mechanics().model();
   if (axis != "horizontal" && axis != "vertical") throw Error("--axis must be horizontal or vertical");
   if (!(period > 0) || !(cycles > 0)) throw Error("--period and --cycles must be positive");
@@ -146,6 +146,7 @@ PursuitRun runPursuit(const Plant& plant, double amplitude, double period, doubl
   s0.rates.w_HG_H = traj.at(0).w;  // already moving with the target
   s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
   DynamicOptions opt;
+  opt.qp.method = qp;
   InnervationController ctl(plant.mechanics(), traj, opt);
   SimulationOptions so;
   if (progress) so.progress = progress;

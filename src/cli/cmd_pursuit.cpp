@@ -27,6 +27,9 @@ int runPursuit(int argc, char** argv) {
   app.add_option("--cycles", cycles, "number of periods simulated")->default_val(1);
   app.add_option("--axis", axis, "horizontal | vertical")->default_val("horizontal");
   app.add_option("--out", out, "time series CSV")->required();
+  std::string qp = "ipopt";
+  app.add_option("--qp", qp, "per-step QP solver: ipopt (interior point) | active-set (exact, Eigen)")
+      ->default_val("ipopt");
   app.add_option("--plot", plot, "PNG or SVG figure");
   app.add_option("--summary", summary, "JSON summary (default: stdout)");
   app.footer("Example:\n  strabo pursuit models/normal_idealized_segmented.urdf --amplitude 20 --period 2 --out pursuit.csv --plot pursuit.png\n"
@@ -38,7 +41,7 @@ int runPursuit(int argc, char** argv) {
     Progress progress("pursuit", 1000);
     const api::PursuitRun run = api::runPursuit(plant, amplitude, period, cycles, axis, [&](double t, double T) {
       progress.update(static_cast<long>(1000 * t / T));
-    });
+    }, parseQpMethod(qp));
     progress.finish();
     const CsvTable& table = run.table;
     Json j;
