@@ -17,7 +17,7 @@ add_library(strabo::model ALIAS strabo_model)
 target_link_libraries(strabo_model PUBLIC strabo_core PRIVATE urdfdom::urdfdom_model PkgConfig::TINYXML)
 
 # plant: mechanics kernel (Eigen) + the Simbody system (Simbody stays in plant.cpp).
-add_library(strabo_plant STATIC plant/muscle_law.cpp plant/sphere_wrap.cpp plant/mechanics.cpp
+add_library(strabo_plant STATIC plant/muscle_law.cpp plant/sphere_wrap.cpp plant/mechanics.cpp plant/elements.cpp plant/pulley_balance.cpp
   plant/equilibrium.cpp plant/plant.cpp)
 add_library(strabo::plant ALIAS strabo_plant)
 target_link_libraries(strabo_plant PUBLIC strabo_model PRIVATE ${Simbody_LIBRARIES})

@@ -2,10 +2,18 @@
 // rates and the strand innervations, compute every muscle path (closed-form wrapping), length,
 // rate and tension, the torque on the globe and the force on every pulley. The Simbody force
 // element (plant.cpp) and the static solvers both call this one implementation.
+//
+// Model / data: an OrbitMechanics is the compiled model — the Model, its force elements
+// (plant/elements.hpp) with every name resolved to an index — and is immutable: every const
+// method may be called from several threads at once. What changes during a run lives in
+// objects the caller owns: OrbitPose/OrbitRates (the state), OrbitEvaluation (the results, and
+// the workspace: evaluate(…, out) reuses its storage, so a hot loop that keeps one does not
+// allocate after the first call).
 // Engine units: mm, kg, s, mN, mN·mm (core/units.hpp).
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <memory>
 #include <vector>
 
 #include "model/model.hpp"
@@ -40,6 +48,7 @@ struct MusclePathState {
   double strain = 0;            ///< muscle_length / L0 - 1 (mean over segments)
   std::vector<double> segment_strain;  ///< per serial segment (first strand), if segmented
   double tension_mN = 0;        ///< force along the path to the globe (its globe-side strands + coupling)
+  double coupling_mN = 0;       ///< the GL–OL coupling's share of tension_mN (ξ·T)
   /// Physiological pulley model: the path from the origin to the first pulley (the orbital
   /// layer's length), its rate, the layer's strain and tension (0 if no strand inserts there).
   double pre_pulley_length_mm = 0;
@@ -60,6 +69,7 @@ struct OrbitEvaluation {
   std::vector<double> pulley_axial_force_mN;         ///< its component along the axis
   std::vector<double> elastic_length_mm;             ///< Model::elastics order
   std::vector<double> elastic_tension_mN;
+  std::vector<Eigen::Vector3d> pulley_position_H_mm;  ///< every pulley's position (head frame)
   /// Potential energy (mN·mm = µJ) of restraint and strands, valid for conservative settings
   /// (fixed innervation, force-velocity off).
   double potential_energy_uJ = 0;
@@ -69,11 +79,18 @@ struct EvaluationOptions {
   bool force_velocity = true;     ///< false: f_v = 1 (statics, energy checks)
   bool restraint_damping = true;  ///< false: restraint is purely elastic
   bool pulley_damping = true;     ///< false: pulleys slide without viscous drag
+  bool potential_energy = true;   ///< false: skip OrbitEvaluation::potential_energy_uJ (dynamics)
 };
+
+class ForceElement;
+class Strand;
 
 class OrbitMechanics {
  public:
   explicit OrbitMechanics(Model model);
+  ~OrbitMechanics();
+  OrbitMechanics(const OrbitMechanics&);
+  OrbitMechanics& operator=(const OrbitMechanics&);
 
   const Model& model() const { return model_; }
   int strandCount() const { return strand_count_; }
@@ -87,10 +104,25 @@ class OrbitMechanics {
 
   /// Paths only (no forces), cheap.
   std::vector<MusclePathState> paths(const OrbitPose& pose, const OrbitRates* rates = nullptr) const;
+  /// The same into `out`, reusing its storage (no allocation once it has the model's size).
+  void paths(const OrbitPose& pose, const OrbitRates* rates, std::vector<MusclePathState>& out) const;
 
   OrbitEvaluation evaluate(const OrbitPose& pose, const OrbitRates& rates,
                            const std::vector<double>& strand_innervation,
                            const EvaluationOptions& options = {}) const;
+  /// The same into `out`, reusing its storage: allocation-free once `out` has been filled by
+  /// an evaluation of this model (except for serial-segment strands, whose solver allocates).
+  void evaluate(const OrbitPose& pose, const OrbitRates& rates, const std::vector<double>& strand_innervation,
+                const EvaluationOptions& options, OrbitEvaluation& out) const;
+
+  /// The force elements, in evaluation order: strands (strandNames() order), elastic strands
+  /// and couplings (Model::elastics order), globe contacts, pulley drags, the orbital restraint.
+  const std::vector<std::unique_ptr<ForceElement>>& elements() const;
+  /// An evaluation with only the listed elements (indices into elements()) acting; the paths
+  /// transmit their tension as usual. For the element property tests.
+  void evaluateElements(const OrbitPose& pose, const OrbitRates& rates, const std::vector<double>& strand_innervation,
+                        const EvaluationOptions& options, const std::vector<std::size_t>& only,
+                        OrbitEvaluation& out) const;
 
   /// Pulley displacements at which every idealized pulley is in equilibrium for the given
   /// globe orientation: each ring sits where its path is shortest along its rod, i.e. the
@@ -135,7 +167,14 @@ class OrbitMechanics {
   bool staticTorqueIsNonAffine() const { return hasSegments() || !phys_.empty(); }
 
  private:
-  double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q) const;
+  void evaluateImpl(const OrbitPose& pose, const OrbitRates& rates, const std::vector<double>& a,
+                    const EvaluationOptions& options, const std::vector<std::size_t>* only,
+                    OrbitEvaluation& out) const;
+  /// One muscle's path into `st` (reusing its storage).
+  void musclePath(std::size_t m, const OrbitPose& pose, const OrbitRates* rates, const Eigen::Matrix3d& R_HG,
+                  MusclePathState& st) const;
+  double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q,
+                             OrbitPose& scratch_pose, MusclePathState& scratch_path) const;
   void equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const;
   /// Forces on the physiological pulleys, stacked (phys_ order), and their finite-difference
   /// Jacobian in the pulleys' displacements (static evaluation); with `tau0` (the globe torque
@@ -145,12 +184,17 @@ class OrbitMechanics {
                                       const Eigen::VectorXd& g0, const Eigen::Vector3d* tau0 = nullptr,
                                       Eigen::MatrixXd* dtau = nullptr) const;
 
+  void buildElements();
+
   Model model_;
   int strand_count_ = 0;
   std::vector<int> strand_muscle_;
-  std::vector<int> phys_;                 ///< indices of physiological pulleys
-  std::vector<double> coupling_fraction_;  ///< per elastic: GL material fraction ξ (couplings)
-  std::vector<int> coupling_muscle_;       ///< per elastic: the coupled muscle's index (couplings; else -1)
+  std::vector<int> phys_;  ///< indices of physiological pulleys
+  /// Per muscle, per via point: its pulley's index, or -1 for a fixed point (resolved once).
+  std::vector<std::vector<int>> via_pulley_;
+  /// The elements (immutable, shared by copies) and the strands among them, in strand order.
+  std::shared_ptr<const std::vector<std::unique_ptr<ForceElement>>> elements_;
+  std::vector<const Strand*> strands_;
 };
 
 }  // namespace strabo

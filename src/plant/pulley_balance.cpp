@@ -1,0 +1,243 @@
+// The pulleys' balances: idealized rings where their path is shortest along the rod, and
+// physiological pulleys where the forces on them balance (Newton on the potential energy),
+// their quasi-static velocities by the implicit function theorem, and the static torque map
+// with the pulleys re-equilibrated. Split from mechanics.cpp (the evaluation itself).
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/rotation.hpp"
+#include "plant/mechanics.hpp"
+
+namespace strabo {
+
+namespace {
+double sAt(const std::vector<double>& s, int i) {
+  return static_cast<std::size_t>(i) < s.size() ? s[static_cast<std::size_t>(i)] : 0.0;
+}
+}  // namespace
+
+double OrbitMechanics::pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q,
+                                           OrbitPose& pose, MusclePathState& st) const {
+  // Geometry only: unit vectors from the ring to its neighbours, projected on the rod. Only
+  // this muscle's path is needed (`pose` and `st` are scratch, reused between calls).
+  pose.q_HG = q;
+  pose.pulley_s_mm.assign(model_.pulleys.size(), 0.0);
+  pose.pulley_d_mm.clear();
+  pose.pulley_s_mm[static_cast<std::size_t>(pulley)] = s;
+  const auto m = static_cast<std::size_t>(muscle);
+  musclePath(m, pose, nullptr, q.normalized().toRotationMatrix(), st);
+  const auto& vp = via_pulley_[m];
+  for (std::size_t j = 0; j < vp.size(); ++j) {
+    if (vp[j] != pulley) continue;
+    const std::size_t k = j + 1;
+    const Eigen::Vector3d& p = st.points_mm[k];
+    const Eigen::Vector3d u = (st.points_mm[k - 1] - p).normalized() + (st.points_mm[k + 1] - p).normalized();
+    return u.dot(model_.pulleys[static_cast<std::size_t>(pulley)].axis);
+  }
+  return 0.0;
+}
+
+std::vector<double> OrbitMechanics::equilibratePulleys(const Eigen::Quaterniond& q,
+                                                       const std::vector<double>& s0) const {
+  std::vector<double> s(model_.pulleys.size(), 0.0);
+  OrbitPose scratch_pose;
+  MusclePathState scratch_path;
+  for (std::size_t m = 0; m < model_.muscles.size(); ++m) {
+    for (const int i : via_pulley_[m]) {
+      if (i < 0 || model_.pulleys[static_cast<std::size_t>(i)].kind != PulleyKind::Idealized) continue;
+      const int mi = static_cast<int>(m);
+      auto g = [&](double x) { return pulleyAxialResidual(mi, i, x, q, scratch_pose, scratch_path); };
+      // g is decreasing in s (the path length is convex along the rod). Bracket, then
+      // safeguarded Newton (secant derivative) inside the bracket.
+      double x = sAt(s0, i);
+      double gx = g(x);
+      double lo = x, hi = x, glo = gx, ghi = gx;
+      double step = 0.5;
+      int guard = 0;
+      while (glo < 0 && guard++ < 60) { hi = lo; ghi = glo; lo -= step; glo = g(lo); step *= 1.6; }
+      step = 0.5;
+      guard = 0;
+      while (ghi > 0 && guard++ < 60) { lo = hi; glo = ghi; hi += step; ghi = g(hi); step *= 1.6; }
+      if (glo < 0 || ghi > 0)
+        throw Error("pulley '" + model_.pulleys[static_cast<std::size_t>(i)].name +
+                    "' has no equilibrium along its axis: its rod does not cross the muscle path");
+      x = std::clamp(x, lo, hi);
+      for (int it = 0; it < 100; ++it) {
+        gx = g(x);
+        if (std::abs(gx) < 1e-13) break;
+        if (gx > 0) { lo = x; glo = gx; } else { hi = x; ghi = gx; }
+        const double h = 1e-6;
+        const double dg = (g(x + h) - gx) / h;
+        double xn = (dg < 0) ? x - gx / dg : 0.5 * (lo + hi);
+        if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);
+        if (std::abs(xn - x) < 1e-12) { x = xn; break; }
+        x = xn;
+        if (hi - lo < 1e-12) break;
+      }
+      s[static_cast<std::size_t>(i)] = x;
+    }
+  }
+  return s;
+}
+
+Eigen::VectorXd OrbitMechanics::stackPulleyForces(const OrbitEvaluation& ev) const {
+  Eigen::VectorXd g(3 * static_cast<Eigen::Index>(phys_.size()));
+  for (std::size_t k = 0; k < phys_.size(); ++k)
+    g.segment<3>(static_cast<Eigen::Index>(3 * k)) = ev.pulley_force_H_mN[static_cast<std::size_t>(phys_[k])];
+  return g;
+}
+
+Eigen::MatrixXd OrbitMechanics::pulleyForceJacobian(const OrbitPose& pose, const std::vector<double>& a,
+                                                    const Eigen::VectorXd& g0, const Eigen::Vector3d* tau0,
+                                                    Eigen::MatrixXd* dtau) const {
+  const auto n = g0.size();
+  const double h = 1e-6;  // mm, finite-difference step
+  Eigen::MatrixXd J(n, n);
+  if (dtau) dtau->resize(3, n);
+  OrbitPose p = pose;
+  OrbitEvaluation ev;  // reused: one allocation for the n evaluations
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double& x = p.pulley_d_mm[static_cast<std::size_t>(phys_[static_cast<std::size_t>(j / 3)])][static_cast<int>(j % 3)];
+    const double x0 = x;
+    x += h;
+    evaluate(p, OrbitRates{}, a, EvaluationOptions{false, false, false, false}, ev);
+    x = x0;
+    J.col(j) = (stackPulleyForces(ev) - g0) / h;
+    if (dtau && tau0) dtau->col(j) = (ev.globe_torque_H_mNmm - *tau0) / h;
+  }
+  return J;
+}
+
+void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const {
+  const int n = 3 * static_cast<int>(phys_.size());
+  if (n == 0) return;
+  pose.pulley_d_mm.resize(model_.pulleys.size(), Eigen::Vector3d::Zero());
+  struct Eval { Eigen::VectorXd g; double U; };
+  OrbitEvaluation ev;  // reused by every evaluation of the solve
+  auto eval = [&](const OrbitPose& p) {
+    evaluate(p, OrbitRates{}, a, EvaluationOptions{false, false, false}, ev);
+    return Eval{stackPulleyForces(ev), ev.potential_energy_uJ};
+  };
+  auto shifted = [&](const OrbitPose& p, const Eigen::VectorXd& dx) {
+    OrbitPose q = p;
+    for (std::size_t k = 0; k < phys_.size(); ++k)
+      q.pulley_d_mm[static_cast<std::size_t>(phys_[k])] += dx.segment<3>(static_cast<Eigen::Index>(3 * k));
+    return q;
+  };
+  // Newton on the force balance (the forces are -dU/dx), globalised by a line search on U.
+  Eval cur = eval(pose);
+  const double tol = 1e-7;  // mN
+  for (int it = 0; it < 60 && cur.g.norm() > tol; ++it) {
+    const Eigen::MatrixXd J = pulleyForceJacobian(pose, a, cur.g);
+    // J = -Hessian of U. Newton step on the force; steepest descent if not a descent direction.
+    Eigen::VectorXd step = J.fullPivLu().solve(-cur.g);
+    if (!step.allFinite() || cur.g.dot(step) <= 0) step = cur.g / std::max(J.norm(), 1e-9);
+    const double maxStep = 2.0;  // mm
+    if (step.norm() > maxStep) step *= maxStep / step.norm();
+    double lambda = 1.0;
+    bool moved = false;
+    for (int ls = 0; ls < 40; ++ls) {
+      const OrbitPose trial = shifted(pose, lambda * step);
+      Eval nx;
+      try { nx = eval(trial); } catch (const Error&) { lambda *= 0.5; continue; }
+      if (nx.U < cur.U - 1e-4 * lambda * cur.g.dot(step) || nx.g.norm() < cur.g.norm()) {
+        pose = trial;
+        cur = nx;
+        moved = true;
+        break;
+      }
+      lambda *= 0.5;
+    }
+    if (!moved) break;
+  }
+  if (!(cur.g.norm() <= 1e-5)) {
+    std::ostringstream os;
+    os << "physiological pulleys found no equilibrium: residual force " << cur.g.norm()
+       << " mN (the suspensions cannot hold the muscle paths at this gaze and innervation)";
+    throw Error(os.str());
+  }
+}
+
+void OrbitMechanics::quasiStaticPulleys(OrbitPose& pose, OrbitRates& rates, const std::vector<double>& a) const {
+  if (phys_.empty()) return;
+  equilibrateNodes(pose, a);
+  const EvaluationOptions stat{false, false, false, false};
+  OrbitEvaluation ev;
+  auto forces = [&](const OrbitPose& p) {
+    evaluate(p, OrbitRates{}, a, stat, ev);
+    return stackPulleyForces(ev);
+  };
+  const Eigen::VectorXd g0 = forces(pose);
+  const Eigen::MatrixXd J = pulleyForceJacobian(pose, a, g0);
+  const Eigen::Index n = g0.size();
+  const double h = 1e-6;  // rad, along ω
+  // ∂g/∂φ·ω by one directional difference along the rotation the globe makes in a step.
+  Eigen::VectorXd gdot = Eigen::VectorXd::Zero(n);
+  const double wn = rates.w_HG_H.norm();
+  if (wn > 0) {
+    OrbitPose p = pose;
+    p.q_HG = rotationVectorToQuaternion((h / wn) * rates.w_HG_H) * pose.q_HG;
+    gdot = (forces(p) - g0) * (wn / h);
+  }
+  const Eigen::VectorXd v = J.fullPivLu().solve(-gdot);
+  rates.pulley_vel_mm_s.assign(model_.pulleys.size(), Eigen::Vector3d::Zero());
+  for (std::size_t k = 0; k < phys_.size(); ++k)
+    rates.pulley_vel_mm_s[static_cast<std::size_t>(phys_[k])] = v.segment<3>(static_cast<Eigen::Index>(3 * k));
+}
+
+OrbitPose OrbitMechanics::staticPose(const Eigen::Quaterniond& q, const std::vector<double>& a,
+                                     const OrbitPose* hint) const {
+  OrbitPose pose;
+  pose.q_HG = q;
+  pose.pulley_s_mm = equilibratePulleys(q, hint ? hint->pulley_s_mm : std::vector<double>{});
+  if (hint) pose.pulley_d_mm = hint->pulley_d_mm;
+  equilibrateNodes(pose, a);
+  return pose;
+}
+
+void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A,
+                                        Eigen::Vector3d& b, const std::vector<double>* a_ref) const {
+  OrbitRates rates;
+  rates.pulley_v_mm_s.assign(model_.pulleys.size(), 0.0);
+  if (phys_.empty()) {
+    torqueAffine(pose, rates, EvaluationOptions{false, false, false}, A, b, a_ref);
+    return;
+  }
+  // Physiological pulleys move with the innervation: differentiate the torque with the
+  // pulleys re-equilibrated. Implicit function theorem at the balance g(d, a) = 0:
+  //   dτ/da = ∂τ/∂a + ∂τ/∂d · dd/da,   dd/da = −(∂g/∂d)⁻¹ ∂g/∂a,
+  // each partial by one forward difference at the balanced pose (3·pulleys + strands
+  // evaluations, against one warm-started Newton solve per strand for differencing the
+  // re-equilibrated torque directly; they agree to 3e-7 relative, tests/test_pulleys.cpp).
+  const EvaluationOptions stat{false, false, false, false};
+  const std::vector<double> a0 = a_ref ? *a_ref : std::vector<double>(static_cast<std::size_t>(strand_count_), 0.0);
+  const OrbitPose p0 = staticPose(pose.q_HG, a0, &pose);
+  const OrbitEvaluation ev0 = evaluate(p0, rates, a0, stat);
+  const Eigen::Vector3d tau0 = ev0.globe_torque_H_mNmm;
+  const Eigen::VectorXd g0 = stackPulleyForces(ev0);
+  const Eigen::Index n = g0.size();
+  Eigen::MatrixXd Td;
+  const Eigen::MatrixXd Gd = pulleyForceJacobian(p0, a0, g0, &tau0, &Td);
+  Eigen::MatrixXd Ga(n, strand_count_), Ta(3, strand_count_);
+  std::vector<double> aj = a0;
+  OrbitEvaluation ev;
+  for (int j = 0; j < strand_count_; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    const double h = aj[k] + 1e-5 <= 1.0 ? 1e-5 : -1e-5;
+    aj[k] += h;
+    evaluate(p0, rates, aj, stat, ev);
+    aj[k] = a0[k];
+    Ga.col(j) = (stackPulleyForces(ev) - g0) / h;
+    Ta.col(j) = (ev.globe_torque_H_mNmm - tau0) / h;
+  }
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(Gd);
+  if (!lu.isInvertible())
+    throw Error("physiological pulleys: the force balance is singular at this pose (no unique pulley response)");
+  A = Ta - Td * lu.solve(Ga);
+  b = tau0 - A * Eigen::Map<const Eigen::VectorXd>(a0.data(), strand_count_);
+}
+
+}  // namespace strabo
