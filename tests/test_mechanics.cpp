@@ -1,7 +1,9 @@
 // Mechanics: restraint, Simbody wiring, energy, dynamics vs statics, muscle actions, mirror.
 #include <cmath>
+#include <thread>
 
 #include "control/fixation.hpp"
+#include "core/error.hpp"
 #include "core/rotation.hpp"
 #include "core/units.hpp"
 #include "model/urdf.hpp"
@@ -214,4 +216,50 @@ TEST(Mechanics, LeftEyeResponseIsTheMirrorImage) {
   EXPECT_TRUE(near(fr.vertical_deg, fl.vertical_deg, 1e-6));
   EXPECT_TRUE(near(fr.torsion_deg, fl.torsion_deg, 1e-6));
   EXPECT_GT(fr.horizontal_deg, 3.0);
+}
+
+TEST(Mechanics, ConcurrentSimulationsOnOnePlantEqualSerialOnes) {
+  // Oracle: the same runs done one after the other. A Plant is the compiled model, shared;
+  // each run keeps its state in its own PlantData, so two threads simulating on one Plant get
+  // bit-identical trajectories to the serial runs (idealized rings and quasi-static
+  // physiological pulleys, whose warm start lives in the data object).
+  for (const char* file : {"models/normal_idealized.urdf", "models/normal_physiological.urdf"}) {
+    const Model m = readModel(test::sourcePath(file));
+    const Plant plant(m);
+    const auto tonic = m.tonicInnervation();
+    const std::vector<std::vector<double>> steps{withOffset(m, "LR", 0.1), withOffset(m, "SR", 0.08)};
+    OrbitPose start = plant.mechanics().staticPose(Eigen::Quaterniond::Identity(), tonic);
+    PlantState s0;
+    s0.pose = start;
+    s0.rates.pulley_v_mm_s.assign(m.pulleys.size(), 0.0);
+    SimulationOptions opt;
+    opt.sample_interval_s = 5e-3;
+    const double T = 0.03;
+    std::vector<SimulationResult> serial, parallel(2);
+    for (const auto& a : steps) serial.push_back(plant.simulate(ConstantInnervation(a), s0, T, opt));
+    std::vector<std::thread> threads;
+    for (std::size_t k = 0; k < 2; ++k)
+      threads.emplace_back([&, k] {
+        PlantData data(plant);
+        parallel[k] = plant.simulate(ConstantInnervation(steps[k]), s0, T, opt, data);
+      });
+    for (auto& t : threads) t.join();
+    for (std::size_t k = 0; k < 2; ++k) {
+      ASSERT_EQ(parallel[k].samples.size(), serial[k].samples.size()) << file;
+      for (std::size_t i = 0; i < serial[k].samples.size(); ++i) {
+        const auto &p = parallel[k].samples[i], &q = serial[k].samples[i];
+        EXPECT_EQ(p.q_HG.coeffs(), q.q_HG.coeffs()) << file << " run " << k << " sample " << i;
+        EXPECT_EQ(p.pulley_s_mm, q.pulley_s_mm) << file;
+        ASSERT_EQ(p.pulley_d_mm.size(), q.pulley_d_mm.size());
+        for (std::size_t j = 0; j < p.pulley_d_mm.size(); ++j) EXPECT_EQ(p.pulley_d_mm[j], q.pulley_d_mm[j]) << file;
+      }
+      EXPECT_GT(angleBetweenDeg(serial[k].samples.back().q_HG, start.q_HG), 0.5) << file << ": it moved";
+    }
+    // The two runs differ from each other (different steps), so equality is not vacuous.
+    EXPECT_GT(angleBetweenDeg(serial[0].samples.back().q_HG, serial[1].samples.back().q_HG), 0.5) << file;
+    // A data object made for another Plant is refused.
+    const Plant other(m);
+    PlantData foreign(other);
+    EXPECT_THROW(plant.simulate(ConstantInnervation(tonic), s0, T, opt, foreign), Error);
+  }
 }

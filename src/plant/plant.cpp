@@ -44,28 +44,36 @@ namespace {
 Eigen::Vector3d toEigen(const Vec3& v) { return {v[0], v[1], v[2]}; }
 Vec3 toSimTK(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-/// Everything the custom force needs, shared with the Plant.
-struct ForceContext {
+/// Everything the custom force needs during a run: the compiled model (shared, const), the
+/// body indices of this data object's Simbody system, and the per-run state — the innervation
+/// source and switches bound by the running call, the physiological pulleys' last balance
+/// (warm start), and the evaluation workspace. Owned by one PlantData; never shared.
+struct RunContext {
   const OrbitMechanics* mech = nullptr;
   MobilizedBodyIndex globe;
   std::vector<MobilizedBodyIndex> pulleys;  // invalid index for fixed pulleys
   bool quasi_static = false;                // physiological pulleys: in force balance at every instant
-  mutable std::vector<Eigen::Vector3d> node_cache;  // their last positions (warm start)
-  mutable const InnervationSource* source = nullptr;
-  mutable EvaluationOptions options;
+  std::vector<Eigen::Vector3d> node_cache;  // their last positions (warm start)
+  const InnervationSource* source = nullptr;
+  EvaluationOptions options;
+  // Workspace of the force element (reused: the dynamics' hot path does not allocate).
+  OrbitPose pose;
+  OrbitRates rates;
+  std::vector<double> a;
+  OrbitEvaluation ev;
 };
 
-void readBodies(const SimbodyMatterSubsystem& matter, const ForceContext& c, const State& s,
+void readBodies(const SimbodyMatterSubsystem& matter, const RunContext& c, const State& s,
                 OrbitPose& pose, OrbitRates* rates);
 
 /// The pose and rates of a state: the globe and ring pulleys from Simbody's bodies; the
 /// physiological pulleys, which are massless and in force balance at every instant, solved
 /// for the state's time and innervation (their velocities by the implicit function theorem).
-void readPose(const SimbodyMatterSubsystem& matter, const ForceContext& c, const State& s,
+void readPose(const SimbodyMatterSubsystem& matter, RunContext& c, const State& s,
               OrbitPose& pose, OrbitRates* rates) {
   readBodies(matter, c, s, pose, rates);
   if (!c.quasi_static) return;
-  std::vector<double> a;
+  std::vector<double>& a = c.a;
   c.source->innervationAt(s.getTime(), a);
   pose.pulley_d_mm = c.node_cache;
   // Before a controller has set any innervation the pulleys stay where the initial state put them.
@@ -76,16 +84,18 @@ void readPose(const SimbodyMatterSubsystem& matter, const ForceContext& c, const
   c.node_cache = pose.pulley_d_mm;
 }
 
-void readBodies(const SimbodyMatterSubsystem& matter, const ForceContext& c, const State& s,
+void readBodies(const SimbodyMatterSubsystem& matter, const RunContext& c, const State& s,
                 OrbitPose& pose, OrbitRates* rates) {
   const MobilizedBody& g = matter.getMobilizedBody(c.globe);
   const Rotation& R = g.getBodyRotation(s);
   const Quaternion q = R.convertRotationToQuaternion();
   pose.q_HG = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
   pose.pulley_s_mm.assign(c.pulleys.size(), 0.0);
+  pose.pulley_d_mm.clear();  // a reused workspace starts as a fresh pose would
   if (rates) {
     rates->w_HG_H = toEigen(g.getBodyAngularVelocity(s));
     rates->pulley_v_mm_s.assign(c.pulleys.size(), 0.0);
+    rates->pulley_vel_mm_s.clear();
   }
   for (std::size_t i = 0; i < c.pulleys.size(); ++i) {
     if (!c.pulleys[i].isValid()) continue;
@@ -97,54 +107,60 @@ void readBodies(const SimbodyMatterSubsystem& matter, const ForceContext& c, con
 
 class OrbitForce : public Force::Custom::Implementation {
  public:
-  OrbitForce(const SimbodyMatterSubsystem& matter, const ForceContext& ctx)
-      : matter_(matter), ctx_(ctx) {}
+  OrbitForce(const SimbodyMatterSubsystem& matter, RunContext& ctx) : matter_(matter), ctx_(ctx) {}
 
   void calcForce(const State& s, Vector_<SpatialVec>& bodyForces, Vector_<Vec3>&,
                  Vector&) const override {
-    OrbitPose pose;
-    OrbitRates rates;
-    readPose(matter_, ctx_, s, pose, &rates);
-    ctx_.source->innervationAt(s.getTime(), a_);
-    const OrbitEvaluation ev = ctx_.mech->evaluate(pose, rates, a_, ctx_.options);
-    matter_.getMobilizedBody(ctx_.globe)
-        .applyBodyTorque(s, toSimTK(ev.globe_torque_H_mNmm), bodyForces);
-    for (std::size_t i = 0; i < ctx_.pulleys.size(); ++i) {
-      if (!ctx_.pulleys[i].isValid()) continue;
-      matter_.getMobilizedBody(ctx_.pulleys[i])
-          .applyForceToBodyPoint(s, Vec3(0), toSimTK(ev.pulley_force_H_mN[i]), bodyForces);
+    RunContext& c = ctx_;
+    readPose(matter_, c, s, c.pose, &c.rates);
+    c.source->innervationAt(s.getTime(), c.a);
+    EvaluationOptions o = c.options;
+    o.potential_energy = false;  // not needed for the forces
+    c.mech->evaluate(c.pose, c.rates, c.a, o, c.ev);
+    matter_.getMobilizedBody(c.globe).applyBodyTorque(s, toSimTK(c.ev.globe_torque_H_mNmm), bodyForces);
+    for (std::size_t i = 0; i < c.pulleys.size(); ++i) {
+      if (!c.pulleys[i].isValid()) continue;
+      matter_.getMobilizedBody(c.pulleys[i])
+          .applyForceToBodyPoint(s, Vec3(0), toSimTK(c.ev.pulley_force_H_mN[i]), bodyForces);
     }
   }
 
   Real calcPotentialEnergy(const State& s) const override {
+    RunContext& c = ctx_;
     OrbitPose pose;
     OrbitRates rates;
-    readPose(matter_, ctx_, s, pose, &rates);
-    ctx_.source->innervationAt(s.getTime(), a_);
-    EvaluationOptions o = ctx_.options;
-    return ctx_.mech->evaluate(pose, OrbitRates{Eigen::Vector3d::Zero(), rates.pulley_v_mm_s, rates.pulley_vel_mm_s}, a_, o)
+    readPose(matter_, c, s, pose, &rates);
+    c.source->innervationAt(s.getTime(), c.a);
+    return c.mech->evaluate(pose, OrbitRates{Eigen::Vector3d::Zero(), rates.pulley_v_mm_s, rates.pulley_vel_mm_s}, c.a,
+                            c.options)
         .potential_energy_uJ;
   }
 
  private:
   const SimbodyMatterSubsystem& matter_;
-  const ForceContext& ctx_;
-  mutable std::vector<double> a_;
+  RunContext& ctx_;
 };
 
 }  // namespace
 
+/// The compiled model: immutable after construction, shared by every run and thread.
 struct Plant::Impl {
-  explicit Impl(const Model& m)
-      : mech(m), system(), matter(system), forces(system) {
-    validateModel(m);
+  explicit Impl(const Model& m) : mech((validateModel(m), m)) {}
+  OrbitMechanics mech;
+};
+
+/// One run's Simbody system and state: the globe a Ball, each idealized pulley a Slider, one
+/// Force::Custom element over the RunContext. Built from the Plant's compiled model.
+struct PlantData::Impl {
+  explicit Impl(const Plant::Impl& plant) : owner(&plant), system(), matter(system), forces(system) {
+    const Model& m = plant.mech.model();
     // Gravity is not modelled: the globe is supported at its centre by the orbital fat, and its
     // weight (0.07 N) acts through the rotation centre.
     const double R = m.globe.radius_mm;
     Body::Rigid globeBody(MassProperties(m.globe.mass_kg, Vec3(0), Inertia(m.globe.inertia_kgmm2)));
     globeBody.addDecoration(Transform(), DecorativeSphere(R));
     MobilizedBody::Ball globe(matter.Ground(), Transform(), globeBody, Transform());
-    ctx.mech = &mech;
+    ctx.mech = &plant.mech;
     ctx.globe = globe.getMobilizedBodyIndex();
     for (const auto& p : m.pulleys) {
       if (p.kind == PulleyKind::Physiological) {
@@ -170,7 +186,7 @@ struct Plant::Impl {
     system.realizeTopology();
   }
 
-  State makeState(const PlantState& ps) const {
+  State makeState(const PlantState& ps) {
     ctx.node_cache = ps.pose.pulley_d_mm;
     State s = system.getDefaultState();
     s.setTime(ps.t_s);
@@ -188,9 +204,9 @@ struct Plant::Impl {
   }
 
   /// Binds the innervation source and force switches and returns the realized initial state.
-  State prepare(const InnervationSource& source, const PlantState& initial, const SimulationOptions& opt) {
+  State prepare(const InnervationSource& source, const PlantState& initial, const EvaluationOptions& forces_opt) {
     ctx.source = &source;
-    ctx.options = opt.forces;
+    ctx.options = forces_opt;
     State s = makeState(initial);
     system.realizeModel(s);
     system.realize(s, Stage::Velocity);
@@ -208,7 +224,7 @@ struct Plant::Impl {
     return integ;
   }
 
-  TrajectorySample sample(const State& s) const {
+  TrajectorySample sample(const State& s) {
     TrajectorySample out;
     OrbitPose pose;
     OrbitRates rates;
@@ -223,12 +239,26 @@ struct Plant::Impl {
     return out;
   }
 
-  OrbitMechanics mech;
+  const Plant::Impl* owner;
   MultibodySystem system;
   SimbodyMatterSubsystem matter;
   GeneralForceSubsystem forces;
-  ForceContext ctx;
+  RunContext ctx;
 };
+
+namespace {
+/// Unbinds the run's innervation source however the run ends (return or exception).
+struct Binding {
+  explicit Binding(RunContext& c) : ctx(c) {}
+  ~Binding() { ctx.source = nullptr; }
+  RunContext& ctx;
+};
+}  // namespace
+
+PlantData::PlantData(const Plant& plant) : impl_(std::make_unique<Impl>(*plant.impl_)) {}
+PlantData::~PlantData() = default;
+PlantData::PlantData(PlantData&&) noexcept = default;
+PlantData& PlantData::operator=(PlantData&&) noexcept = default;
 
 Plant::Plant(const Model& model) : impl_(std::make_unique<Impl>(model)) {}
 Plant::~Plant() = default;
@@ -236,12 +266,25 @@ Plant::~Plant() = default;
 const Model& Plant::model() const { return impl_->mech.model(); }
 const OrbitMechanics& Plant::mechanics() const { return impl_->mech; }
 
+PlantData::Impl& Plant::dataFor(PlantData& data) const {
+  if (!data.impl_ || data.impl_->owner != impl_.get())
+    throw Error("internal: a PlantData is used with a Plant it was not made for");
+  return *data.impl_;
+}
+
 SimulationResult Plant::simulate(const InnervationSource& source, const PlantState& initial,
                                  double duration, const SimulationOptions& opt) const {
+  PlantData data(*this);
+  return simulate(source, initial, duration, opt, data);
+}
+
+SimulationResult Plant::simulate(const InnervationSource& source, const PlantState& initial,
+                                 double duration, const SimulationOptions& opt, PlantData& data) const {
   if (!(duration > 0)) throw Error("simulation duration must be positive");
   if (!(opt.sample_interval_s > 0)) throw Error("sample interval must be positive");
-  auto& I = *impl_;
-  State s = I.prepare(source, initial, opt);
+  auto& I = dataFor(data);
+  const Binding bound(I.ctx);
+  State s = I.prepare(source, initial, opt.forces);
   const auto integ = I.makeIntegrator(opt);
   integ->setAllowInterpolation(false);  // restarts at breakpoints continue from the true state
   integ->initialize(s);
@@ -281,7 +324,6 @@ SimulationResult Plant::simulate(const InnervationSource& source, const PlantSta
       integ->reinitialize(Stage::Velocity, false);
   }
   result.integrator_steps = integ->getNumStepsTaken();
-  I.ctx.source = nullptr;
   return result;
 }
 
@@ -297,10 +339,18 @@ class HeldInnervation : public InnervationSource {
 SimulationResult Plant::simulateControlled(const Controller& controller, const PlantState& initial,
                                            double duration, double dt,
                                            const SimulationOptions& opt) const {
+  PlantData data(*this);
+  return simulateControlled(controller, initial, duration, dt, opt, data);
+}
+
+SimulationResult Plant::simulateControlled(const Controller& controller, const PlantState& initial,
+                                           double duration, double dt, const SimulationOptions& opt,
+                                           PlantData& data) const {
   if (!(duration > 0) || !(dt > 0)) throw Error("simulation duration and control interval must be positive");
-  auto& I = *impl_;
+  auto& I = dataFor(data);
   HeldInnervation held;
-  State s = I.prepare(held, initial, opt);
+  const Binding bound(I.ctx);
+  State s = I.prepare(held, initial, opt.forces);
   const auto integ = I.makeIntegrator(opt);
   // Every control step must end exactly at its time: an interpolated report state would be
   // discarded by reinitialize(), which continues from the integrator's advanced state.
@@ -333,33 +383,35 @@ SimulationResult Plant::simulateControlled(const Controller& controller, const P
   }
   // The last sample carries the innervation applied over the last interval.
   result.integrator_steps = integ->getNumStepsTaken();
-  I.ctx.source = nullptr;
   return result;
 }
 
 double Plant::energy(const PlantState& state, const std::vector<double>& a) const {
-  auto& I = *impl_;
+  PlantData data(*this);
+  return energy(state, a, data);
+}
+
+double Plant::energy(const PlantState& state, const std::vector<double>& a, PlantData& data) const {
+  auto& I = dataFor(data);
   ConstantInnervation src(a);
+  const Binding bound(I.ctx);
   I.ctx.source = &src;
   I.ctx.options = EvaluationOptions{false, false, false};
   State s = I.makeState(state);
   I.system.realize(s, Stage::Dynamics);
-  const double e = I.system.calcEnergy(s);
-  I.ctx.source = nullptr;
-  return e;
+  return I.system.calcEnergy(s);
 }
 
-Eigen::Vector3d Plant::globeAngularAcceleration(const PlantState& state,
-                                                const std::vector<double>& a) const {
-  auto& I = *impl_;
+Eigen::Vector3d Plant::globeAngularAcceleration(const PlantState& state, const std::vector<double>& a) const {
+  PlantData data(*this);
+  auto& I = dataFor(data);
   ConstantInnervation src(a);
+  const Binding bound(I.ctx);
   I.ctx.source = &src;
   I.ctx.options = EvaluationOptions{};
   State s = I.makeState(state);
   I.system.realize(s, Stage::Acceleration);
-  const Vec3 b = I.matter.getMobilizedBody(I.ctx.globe).getBodyAngularAcceleration(s);
-  I.ctx.source = nullptr;
-  return toEigen(b);
+  return toEigen(I.matter.getMobilizedBody(I.ctx.globe).getBodyAngularAcceleration(s));
 }
 
 }  // namespace strabo

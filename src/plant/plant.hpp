@@ -3,8 +3,16 @@
 // viscous damping, from the model file); the strands, tendons and orbital restraint act through
 // one Force::Custom element that calls OrbitMechanics. No Simbody type appears in this header.
 //
-// Lifecycle: construct from a Model (builds and realizes topology: the system is final) →
-// simulate() / energy() any number of times. The Plant is immutable after construction.
+// Model / data (as Pinocchio's Model and Data): the Plant is the compiled model — the validated
+// Model and its OrbitMechanics — immutable after construction and safe to share between
+// threads. Everything a run changes lives in a PlantData the caller owns: the Simbody system
+// and state (Simbody's System keeps mutable statistics counters, so each data object has its
+// own), the bound innervation source and switches, the physiological pulleys' warm start, and
+// the force element's workspace. One PlantData per thread; reusing one across runs saves
+// building the Simbody system again. The overloads without a PlantData make a fresh one.
+//
+// Lifecycle: construct a Plant from a Model → make a PlantData from it (builds and realizes
+// the Simbody topology) → simulate() / energy() any number of times.
 #pragma once
 #include <functional>
 #include <memory>
@@ -81,6 +89,24 @@ struct SimulationResult {
   long integrator_steps = 0;
 };
 
+class Plant;
+
+/// Per-run state of a Plant (see above). Made for one Plant and used only with it.
+class PlantData {
+ public:
+  explicit PlantData(const Plant& plant);
+  ~PlantData();
+  PlantData(PlantData&&) noexcept;
+  PlantData& operator=(PlantData&&) noexcept;
+  PlantData(const PlantData&) = delete;
+  PlantData& operator=(const PlantData&) = delete;
+
+ private:
+  friend class Plant;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 class Plant {
  public:
   explicit Plant(const Model& model);
@@ -95,6 +121,10 @@ class Plant {
   /// @throws Error if the integrator fails.
   SimulationResult simulate(const InnervationSource& source, const PlantState& initial,
                             double duration_s, const SimulationOptions& options = {}) const;
+  /// The same in the caller's data object (one per thread). @throws Error if `data` was made
+  /// for another Plant.
+  SimulationResult simulate(const InnervationSource& source, const PlantState& initial, double duration_s,
+                            const SimulationOptions& options, PlantData& data) const;
 
   /// Closed-loop simulation: every `control_interval_s` the controller reads the current
   /// state and sets the innervation, held constant until the next control step (the
@@ -103,10 +133,14 @@ class Plant {
   SimulationResult simulateControlled(const Controller& controller, const PlantState& initial,
                                       double duration_s, double control_interval_s,
                                       const SimulationOptions& options = {}) const;
+  SimulationResult simulateControlled(const Controller& controller, const PlantState& initial,
+                                      double duration_s, double control_interval_s,
+                                      const SimulationOptions& options, PlantData& data) const;
 
   /// Kinetic + potential energy (µJ) of a state as Simbody computes it, at innervation `a`
   /// (potential energy is meaningful with force-velocity off and fixed innervation).
   double energy(const PlantState& state, const std::vector<double>& a) const;
+  double energy(const PlantState& state, const std::vector<double>& a, PlantData& data) const;
 
   /// Generalized accelerations check: globe angular acceleration (rad/s², head frame) at a
   /// state, from Simbody's equations of motion.
@@ -114,7 +148,9 @@ class Plant {
                                            const std::vector<double>& a) const;
 
  private:
+  friend class PlantData;
   struct Impl;
+  PlantData::Impl& dataFor(PlantData& data) const;
   std::unique_ptr<Impl> impl_;
 };
 
