@@ -28,6 +28,81 @@ std::vector<double> abduction20() {
 }
 }  // namespace
 
+namespace {
+/// A mid-saccade state for the evaluation benchmarks: 12° abduction, moving at 300°/s.
+struct MovingState {
+  OrbitPose pose;
+  OrbitRates rates;
+  std::vector<double> a;
+};
+MovingState movingState(const OrbitMechanics& mech) {
+  MovingState s;
+  s.a = mech.model().tonicInnervation();
+  s.pose = mech.staticPose(listingQuaternion(12, 0, mech.model().eye), s.a);
+  s.rates.w_HG_H = Eigen::Vector3d(0, 0, 5.2);
+  s.rates.pulley_v_mm_s.assign(mech.model().pulleys.size(), 0.0);
+  return s;
+}
+const Model& physiologicalModel();
+}  // namespace
+
+/// One evaluation of every force element (the dynamics' inner loop), a fresh result each call.
+static void BM_Evaluate(benchmark::State& state) {
+  const OrbitMechanics mech(state.range(0) ? physiologicalModel() : model());
+  const MovingState s = movingState(mech);
+  for (auto _ : state) benchmark::DoNotOptimize(mech.evaluate(s.pose, s.rates, s.a));
+}
+BENCHMARK(BM_Evaluate)->Arg(0)->Arg(1)->ArgName("physiological")->Unit(benchmark::kMicrosecond);
+
+/// The same into one reused OrbitEvaluation (the workspace): no allocation after the first call.
+static void BM_EvaluateReused(benchmark::State& state) {
+  const OrbitMechanics mech(state.range(0) ? physiologicalModel() : model());
+  const MovingState s = movingState(mech);
+  OrbitEvaluation ev;
+  for (auto _ : state) {
+    mech.evaluate(s.pose, s.rates, s.a, EvaluationOptions{}, ev);
+    benchmark::DoNotOptimize(ev.globe_torque_H_mNmm.data());
+  }
+}
+BENCHMARK(BM_EvaluateReused)->Arg(0)->Arg(1)->ArgName("physiological")->Unit(benchmark::kMicrosecond);
+
+/// Forward dynamics as BM_ForwardDynamicsStep20deg, in one PlantData reused across runs.
+static void BM_ForwardDynamicsStep20degReusedData(benchmark::State& state) {
+  const Plant plant(model());
+  PlantData data(plant);
+  const ConstantInnervation src(abduction20());
+  PlantState s0;
+  s0.pose.pulley_s_mm = plant.mechanics().equilibratePulleys(s0.pose.q_HG);
+  s0.rates.pulley_v_mm_s.assign(4, 0.0);
+  SimulationOptions opt;
+  opt.sample_interval_s = 1e-3;
+  const double T = 0.5;
+  for (auto _ : state) benchmark::DoNotOptimize(plant.simulate(src, s0, T, opt, data));
+  state.counters["sim_s_per_wall_s"] = benchmark::Counter(T * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ForwardDynamicsStep20degReusedData)->Unit(benchmark::kMillisecond);
+
+/// The torque map of the per-step controller at a moving state.
+static void BM_TorqueAffine(benchmark::State& state) {
+  const OrbitMechanics mech(state.range(0) ? physiologicalModel() : model());
+  const MovingState s = movingState(mech);
+  Eigen::MatrixXd A;
+  Eigen::Vector3d b;
+  for (auto _ : state) {
+    mech.torqueAffine(s.pose, s.rates, EvaluationOptions{}, A, b, &s.a);
+    benchmark::DoNotOptimize(A.data());
+  }
+}
+BENCHMARK(BM_TorqueAffine)->Arg(0)->Arg(1)->ArgName("physiological")->Unit(benchmark::kMicrosecond);
+
+/// The rings' geometric balance at a gaze (the static solvers call it at every pose).
+static void BM_EquilibratePulleys(benchmark::State& state) {
+  const OrbitMechanics mech(model());
+  const auto q = listingQuaternion(15, -10, EyeSide::Right);
+  for (auto _ : state) benchmark::DoNotOptimize(mech.equilibratePulleys(q));
+}
+BENCHMARK(BM_EquilibratePulleys)->Unit(benchmark::kMicrosecond);
+
 static void BM_ForwardEquilibrium(benchmark::State& state) {
   const OrbitMechanics mech(model());
   const auto a = abduction20();
@@ -114,10 +189,11 @@ static void BM_Hess3x3(benchmark::State& state) {
 BENCHMARK(BM_Hess3x3)->Unit(benchmark::kMillisecond);
 
 namespace {
-const Model& physiological() {
+const Model& physiologicalModel() {
   static const Model m = readModel(std::string(STRABO_SOURCE_DIR) + "/models/normal_physiological.urdf");
   return m;
 }
+const Model& physiological() { return physiologicalModel(); }
 }  // namespace
 
 /// Physiological pulleys: static fixation at (20°, 10°) with 10 strand unknowns, Eq 5.5 and
