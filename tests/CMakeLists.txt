@@ -33,3 +33,5 @@ if(TARGET strabo_volume)
 endif()
 # Crashing inputs the fuzzers found (tests/data/fuzz/), replayed.
 strabo_add_test(NAME test_fuzz_regressions SOURCES test_fuzz_regressions.cpp LIBS strabo_core LABELS fast)
+# Every force element type through one property suite (force = -grad U, energy, mirror).
+strabo_add_test(NAME test_elements SOURCES test_elements.cpp LIBS strabo_plant strabo_model LABELS fast)
