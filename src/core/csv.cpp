@@ -32,7 +32,7 @@ std::size_t CsvTable::column(const std::string& name) const {
   throw Error("CSV has no column '" + name + "'");
 }
 
-void writeCsvAtomic(const std::string& path, const CsvTable& table, int precision) {
+std::string csvText(const CsvTable& table, int precision) {
   std::ostringstream os;
   os.precision(precision);
   for (std::size_t i = 0; i < table.columns.size(); ++i)
@@ -45,7 +45,11 @@ void writeCsvAtomic(const std::string& path, const CsvTable& table, int precisio
     for (std::size_t i = 0; i < row.size(); ++i) os << (i ? "," : "") << row[i];
     os << "\n";
   }
-  writeFileAtomic(path, os.str());
+  return os.str();
+}
+
+void writeCsvAtomic(const std::string& path, const CsvTable& table, int precision) {
+  writeFileAtomic(path, csvText(table, precision));
 }
 
 CsvTable readCsv(const std::string& path) {

@@ -14,6 +14,8 @@ struct CsvTable {
 
 /// Writes with up to `precision` significant digits. @throws Error on failure.
 void writeCsvAtomic(const std::string& path, const CsvTable& table, int precision = 10);
+/// The text writeCsvAtomic writes.
+std::string csvText(const CsvTable& table, int precision = 10);
 
 /// Reads a numeric CSV with a header row. @throws Error naming file, line and column.
 CsvTable readCsv(const std::string& path);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 
@@ -45,26 +46,40 @@ void resetWarningCount() { g_warnings = 0; }
 Progress::Progress(std::string label, long total)
     : label_(std::move(label)),
       total_(total > 0 ? total : 1),
-      active_(::isatty(STDERR_FILENO) && g_level >= static_cast<int>(LogLevel::Warning)) {}
+      active_(g_level >= static_cast<int>(LogLevel::Warning)),
+      tty_(::isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()) {}
 
 Progress::~Progress() { finish(); }
 
 void Progress::update(long done) {
   if (!active_ || finished_) return;
   const int pct = static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total_));
-  if (pct == last_percent_) return;
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (s < kQuietSeconds) return;  // short runs stay silent
+  if (tty_) {
+    if (pct == last_percent_) return;
+    const int width = 30;
+    const int filled = std::max(0, std::min(width, pct * width / 100));
+    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", label_.c_str(), filled,
+                 "##############################", width - filled, "", pct);
+  } else {
+    if (last_percent_ >= 0 && s < last_line_s_ + kLineSeconds) return;
+    std::fprintf(stderr, "%s: %d%% (%.0f s)\n", label_.c_str(), pct, s);
+    last_line_s_ = s;
+  }
   last_percent_ = pct;
-  const int width = 30;
-  const int filled = pct * width / 100;
-  std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", label_.c_str(), filled,
-               "##############################", width - filled, "", pct);
   std::fflush(stderr);
 }
 
 void Progress::finish() {
   if (!active_ || finished_) return;
   finished_ = true;
-  if (last_percent_ >= 0) std::fprintf(stderr, "\n");
+  if (last_percent_ < 0) return;
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (tty_) std::fprintf(stderr, " %.1f s\n", s);
+  else std::fprintf(stderr, "%s: done (%.1f s)\n", label_.c_str(), s);
+  std::fflush(stderr);
 }
 
 }  // namespace strabo

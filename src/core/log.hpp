@@ -1,6 +1,7 @@
 // Minimal levelled logging to stderr (the CLI's --log-level sets it), and a terminal
 // progress bar for long runs (drawn only when stderr is a terminal).
 #pragma once
+#include <chrono>
 #include <string>
 
 namespace strabo {
@@ -21,8 +22,9 @@ void logDebug(const std::string& msg);
 int warningCount();
 void resetWarningCount();
 
-/// Progress bar on stderr: "label [#####     ] 52%". Silent when stderr is not a tty or the
-/// log level is below Info. finish() (or the destructor) ends the line.
+/// Progress on stderr for runs over 2 s: a bar "label [#####     ] 52%" on a terminal, a
+/// plain line "label: 52% (12 s)" every 5 s otherwise (logs, pipes). Silent below
+/// --log-level warning and for runs that end within 2 s. finish() (or the destructor) ends it.
 class Progress {
  public:
   Progress(std::string label, long total);
@@ -35,7 +37,11 @@ class Progress {
   long total_;
   int last_percent_ = -1;
   bool active_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_;
+  double last_line_s_ = 0;
   bool finished_ = false;
+  static constexpr double kQuietSeconds = 2.0, kLineSeconds = 5.0;
 };
 
 }  // namespace strabo

@@ -397,7 +397,7 @@ TriangleMesh readMesh(const std::string& path) {
   fail(path, 0, "unsupported mesh extension '." + ext + "' (expected .obj, .ply or .stl)");
 }
 
-void writeObj(const std::string& path, const TriangleMesh& mesh) {
+std::string objText(const TriangleMesh& mesh) {
   std::string out;
   out.reserve(mesh.vertices.size() * 60 + mesh.faces.size() * 30);
   out += "# strabo triangle mesh, mm\n";
@@ -406,12 +406,14 @@ void writeObj(const std::string& path, const TriangleMesh& mesh) {
   for (const auto& f : mesh.faces)
     out += "f " + std::to_string(f[0] + 1) + " " + std::to_string(f[1] + 1) + " " +
            std::to_string(f[2] + 1) + "\n";
-  writeFileAtomic(path, out);
+  return out;
 }
 
-void writeVtp(const std::string& path, const TriangleMesh& mesh) {
+void writeObj(const std::string& path, const TriangleMesh& mesh) { writeFileAtomic(path, objText(mesh)); }
+
+std::string vtpText(const TriangleMesh& mesh) {
   if (!mesh.vertex_labels.empty() && mesh.vertex_labels.size() != mesh.vertices.size())
-    throw Error("cannot write '" + path + "': " + std::to_string(mesh.vertex_labels.size()) +
+    throw Error("mesh has " + std::to_string(mesh.vertex_labels.size()) +
                 " vertex labels for " + std::to_string(mesh.vertices.size()) + " vertices");
   std::string out;
   out.reserve(mesh.vertices.size() * 70 + mesh.faces.size() * 40);
@@ -439,7 +441,16 @@ void writeVtp(const std::string& path, const TriangleMesh& mesh) {
   for (size_t f = 0; f < mesh.faces.size(); ++f) out += std::to_string(3 * (f + 1)) + "\n";
   out += "        </DataArray>\n      </Polys>\n";
   out += "    </Piece>\n  </PolyData>\n</VTKFile>\n";
-  writeFileAtomic(path, out);
+  return out;
+}
+
+void writeVtp(const std::string& path, const TriangleMesh& mesh) {
+  try {
+    writeFileAtomic(path, vtpText(mesh));
+  } catch (const Error& e) {
+    if (std::string(e.what()).rfind("cannot write", 0) == 0) throw;
+    throw Error("cannot write '" + path + "': " + e.what());
+  }
 }
 
 void appendMesh(TriangleMesh& dst, const TriangleMesh& src) {

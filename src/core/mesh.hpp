@@ -27,11 +27,15 @@ TriangleMesh readMesh(const std::string& path);
 /// Writes Wavefront OBJ (v/f lines, 1-based indices) atomically. Labels are not stored.
 /// @throws Error on failure.
 void writeObj(const std::string& path, const TriangleMesh& mesh);
+/// The text writeObj writes.
+std::string objText(const TriangleMesh& mesh);
 
 /// Writes VTK XML PolyData (.vtp, ascii) atomically; vertex_labels, if present, become an
 /// Int32 point-data array named "label".
 /// @throws Error on failure or if vertex_labels has the wrong size.
 void writeVtp(const std::string& path, const TriangleMesh& mesh);
+/// The text writeVtp writes. @throws Error if the labels do not match the vertices.
+std::string vtpText(const TriangleMesh& mesh);
 
 /// Appends src to dst (indices of src's faces are offset). Labels are kept if both meshes
 /// have them (or dst is empty); otherwise the result's labels are cleared.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "core/error.hpp"
@@ -13,6 +14,32 @@
 namespace strabo::plot {
 
 namespace {
+
+// PLplot reports fatal errors through plexit(), which ends the process with exit(): the
+// handler names the user's file, removes strabo's temporaries and exits 1 without PLplot's
+// "Program aborted". Non-fatal aborts (plabort: a call refused) are collected and turned into
+// an Error when the plot is finished, so no incomplete figure is committed.
+std::string g_plot_path;
+std::string g_plot_abort;
+
+extern "C" int onPlplotExit(const char* message) {
+  std::fprintf(stderr, "strabo: error: cannot plot '%s': %s\n", g_plot_path.c_str(),
+               message && *message ? message : "the plotting library failed");
+  std::fflush(stderr);
+  removeLiveTemporaries();
+  std::_Exit(1);
+}
+
+extern "C" void onPlplotAbort(const char* message) {
+  if (g_plot_abort.empty()) g_plot_abort = message && *message ? message : "a plotting call failed";
+}
+
+void throwIfAborted(const std::string& path) {
+  if (g_plot_abort.empty()) return;
+  const std::string m = g_plot_abort;
+  g_plot_abort.clear();
+  throw Error("cannot plot '" + path + "': " + m);
+}
 
 const int kColours[][3] = {{200, 30, 30}, {30, 30, 200}, {20, 140, 40}, {200, 120, 0},
                            {140, 30, 160}, {0, 150, 160}, {90, 90, 90}, {160, 100, 60},
@@ -23,6 +50,10 @@ std::unique_ptr<plstream> openStream(const std::string& path, const AtomicOutput
   const std::string ext = fileExtension(path);
   const char* dev = ext == "png" ? "pngcairo" : ext == "svg" ? "svgcairo" : nullptr;
   if (!dev) throw Error("cannot plot to '" + path + "': the file must end in .png or .svg");
+  g_plot_path = path;
+  g_plot_abort.clear();
+  ::plsexit(onPlplotExit);
+  ::plsabort(onPlplotAbort);
   auto pls = std::make_unique<plstream>();
   pls->sdev(dev);
   pls->sfnam(out.tempPath().c_str());
@@ -81,6 +112,7 @@ void writePanels(const std::string& path, const std::vector<Panel>& panels, int 
       }
     }
   }
+  throwIfAborted(path);
   out.commit();
 }
 
@@ -120,6 +152,7 @@ void writeContours(const std::string& path, const std::vector<Contour>& panels, 
       plFree2dGrid(z, nx, nyv);
     }
   }
+  throwIfAborted(path);
   out.commit();
 }
 
