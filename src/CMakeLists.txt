@@ -10,6 +10,7 @@ add_executable(strabo cli/main.cpp cli/common.cpp)
 target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp)
 set_target_properties(strabo PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
+target_compile_definitions(strabo PRIVATE STRABO_VERSION="${PROJECT_VERSION}")
 
 # model: the orbit as plain data; URDF façade (urdfdom + TinyXML for the extension).
 add_library(strabo_model STATIC model/model.cpp model/urdf.cpp)
@@ -35,8 +36,8 @@ add_library(strabo::clinic ALIAS strabo_clinic)
 target_link_libraries(strabo_clinic PUBLIC strabo_control)
 
 # results: one writer per result block (JSON/CSV field names and units live here).
-add_library(strabo_results STATIC results/results.cpp)
-target_link_libraries(strabo_results PUBLIC strabo_plant)
+add_library(strabo_results STATIC results/results.cpp results/analysis.cpp)
+target_link_libraries(strabo_results PUBLIC strabo_control)
 
 # plot: PNG/SVG line and contour plots (PLplot cairo); only plot.cpp sees PLplot.
 add_library(strabo_plot STATIC plot/plot.cpp)

@@ -1,10 +1,17 @@
 #include "results/results.hpp"
 
 #include <array>
+#include <cmath>
 
 #include "core/error.hpp"
 #include "core/rotation.hpp"
 #include "core/units.hpp"
+#include "control/fixation.hpp"
+#include "control/saccade.hpp"
+#include "control/trajectory.hpp"
+#include "model/urdf.hpp"
+#include "plant/equilibrium.hpp"
+#include "results/analysis.hpp"
 
 namespace strabo {
 
@@ -207,6 +214,182 @@ void appendThirdsStretch(const OrbitMechanics& mech, const std::vector<Trajector
       for (int k = 0; k < 3; ++k) table.rows[i].push_back(now[static_cast<std::size_t>(k)] / base[static_cast<std::size_t>(k)]);
     }
   }
+}
+
+}  // namespace strabo
+
+// ---- command results ------------------------------------------------------------------------
+
+namespace strabo {
+
+using units::milliNewtonToGf;
+
+Json fixationJson(const OrbitMechanics& mech, const FixationResult& r) {
+  const auto& model = mech.model();
+  Json j;
+  j["target"] = orientationJson(r.target_q, model.eye);
+  j["target_quaternion"] = quaternionJson(r.target_q);
+  Json st = stateJson(mech, r.achieved.pose, r.strand_innervation);
+  for (auto it = st.begin(); it != st.end(); ++it) j[it.key()] = it.value();
+  j["error_deg"] = roundTo(r.error_deg, 6);
+  j["converged"] = r.converged;
+  Json lb = Json::object();
+  for (std::size_t m = 0; m < model.muscles.size(); ++m) lb[model.muscles[m].name] = roundTo(r.lower_bound[m], 6);
+  j["innervation_lower_bound"] = lb;
+  j["solver"] = {{"qp_iterations", r.iterations},
+                 {"equilibrium_residual_torque_mNmm", r.achieved.residual_torque_mNmm}};
+  return j;
+}
+
+Json modelInfoJson(const OrbitMechanics& mech) {
+  const Model& model = mech.model();
+  OrbitPose pose;
+  pose.pulley_s_mm = mech.equilibratePulleys(Eigen::Quaterniond::Identity());
+  const auto tonic = model.tonicInnervation();
+  const OrbitEvaluation ev = staticEvaluation(mech, pose, tonic);
+  const auto on = muscleOnDirections(mech);
+  Json j;
+  Json g;
+  g["radius_mm"] = model.globe.radius_mm;
+  g["mass_g"] = model.globe.mass_kg * 1e3;
+  g["restraint_stiffness_gf_per_deg"] =
+      roundTo(restraintGfPerDeg(model.globe.restraint.stiffness_mNmm_per_rad, model.globe.radius_mm), 6);
+  g["restraint_time_constant_s"] = roundTo(
+      model.globe.restraint.damping_mNmms_per_rad / model.globe.restraint.stiffness_mNmm_per_rad, 6);
+  j["globe"] = g;
+  Json ms = Json::object();
+  for (std::size_t m = 0; m < model.muscles.size(); ++m) {
+    const auto& mu = model.muscles[m];
+    const auto& st = ev.muscles[m];
+    Json e;
+    Json strands = Json::array();
+    for (const auto& s : mu.strands) {
+      Json sj;
+      sj["name"] = s.name.empty() ? mu.name : mu.name + "_" + s.name;
+      sj["area_fraction"] = s.area_fraction;
+      sj["radius_mm"] = roundTo(std::sqrt(s.area_fraction * mu.cross_section_mm2 / M_PI), 4);
+      sj["tonic_innervation"] = s.tonic_innervation;
+      strands.push_back(sj);
+    }
+    e["strands"] = strands;
+    e["relaxed_length_mm"] = mu.relaxed_length_mm;
+    e["tendon_length_mm"] = mu.tendon_length_mm;
+    e["cross_section_mm2"] = mu.cross_section_mm2;
+    e["max_force_gf"] = roundTo(milliNewtonToGf(mu.max_force_mN), 4);
+    e["primary_path_length_mm"] = roundTo(st.path_length_mm, 4);
+    e["primary_muscle_length_mm"] = roundTo(st.muscle_length_mm, 4);
+    e["primary_strain"] = roundTo(st.strain, 5);
+    e["primary_force_gf"] = roundTo(milliNewtonToGf(st.tension_mN), 4);
+    const Eigen::Vector3d arm = st.wrap.tangent_point.cross(st.wrap.pull_direction);
+    e["moment_arm_mm"] = vec3Json(arm);
+    e["moment_arm_magnitude_mm"] = roundTo(arm.norm(), 4);
+    e["contact_arc_mm"] = roundTo(st.wrap.arc_angle_rad * model.globe.radius_mm, 4);
+    e["on_direction"] = {{"horizontal", roundTo(on[m].x(), 4)}, {"vertical", roundTo(on[m].y(), 4)}};
+    ms[mu.name] = e;
+  }
+  j["muscles"] = ms;
+  Json ps = Json::object();
+  for (const auto& p : model.pulleys) {
+    Json e;
+    e["kind"] = p.kind == PulleyKind::Idealized ? "idealized" : "fixed";
+    e["position_mm"] = vec3Json(p.position_mm);
+    e["axis"] = vec3Json(p.axis, 6);
+    ps[p.name] = e;
+  }
+  j["pulleys"] = ps;
+  const Eigen::Vector3d tau = staticGlobeTorque(mech, Eigen::Quaterniond::Identity(), tonic);
+  j["tonic_primary_residual_torque_mNmm"] = roundTo(tau.norm(), 6);
+  return j;
+}
+
+Json pulleysAtGazeJson(const OrbitMechanics& mech, const FixationResult& r, const OrbitPose& p0) {
+  const Model& model = mech.model();
+  const auto paths = mech.paths(r.achieved.pose), paths0 = mech.paths(p0);
+  const OrbitEvaluation ev = staticEvaluation(mech, r.achieved.pose, r.strand_innervation);
+  Json j;
+  j["achieved"] = orientationJson(r.achieved.pose.q_HG, model.eye);
+  j["innervation"] = innervationJson(model, r.strand_innervation);
+  Json pul = pulleysJson(mech, r.achieved.pose, &ev);
+  for (const auto& s : musclePulleyShifts(mech, p0, r.achieved.pose)) {
+    if (!pul.contains(s.muscle)) continue;
+    Json& e = pul[s.muscle];
+    // Travel and transverse shift as differences of the positions as reported (4 decimals),
+    // so the numbers printed agree with each other to the last digit.
+    const auto shown = [&](int c) {
+      return roundTo(roundTo(s.shift.gaze_mm[c], 4) - roundTo(s.shift.primary_mm[c], 4), 4);
+    };
+    e["ap_travel_mm"] = shown(1);
+    e["transverse_shift_xz_mm"] = Json::array({shown(0), shown(2)});
+    e["across_path_shift_mm"] = vec3Json(s.shift.across_path_mm);
+  }
+  j["pulleys"] = pul;
+  if (!model.elastics.empty()) {
+    const Json el = elasticsJson(model, ev);
+    for (const char* k : {"suspensions", "couplings", "bands"}) j[k] = el[k];
+  }
+  Json ins = Json::object();
+  for (std::size_t m = 0; m < model.muscles.size(); ++m) {
+    Json e;
+    e["position_mm"] = vec3Json(paths[m].insertion_H_mm);
+    e["ap_travel_mm"] = roundTo(paths[m].insertion_H_mm.y() - paths0[m].insertion_H_mm.y(), 4);
+    ins[model.muscles[m].name] = e;
+  }
+  j["insertions"] = ins;
+  return j;
+}
+
+Json hypothesisJson(const HypothesisComparison& c) {
+  const OrbitMechanics mech(c.model);
+  Json pts = Json::array();
+  for (std::size_t k = 0; k < c.points.size(); ++k) {
+    const auto& pt = c.points[k];
+    Json p;
+    p["gaze"] = {{"horizontal_deg", pt.horizontal_deg}, {"vertical_deg", pt.vertical_deg}};
+    p["effort"] = roundTo(pt.effort, 6);
+    p["free_listing_torsion_deg"] = roundTo(pt.free_listing_torsion_deg, 4);
+    p["pulleys"] = pulleysJson(mech, c.listing_poses[k], nullptr);
+    pts.push_back(p);
+  }
+  Json hj;
+  hj["mean_effort"] = roundTo(c.mean_effort, 6);
+  hj["max_effort"] = roundTo(c.max_effort, 6);
+  hj["listing_plane_thickness_deg"] = roundTo(c.free_torsion.thickness_deg, 4);
+  hj["max_abs_free_torsion_deg"] = roundTo(c.free_torsion.max_abs_deg, 4);
+  hj["fixations"] = pts;
+  return hj;
+}
+
+Json saccadeMetricsJson(const Model& model, const SaccadeRun& run) {
+  const auto& m = run.metrics;
+  const double requested = angleBetweenDeg(run.start.target_q, run.end.target_q);
+  Json j;
+  j["amplitude_deg"] = roundTo(m.amplitude_deg, 4);
+  j["requested_amplitude_deg"] = roundTo(requested, 4);
+  j["desired_duration_s"] = roundTo(run.desired_duration_s, 5);
+  j["desired_peak_velocity_dps"] = roundTo(MainSequence::peakVelocityDps(requested), 3);
+  j["peak_velocity_dps"] = roundTo(m.peak_velocity_dps, 3);
+  j["duration_s"] = roundTo(m.duration_s, 5);
+  j["end_error_deg"] = roundTo(m.end_error_deg, 5);
+  j["end_listing_torsion_deg"] = roundTo(m.end_listing_torsion_deg, 5);
+  j["max_tracking_error_deg"] = roundTo(m.max_tracking_error_deg, 5);
+  j["settled_tracking_error_deg"] = roundTo(m.settled_tracking_error_deg, 5);
+  j["achieved"] = orientationJson(run.samples.back().q_HG, model.eye);
+  j["qp"] = {{"solves", run.controller.solves}, {"failures", run.controller.failures}};
+  return j;
+}
+
+Json stretchRangesJson(const Model& model, const CsvTable& table, const std::vector<std::string>& muscles) {
+  Json thirds = Json::object();
+  for (const std::string& m : muscles) {
+    Json mj = Json::object();
+    for (const std::string part : {"posterior", "middle", "anterior"}) {
+      const auto [lo, hi] = columnRange(table.rows, table.column(m + "_" + part + "_stretch"));
+      mj[part] = {{"min", roundTo(lo, 5)}, {"max", roundTo(hi, 5)}};
+    }
+    mj["segmented"] = model.muscle(m).segment_area.size() == 3;
+    thirds[m] = mj;
+  }
+  return thirds;
 }
 
 }  // namespace strabo

@@ -12,6 +12,10 @@
 
 namespace strabo {
 
+struct FixationResult;
+struct SaccadeRun;
+struct HypothesisComparison;
+
 /// {"horizontal_deg","vertical_deg","torsion_deg","listing_torsion_deg"} for an orientation.
 Json orientationJson(const Eigen::Quaterniond& q_HG, EyeSide eye);
 /// [w, x, y, z]
@@ -34,6 +38,29 @@ OrbitEvaluation staticEvaluation(const OrbitMechanics& mech, const OrbitPose& po
 /// The standard state block: achieved, quaternion, innervation, muscles, pulleys.
 Json stateJson(const OrbitMechanics& mech, const OrbitPose& pose,
                const std::vector<double>& strand_a);
+
+/// One fixation: target, target_quaternion, the state block of the achieved pose, error_deg,
+/// converged, innervation_lower_bound, solver.
+Json fixationJson(const OrbitMechanics& mech, const FixationResult& r);
+
+/// strabo info: globe, muscles (strands, primary lengths, moment arms, on directions),
+/// pulleys and the tonic residual torque of a model.
+Json modelInfoJson(const OrbitMechanics& mech);
+
+/// strabo pulleys: pulleys (with ap_travel_mm, transverse_shift_xz_mm, across_path_shift_mm
+/// from primary position p0), elastics and insertions at the fixation `r`.
+Json pulleysAtGazeJson(const OrbitMechanics& mech, const FixationResult& r, const OrbitPose& p0);
+
+/// One hypothesis of strabo compare-pulleys: mean/max effort, Listing-plane thickness, the
+/// largest free torsion and the per-gaze fixations.
+Json hypothesisJson(const HypothesisComparison& c);
+
+/// strabo saccade's main-sequence metrics. The desired peak velocity is that of the requested
+/// amplitude (the main sequence the desired trajectory follows), beside the achieved amplitude.
+Json saccadeMetricsJson(const Model& model, const SaccadeRun& run);
+
+/// Min/max of <M>_{posterior,middle,anterior}_stretch columns of `table` per muscle.
+Json stretchRangesJson(const Model& model, const CsvTable& table, const std::vector<std::string>& muscles);
 
 /// Time-series columns: t_s, horizontal_deg, vertical_deg, torsion_deg, qw, qx, qy, qz,
 /// then a_<strand> for each strand.
