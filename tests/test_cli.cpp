@@ -1,8 +1,12 @@
 // The CLI as a user meets it: exit codes, messages, no output on failure, --help examples.
+#include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <unistd.h>
 
 #include "core/json.hpp"
 #include "strabo_test.hpp"
@@ -73,15 +77,15 @@ TEST(Cli, MissingFilesAndBadOptions) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("cannot read '/no/such/model.urdf'"), std::string::npos) << r.err;
   r = run("equilibrium " + kModel + " --innervation LR=1.5 --out " + out.string());
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);  // a bad option value is a usage error
   EXPECT_NE(r.err.find("must lie in [0, 1]"), std::string::npos) << r.err;
   r = run("equilibrium " + kModel + " --innervation QQ=0.1 --out " + out.string());
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown muscle or strand 'QQ'"), std::string::npos) << r.err;
-  r = run("equilibrium " + kModel);  // --out missing
+  r = run("equilibrium --out " + out.string());  // MODEL missing
   EXPECT_EQ(r.code, 2);
   r = run("fixate " + kModel + " --gaze 10 --out " + out.string());
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);
   r = run("no-such-command");
   EXPECT_EQ(r.code, 2);
   EXPECT_FALSE(fs::exists(out));
@@ -143,7 +147,7 @@ TEST(Cli, HessRejectsBadSurgeryAndWritesNothing) {
   const fs::path out = tmp("hess.json");
   fs::remove(out);
   CliRun r = run("hess " + kModel + " --palsy SO=0 --surgery right:SO:staple:5 --out " + out.string());
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown operation 'staple'"), std::string::npos) << r.err;
   r = run("hess " + kModel + " --palsy CN9 --out " + out.string());
   EXPECT_EQ(r.code, 1);
@@ -151,7 +155,7 @@ TEST(Cli, HessRejectsBadSurgeryAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
   // Fellow-eye surgery is only meaningful binocularly.
   r = run("fixate " + kModel + " --gaze 0,0 --surgery fellow:IR:recess:3 --out " + out.string());
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -195,7 +199,312 @@ TEST(Cli, DeriveModelWritesAModelEveryCommandReadsAndRejectsBadOptions) {
   EXPECT_NE(r.err.find("LR sag needs the physiological pulley model"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(m));
   r = run("fixate " + kModel + " --pulleys springs --gaze 0,0 --out " + p.string());
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("unknown pulley hypothesis 'springs'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("'springs' is not one of fixed|idealized|physiological"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(p));
+}
+
+// ---- the CLI contract, for every command ---------------------------------------------------
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+/// Runs with stdout captured too.
+struct FullRun {
+  int code;
+  std::string out, err;
+};
+FullRun runFull(const std::string& args) {
+  const fs::path o = tmp("stdout"), e = tmp("stderr");
+  const int status = std::system((cliPath() + " " + args + " > " + o.string() + " 2> " + e.string()).c_str());
+  FullRun r{WEXITSTATUS(status), slurp(o), slurp(e)};
+  fs::remove(o);
+  fs::remove(e);
+  return r;
+}
+const std::string kPhys = sourcePath("models/normal_physiological.urdf");
+fs::path stepCsv() {
+  const fs::path p = tmp("step.csv");
+  std::ofstream(p) << "t_s,a_LR,a_MR\n0,0.0847,0.0752\n0.01,0.3,0\n0.05,0.3,0\n";
+  return p;
+}
+}  // namespace
+
+TEST(Cli, UsageErrorsExitTwoForEveryCommand) {
+  // Malformed, out-of-range and non-finite values, unknown options and commands: exit 2 with
+  // a message naming the problem, before any computation (each case ends within seconds).
+  const std::string M = kModel, step = stepCsv().string(), o = tmp("u.json").string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"fixat", "did you mean 'fixate'"},
+      {"fixate " + M + " --gazee 1,2", "did you mean --gaze?"},
+      {"fixate " + M + " --gaze 20", "--gaze"},
+      {"fixate " + M + " --gaze 0,90", "singular"},
+      {"fixate " + M + " --gaze 0,0 --p-max inf", "--p-max"},
+      {"fixate " + M + " --gaze 0,0 --p-max nan", "--p-max"},
+      {"fixate " + M + " --gaze 0,0 --p-max -1", "--p-max"},
+      {"fixate " + M + " --gaze 0,0 --p-max 0", "--p-max"},
+      {"fixate " + M + " --gaze 0,0 --torsion 400", "--torsion"},
+      {"fixate " + M + " --gaze 0,0 --out " + tmp("x.txt").string(), "must end in .json"},
+      {"fixations " + M + " --grid 0x0", "--grid"},
+      {"fixations " + M + " --grid 3x3x3", "--grid"},
+      {"fixations " + M + " --range 90", "--range"},
+      {"fixations " + M + " --contour-grid 1000", "--contour-grid"},
+      {"fixations " + M + " --plot " + tmp("g.pdf").string(), "must end in .png or .svg"},
+      {"info " + M + " --eye middle", "--eye"},
+      {"info " + M + " --log-level loud", "--log-level"},
+      {"equilibrium " + M + " --innervation LR=1.5", "must lie in [0, 1]"},
+      {"equilibrium " + M + " --innervation QQ=0.1", "unknown muscle or strand 'QQ'"},
+      {"equilibrium " + M + " --pulleys springs", "--pulleys"},
+      {"tonic " + M + " --level nan", "--level"},
+      {"pulleys " + M + " --gaze 1,2,3", "--gaze"},
+      {"scene " + M + " --gaze 10,0 --out " + tmp("s.stl").string(), "must end in .obj or .vtp"},
+      {"scene " + M + " --format ply", "--format"},
+      {"compare-pulleys " + M + " --grid 3", "--grid"},
+      {"compare-pulleys " + M + " --range 0", "--range"},
+      {"saccade " + M + " --to 10,0 --drive foo", "--drive"},
+      {"saccade " + M + " --to 10,0 --onset 1e308", "--onset"},
+      {"saccade " + M + " --to 10,0 --settle -1", "--settle"},
+      {"saccade " + M + " --to 10,0 --command odd", "--command"},
+      {"saccade " + M + " --to 10,0 --plot " + tmp("e.pdf").string(), "must end in .png or .svg"},
+      {"pursuit " + M + " --period 1e308", "--period"},
+      {"pursuit " + M + " --period 1e-9", "--period"},
+      {"pursuit " + M + " --cycles 1e308", "--cycles"},
+      {"pursuit " + M + " --amplitude nan", "--amplitude"},
+      {"pursuit " + M + " --cycles 100", "--max-duration"},
+      {"pursuit " + M + " --axis diagonal", "--axis"},
+      {"simulate " + M + " --innervation " + step + " --accuracy 0", "--accuracy"},
+      {"simulate " + M + " --innervation " + step + " --accuracy nan", "--accuracy"},
+      {"simulate " + M + " --innervation " + step + " --accuracy 1", "--accuracy"},
+      {"simulate " + M + " --innervation " + step + " --accuracy 1e308", "--accuracy"},
+      {"simulate " + M + " --innervation " + step + " --duration inf", "--duration"},
+      {"simulate " + M + " --innervation " + step + " --duration 1e308", "--duration"},
+      {"simulate " + M + " --innervation " + step + " --duration 1e6", "--duration"},
+      {"simulate " + M + " --innervation " + step + " --duration 100", "--max-duration"},
+      {"simulate " + M + " --innervation " + step + " --sample 1e-6 --max-rows 1000", "--max-rows"},
+      {"simulate " + M + " --innervation " + step + " --integrator euler", "--integrator"},
+      {"strain a.obj b.obj --out " + tmp("s.txt").string(), "must end in .json"},
+      {"strain a.obj b.obj --segments 0", "--segments"},
+  };
+  for (const auto& [args, msg] : cases) {
+    const FullRun r = runFull(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(msg), std::string::npos) << args << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << args;
+  }
+  EXPECT_FALSE(fs::exists(o));
+}
+
+TEST(Cli, EveryCommandHasVersionAndValidatesItsOutputPathFirst) {
+  const FullRun v = runFull("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out.rfind("strabo ", 0), 0u) << v.out;
+  const std::string step = stepCsv().string();
+  // Each command's output in a missing directory: exit 1 naming the path, at once (before
+  // the model is even read: the model path here does not exist either).
+  const std::vector<std::string> commands = {
+      "info /no/model.urdf", "equilibrium /no/model.urdf", "fixate /no/model.urdf --gaze 0,0",
+      "fixations /no/model.urdf", "pulleys /no/model.urdf --gaze 0,0", "tonic /no/model.urdf",
+      "compare-pulleys /no/model.urdf", "saccade /no/model.urdf --to 10,0", "pursuit /no/model.urdf",
+      "simulate /no/model.urdf --innervation " + step, "strain a.obj b.obj"};
+  for (const auto& c : commands) {
+    const std::string name = c.substr(0, c.find(' '));
+    EXPECT_EQ(runFull(name + " --version").code, 0) << name;
+    const std::string ext = name == "saccade" || name == "pursuit" || name == "simulate" ? "csv" : "json";
+    const FullRun r = runFull(c + " --out /no/such/dir/x." + ext);
+    EXPECT_EQ(r.code, 1) << c << ": " << r.err;
+    EXPECT_NE(r.err.find("cannot write '/no/such/dir/x." + ext + "'"), std::string::npos) << c << ": " << r.err;
+  }
+  const FullRun s = runFull("scene /no/model.urdf --out /no/such/dir/s.obj");
+  EXPECT_EQ(s.code, 1);
+  EXPECT_NE(s.err.find("does not exist"), std::string::npos) << s.err;
+}
+
+TEST(Cli, AFailingMultiOutputCommandLeavesEveryExistingOutputUntouched) {
+  const fs::path csv = tmp("s.csv"), sum = tmp("s.json");
+  std::ofstream(csv) << "old csv\n";
+  std::ofstream(sum) << "old summary\n";
+  // The plot's directory is missing: rejected before the saccade is computed.
+  FullRun r = runFull("saccade " + kModel + " --to 10,0 --out " + csv.string() + " --summary " + sum.string() +
+                      " --plot /no/dir/s.png");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(slurp(csv), "old csv\n");
+  EXPECT_EQ(slurp(sum), "old summary\n");
+  // A bad extension of one output: a usage error, nothing written.
+  r = runFull("saccade " + kModel + " --to 10,0 --out " + csv.string() + " --summary " + tmp("s.txt").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("must end in .json"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(csv), "old csv\n");
+  // fixations: the grid plot is written, then an unreachable gaze of the iso-contour grid
+  // fails the run; the plot (and the JSON) must not replace the old files.
+  const fs::path j = tmp("f.json"), png = tmp("f.png");
+  std::ofstream(j) << "old json\n";
+  std::ofstream(png) << "old png\n";
+  r = runFull("fixations " + kModel + " --grid 1x1 --range 50 --contour-grid 3 --out " + j.string() + " --plot " +
+              png.string());
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(slurp(j), "old json\n");
+  EXPECT_EQ(slurp(png), "old png\n");
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path())) {
+    const std::string f = e.path().filename().string();
+    EXPECT_FALSE(f.rfind(".tmp.", 0) == 0 && f.find("strabo_cli_" + std::to_string(::getpid())) != std::string::npos)
+        << "temporary left behind: " << e.path();
+  }
+  for (const auto& p : {csv, sum, j, png}) fs::remove(p);
+}
+
+TEST(Cli, StandardOutputErrorsFailTheRun) {
+  const int status = std::system((cliPath() + " info " + kModel + " > /dev/full 2>/dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const int help = std::system((cliPath() + " info --help > /dev/full 2>/dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(help), 1);
+}
+
+TEST(Cli, OutIsOptionalEverywhereWithASummaryOnStandardError) {
+  // JSON commands print their JSON; time-series commands their CSV; scene an OBJ; each says
+  // what it did on stderr.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"info " + kModel, "{"},
+      {"equilibrium " + kModel + " --innervation LR=+0.1", "{"},
+      {"fixate " + kModel + " --gaze 10,0", "{"},
+      {"tonic " + kModel, "{"},
+      {"pulleys " + kModel + " --gaze 10,0", "{"},
+      {"fixations " + kModel + " --grid 1x1", "{"},
+      {"scene " + kModel + " --gaze 10,0", "# strabo triangle mesh"},
+      {"simulate " + kModel + " --innervation " + stepCsv().string(), "t_s,horizontal_deg"},
+      {"saccade " + kModel + " --to 5,0 --settle 0.05", "t_s,horizontal_deg"},
+      {"pursuit " + kModel + " --period 0.2", "t_s,horizontal_deg"},
+  };
+  for (const auto& [args, head] : cases) {
+    const FullRun r = runFull(args);
+    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+    EXPECT_EQ(r.out.rfind(head, 0), 0u) << args << ": " << r.out.substr(0, 80);
+    EXPECT_FALSE(r.err.empty()) << args << ": no summary on stderr";
+    const std::string name = args.substr(0, args.find(' '));
+    EXPECT_NE(r.err.find(name + ": "), std::string::npos) << args << ": " << r.err;
+  }
+}
+
+TEST(Cli, ComparePulleysTableFollowsTheJsonOnStandardError) {
+  const FullRun r = runFull("compare-pulleys " + kModel + " --grid 2x2 --range 10");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = strabo::Json::parse(r.out);
+  EXPECT_EQ(j["hypotheses"].size(), 3u);
+  EXPECT_NE(r.err.find("Listing thickness deg"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("physiological"), std::string::npos) << r.err;
+}
+
+TEST(Cli, DegenerateRunsAreErrors) {
+  // --from = --to: no saccade to make.
+  FullRun r = runFull("saccade " + kModel + " --from 10,0 --to 10,0 --out " + tmp("d.csv").string());
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("amplitude is zero"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(tmp("d.csv")));
+  // A CSV spanning no time and no --duration.
+  const fs::path one = tmp("one.csv");
+  std::ofstream(one) << "t_s,a_LR\n0,0.1\n";
+  r = runFull("simulate " + kModel + " --innervation " + one.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--duration"), std::string::npos) << r.err;
+  fs::remove(one);
+}
+
+TEST(Cli, SimulateExpressesATrueStep) {
+  // Two rows at t = 0.01: LR jumps from tonic to 0.3 there. Before the jump the eye stays in
+  // primary position (the first rows hold the tonic set); after it, it abducts. A ramp from
+  // the jump time to 0.3 at 0.02 s drives LR less at every instant, so by 0.02 s it has
+  // abducted the eye less (the plant is monotone in the LR drive).
+  const fs::path jump = tmp("jump.csv"), ramp = tmp("ramp.csv"), a = tmp("a.csv"), b = tmp("b.csv");
+  std::ofstream(jump) << "t_s,a_LR\n0,0.0847\n0.01,0.0847\n0.01,0.3\n0.03,0.3\n";
+  std::ofstream(ramp) << "t_s,a_LR\n0,0.0847\n0.01,0.0847\n0.02,0.3\n0.03,0.3\n";
+  ASSERT_EQ(run("simulate " + kModel + " --innervation " + jump.string() + " --out " + a.string()).code, 0);
+  ASSERT_EQ(run("simulate " + kModel + " --innervation " + ramp.string() + " --out " + b.string()).code, 0);
+  const auto col = [](const fs::path& p, double t, const std::string& name) {
+    std::ifstream in(p);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> cols;
+    std::stringstream hs(line);
+    for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+    const auto k = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin());
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::vector<double> v;
+      for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+      if (std::abs(v[0] - t) < 1e-9) return v[k];
+    }
+    return std::nan("");
+  };
+  EXPECT_NEAR(col(a, 0.01, "a_LR_GL"), 0.0847, 1e-9);  // the sample at the jump time: before it
+  EXPECT_NEAR(col(a, 0.011, "a_LR_GL"), 0.3, 1e-9);    // the step, not a ramp
+  EXPECT_LT(std::abs(col(a, 0.01, "horizontal_deg")), 0.05);
+  EXPECT_GT(col(a, 0.02, "horizontal_deg"), col(b, 0.02, "horizontal_deg"));
+  std::ofstream(jump) << "t_s,a_LR\n0,0.0847\n0.01,0.0847\n0.01,0.3\n0.01,0.2\n";
+  const CliRun r = run("simulate " + kModel + " --innervation " + jump.string() + " --out " + a.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("three times"), std::string::npos) << r.err;
+  for (const auto& p : {jump, ramp, a, b}) fs::remove(p);
+}
+
+TEST(Cli, SaccadeRecordsTheCommandModeAndTheRequestedAmplitude) {
+  const fs::path s = tmp("sac.json"), c = tmp("sac.csv");
+  ASSERT_EQ(run("saccade " + kModel + " --palsy LR=0.3 --command normal --to 15,0 --settle 0.1 --out " + c.string() +
+                " --summary " + s.string()).code, 0);
+  auto j = strabo::readJsonFile(s.string());
+  EXPECT_EQ(j["command"], "normal");
+  EXPECT_NEAR(j["requested_amplitude_deg"].get<double>(), 15.0, 0.01);
+  EXPECT_LT(j["amplitude_deg"].get<double>(), 14.0);  // the paretic eye falls short
+  // The main-sequence velocity belongs to the requested amplitude, not the achieved one
+  // (Baloh et al. 1975: peak velocity rises with amplitude, so a short saccade would lower it).
+  const FullRun ref = runFull("saccade " + kModel + " --to 15,0 --settle 0.1 --out " + c.string());
+  const auto jr = strabo::Json::parse(ref.out);
+  EXPECT_EQ(jr["command"], "self");
+  EXPECT_DOUBLE_EQ(j["desired_peak_velocity_dps"].get<double>(), jr["desired_peak_velocity_dps"].get<double>());
+  fs::remove(s);
+  fs::remove(c);
+}
+
+TEST(Cli, ProgressIsReportedOnLongRunsWithoutATerminal) {
+  // Pursuit of 1 s simulated takes well over 2 s (about 1000 QPs): plain progress lines on a
+  // non-terminal stderr.
+  const FullRun r = runFull("pursuit " + kModel + " --period 1 --cycles 1 --out " + tmp("p.csv").string() +
+                            " --summary " + tmp("p.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("pursuit: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("%"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("done"), std::string::npos) << r.err;
+  fs::remove(tmp("p.csv"));
+  fs::remove(tmp("p.json"));
+}
+
+TEST(Cli, TemporariesAreRemovedOnSigterm) {
+  // fixations writes its grid plot (a staged temporary) and then solves the iso-contour grid
+  // for seconds: stopped then, it must leave no .tmp.<pid>.* file and no output.
+  const fs::path dir = tmp("sigdir");
+  fs::create_directories(dir);
+  const std::string cmd = cliPath() + " fixations " + kModel + " --grid 1x1 --contour-grid 15 --out " +
+                          (dir / "f.json").string() + " --plot " + (dir / "f.png").string() +
+                          " > /dev/null 2>&1 & echo $!";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  int pid = 0;
+  ASSERT_EQ(fscanf(p, "%d", &pid), 1);
+  pclose(p);
+  bool saw_temp = false;
+  for (int i = 0; i < 300 && !saw_temp; ++i) {
+    for (const auto& e : fs::directory_iterator(dir))
+      saw_temp = saw_temp || e.path().filename().string().rfind(".tmp.", 0) == 0;
+    if (!saw_temp) usleep(100000);
+  }
+  EXPECT_TRUE(saw_temp) << "the grid plot was not staged within 30 s";
+  kill(pid, SIGTERM);
+  for (int i = 0; i < 100 && kill(pid, 0) == 0; ++i) usleep(100000);
+  std::size_t left = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++left;
+    ADD_FAILURE() << "left behind: " << e.path();
+  }
+  EXPECT_EQ(left, 0u);
+  fs::remove_all(dir);
 }

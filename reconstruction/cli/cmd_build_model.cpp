@@ -34,7 +34,7 @@ int runBuildModel(int argc, char** argv) {
   bool keep_tonic = false;
   std::string strength = "area";
   app.add_option("dir", dir, "reconstruction directory (contains orbit.json)")->required();
-  app.add_option("--out", out, "model file to write (URDF)")->required();
+  addOutputOption(app, "--out", out, "model file to write (URDF; default: standard output)", {"urdf"});
   app.add_option("--template", tmpl, "template model")->default_val("models/normal_idealized.urdf");
   app.add_option("--tonic-level", tonic_level, "uniform level for the recomputed tonic innervation")
       ->default_val(0.08)
@@ -61,13 +61,13 @@ int runBuildModel(int argc, char** argv) {
     setLogLevel(parseLogLevel(level));
     const Model t = readModel(tmpl);
     recon::BuildModelOptions opt;
-    opt.name = std::filesystem::path(out).stem().string();
+    opt.name = std::filesystem::path(out.empty() ? dir : out).stem().string();
     opt.keep_tonic = keep_tonic;
     opt.tonic_level = tonic_level;
     opt.strength_from_area = strength == "area";
     recon::BuildModelReport rep;
     const Model m = recon::buildModel(dir, t, opt, &rep);
-    writeModel(out, m);
+    writeOrPrint(out, writeModelToString(m));
     for (const auto& mu : rep.muscles) {
       std::string line = mu.name + ": origin " + fmtVec(mu.origin_mm) + ", insertion " + fmtVec(mu.insertion_mm);
       if (mu.has_corner)
@@ -78,7 +78,7 @@ int runBuildModel(int argc, char** argv) {
               std::to_string(mu.primary_strain) + (mu.fitted ? "" : " [template]");
       logInfo("build-model: " + line);
     }
-    logInfo("build-model: wrote " + out + " (eye " + eyeSideName(m.eye) + ", globe radius " +
+    summary("model '" + opt.name + "'" + (out.empty() ? "" : " in " + out) + " (eye " + eyeSideName(m.eye) + ", globe radius " +
             std::to_string(m.globe.radius_mm) + " mm)");
     return 0;
   });

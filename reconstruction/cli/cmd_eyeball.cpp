@@ -31,7 +31,7 @@ int runEyeball(int argc, char** argv) {
   recon::EyeballOptions opt;
   app.add_option("coronal", coronal, "coronal T2 stack: NIfTI file or DICOM series directory")->required();
   app.add_option("sagittal", sagittal, "sagittal T2 stack: NIfTI file or DICOM series directory")->required();
-  app.add_option("--out", out, "output directory (created if needed)")->required();
+  addOutputOption(app, "--out", out, "output directory (created if needed)", {}, true)->required();
   app.add_option("--surface", surface,
                  "the written surface: loop (Algorithm 2 steps 4-5: B-spline, then Loop subdivision surface), "
                  "bspline (stop at step 4; eyeball.obj caps its open ends by flat fans), ellipsoid (stop at the "

@@ -25,9 +25,9 @@ int runReconstruct(int argc, char** argv) {
   std::string image, eye = "right", globe, out, level, strand_method = "one";
   int strands = 0, strand_control = 0;
   app.add_option("image", image, "NIfTI file or DICOM series directory")->required();
-  app.add_option("--eye", eye, "right|left: which orbit to reconstruct")->required();
+  app.add_option("--eye", eye, "right|left: which orbit to reconstruct")->required()->check(oneOf({"right", "left"}));
   app.add_option("--globe-center", globe, "X,Y,Z: approximate globe centre in world mm (RAS), a hint for the search");
-  app.add_option("--out", out, "output directory (created if needed)")->required();
+  addOutputOption(app, "--out", out, "output directory (created if needed)", {}, true)->required();
   auto* strands_opt = app.add_option("--strands", strands,
                  "N: also model each of the six muscles as N strands (dissertation 3.4.4); writes "
                  "DIR/strands/<NAME>.csv and lists the curves in orbit.json")

@@ -1,18 +1,14 @@
 // strabo compare-pulleys: pulley hypotheses side by side on the same anatomy.
-#include <cmath>
 #include <iomanip>
-#include <iostream>
 #include <sstream>
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
-#include "control/fixation.hpp"
-#include "control/physiological.hpp"
-#include "core/error.hpp"
-#include "core/io.hpp"
 #include "core/json.hpp"
+#include "core/log.hpp"
 #include "plot/plot.hpp"
+#include "results/analysis.hpp"
 #include "results/results.hpp"
 
 namespace strabo::cli {
@@ -24,22 +20,21 @@ int runComparePulleys(int argc, char** argv) {
                "Wei §5.5) over a gaze grid, the fixation effort Σ_strands (area fraction)·a² with "
                "Listing's torsion, the torsion the least effort chooses (--torsion free) and its "
                "spread — the thickness of Listing's plane (SD of the rotation vector's torsional "
-               "component) — and the pulley positions.",
+               "component) — and the pulley positions. The table goes to standard error.",
                "strabo compare-pulleys");
   ModelArgs margs;
   std::string grid = "3x3", out, plot;
   double range = 20;
   addModelArgs(app, margs);
-  app.add_option("--grid", grid, "NxN gazes")->default_val("3x3");
-  app.add_option("--range", range, "degrees to each side")->default_val(20);
-  app.add_option("--out", out, "result JSON (default: standard output)");
-  app.add_option("--plot", plot, "PNG/SVG: effort and free torsion per gaze for each hypothesis");
-  app.footer("Example:\n  strabo compare-pulleys models/normal_idealized.urdf --grid 3x3 --range 20 --plot pulleys.png");
+  app.add_option("--grid", grid, "NxM gazes (horizontal x vertical), 2 <= N, M <= 9")->default_val("3x3");
+  app.add_option("--range", range, "degrees to each side")->default_val(20)->check(finiteIn(0, 40, true));
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
+  addOutputOption(app, "--plot", plot, "PNG/SVG: effort and free torsion per gaze for each hypothesis", {"png", "svg"});
+  app.footer("Example:\n  strabo compare-pulleys models/normal_idealized.urdf --grid 3x3 --range 20 --out cmp.json --plot pulleys.png");
   return runApp(app, argc, argv, [&] {
-    const int n = grid == "3x3" ? 3 : grid == "5x5" ? 5 : 0;
-    if (!n) throw Error("--grid must be 3x3 or 5x5");
-    if (!(range > 0 && range <= 40)) throw Error("--range must be in (0, 40] degrees");
+    const auto [nh, nv] = parseGrid(grid, "--grid", 2, 9);
     const Model base = loadModel(margs);
+    const auto gazes = gazeGrid(nh, nv, range);
     Json res;
     res["model"] = margs.path;
     res["eye"] = eyeSideName(base.eye);
@@ -48,61 +43,36 @@ int runComparePulleys(int argc, char** argv) {
     Json hyps = Json::object();
     std::ostringstream table;
     table << std::left << std::setw(15) << "hypothesis" << std::setw(14) << "mean effort" << std::setw(14)
-          << "max effort" << std::setw(22) << "Listing thickness deg" << "max |torsion| deg\n";
-    std::vector<plot::Panel> panels;
+          << "max effort" << std::setw(22) << "Listing thickness deg" << "max |torsion| deg";
+    summary(table.str());
     plot::Panel pe{"fixation effort (Listing torsion)", "gaze index", "sum a^2", {}},
         pt{"least-effort torsion (free)", "gaze index", "Listing torsion (deg)", {}};
+    const std::vector<std::string> hypotheses{"fixed", "idealized", "physiological"};
+    Progress progress("compare-pulleys", static_cast<long>(hypotheses.size() * gazes.size()));
     int colour = 0;
-    for (const std::string h : {"fixed", "idealized", "physiological"}) {
-      const Model m = applyPulleyHypothesis(base, h);
-      const OrbitMechanics mech(m);
-      Json pts = Json::array();
-      double sum = 0, mx = 0, tsum = 0, tsq = 0, tmax = 0;
+    for (const std::string& h : hypotheses) {
+      const long done = static_cast<long>(colour) * static_cast<long>(gazes.size());
+      const HypothesisComparison c =
+          compareHypothesis(base, h, gazes, [&](int k) { progress.update(done + k); });
       plot::Series se{h, {}, {}, false, colour}, st{h, {}, {}, false, colour};
-      int k = 0;
-      for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i, ++k) {
-          FixationTarget t;
-          t.horizontal_deg = -range + 2 * range * i / (n - 1);
-          t.vertical_deg = -range + 2 * range * j / (n - 1);
-          const FixationResult r = solveFixation(mech, t);
-          const double e = fixationEffort(m, r.strand_innervation);
-          t.torsion = TorsionMode::Free;
-          const FixationResult f = solveFixation(mech, t);
-          const double lt = listingTorsionDeg(f.achieved.pose.q_HG, m.eye);
-          sum += e;
-          mx = std::max(mx, e);
-          tsum += lt;
-          tsq += lt * lt;
-          tmax = std::max(tmax, std::abs(lt));
-          se.x.push_back(k);
-          se.y.push_back(e);
-          st.x.push_back(k);
-          st.y.push_back(lt);
-          Json p;
-          p["gaze"] = {{"horizontal_deg", t.horizontal_deg}, {"vertical_deg", t.vertical_deg}};
-          p["effort"] = roundTo(e, 6);
-          p["free_listing_torsion_deg"] = roundTo(lt, 4);
-          p["pulleys"] = pulleysJson(mech, r.achieved.pose, nullptr);
-          pts.push_back(p);
-        }
-      const double N = n * n, mean_t = tsum / N;
-      const double sd = std::sqrt(std::max(0.0, tsq / N - mean_t * mean_t));
-      Json hj;
-      hj["mean_effort"] = roundTo(sum / N, 6);
-      hj["max_effort"] = roundTo(mx, 6);
-      hj["listing_plane_thickness_deg"] = roundTo(sd, 4);
-      hj["max_abs_free_torsion_deg"] = roundTo(tmax, 4);
-      hj["fixations"] = pts;
-      hyps[h] = hj;
-      table << std::setw(15) << h << std::setw(14) << roundTo(sum / N, 5) << std::setw(14) << roundTo(mx, 5)
-            << std::setw(22) << roundTo(sd, 3) << roundTo(tmax, 3) << "\n";
+      for (std::size_t k = 0; k < c.points.size(); ++k) {
+        se.x.push_back(static_cast<double>(k));
+        se.y.push_back(c.points[k].effort);
+        st.x.push_back(static_cast<double>(k));
+        st.y.push_back(c.points[k].free_listing_torsion_deg);
+      }
+      hyps[h] = hypothesisJson(c);
+      std::ostringstream row;
+      row << std::left << std::setw(15) << h << std::setw(14) << roundTo(c.mean_effort, 5) << std::setw(14)
+          << roundTo(c.max_effort, 5) << std::setw(22) << roundTo(c.free_torsion.thickness_deg, 3)
+          << roundTo(c.free_torsion.max_abs_deg, 3);
+      summary(row.str());
       pe.series.push_back(se);
       pt.series.push_back(st);
       ++colour;
     }
+    progress.finish();
     res["hypotheses"] = hyps;
-    std::cerr << table.str();
     if (!plot.empty()) plot::writePanels(plot, {pe, pt}, 1, 900, 700);
     writeOrPrint(out, res.dump(2) + "\n");
     return 0;

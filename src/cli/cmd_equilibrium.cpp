@@ -1,7 +1,10 @@
 // strabo equilibrium: the forward static problem.
+#include <sstream>
+
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
+#include "cli/motion_plot.hpp"
 #include "core/json.hpp"
 #include "plant/equilibrium.hpp"
 #include "results/results.hpp"
@@ -14,12 +17,13 @@ int runEquilibrium(int argc, char** argv) {
                "balance for the given innervations. Unnamed muscles stay at their tonic value.",
                "strabo equilibrium");
   ModelArgs margs;
-  std::string innervation, out;
+  std::string innervation, out, plot;
   addModelArgs(app, margs);
   app.add_option("--innervation", innervation,
                  "NAME=x sets, NAME=+x / NAME=-x offsets from tonic; NAME is a muscle (LR) or a "
                  "strand (LR_GL)");
-  app.add_option("--out", out, "result JSON")->required();
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
+  addOutputOption(app, "--plot", plot, "PNG/SVG: the achieved gaze and the muscle forces", {"png", "svg"});
   app.footer("Example:\n  strabo equilibrium models/normal_idealized.urdf --innervation LR=+0.1,MR=-0.05 --out eq.json\n"
              "Output: achieved.{horizontal,vertical,torsion}_deg, quaternion, innervation,\n"
              "muscles.<M>.{force_gf,length_mm,...}, pulleys.<M>.position_mm, solver.");
@@ -34,7 +38,13 @@ int runEquilibrium(int argc, char** argv) {
     Json st = stateJson(mech, eq.pose, a);
     for (auto it = st.begin(); it != st.end(); ++it) j[it.key()] = it.value();
     j["solver"] = {{"residual_torque_mNmm", eq.residual_torque_mNmm}, {"iterations", eq.iterations}};
-    writeJsonAtomic(out, j);
+    if (!plot.empty()) plotState(plot, j, "equilibrium");
+    writeOrPrint(out, j.dump(2) + "\n");
+    const Json& ach = j["achieved"];
+    std::ostringstream sm;
+    sm << "rests at " << ach["horizontal_deg"] << ", " << ach["vertical_deg"] << " deg (torsion "
+       << ach["torsion_deg"] << "), residual torque " << eq.residual_torque_mNmm << " mN·mm";
+    summary(sm.str());
     return 0;
   });
 }

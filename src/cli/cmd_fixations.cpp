@@ -16,22 +16,7 @@
 
 namespace strabo::cli {
 
-Json fixationJson(const OrbitMechanics& mech, const FixationResult& r);  // cmd_fixate.cpp
-FixationTarget parseFixationTarget(const std::string& gaze, const std::string& torsion);
-
 namespace {
-
-std::pair<int, int> parseGrid(const std::string& g) {
-  const auto x = g.find('x');
-  int a = 0, b = 0;
-  if (x != std::string::npos) {
-    a = std::atoi(g.substr(0, x).c_str());
-    b = std::atoi(g.substr(x + 1).c_str());
-  }
-  if (a < 1 || b < 1 || a > 41 || b > 41)
-    throw Error("--grid: '" + g + "' must be NxM with 1 <= N, M <= 41 (e.g. 3x3)");
-  return {a, b};
-}
 
 double at(int i, int n, double range) { return n == 1 ? 0.0 : -range + 2.0 * range * i / (n - 1); }
 
@@ -46,18 +31,20 @@ int runFixations(int argc, char** argv) {
   int contour_n = 9;
   addModelArgs(app, margs);
   addClinicalArgs(app, margs);
-  app.add_option("--grid", grid, "NxM gazes (horizontal x vertical)")->default_val("3x3");
-  app.add_option("--range", range, "half-range in degrees (gazes from -range to +range)")->default_val(20);
+  app.add_option("--grid", grid, "NxM gazes (horizontal x vertical), 1 <= N, M <= 41")->default_val("3x3");
+  app.add_option("--range", range, "half-range in degrees (gazes from -range to +range)")
+      ->default_val(20)->check(finiteIn(0, 50, true));
   app.add_option("--torsion", torsion, "listing | free | DEG")->default_val("listing");
-  app.add_option("--out", out, "result JSON")->required();
-  app.add_option("--plot", plot, "PNG/SVG: achieved grid; ISO contours go to <plot stem>_iso.<ext>");
-  app.add_option("--contour-grid", contour_n, "samples per axis for the iso-innervation plot")->default_val(9);
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
+  addOutputOption(app, "--plot", plot, "PNG/SVG: achieved grid; ISO contours go to <plot stem>_iso.<ext>", {"png", "svg"});
+  app.add_option("--contour-grid", contour_n, "samples per axis for the iso-innervation plot")
+      ->default_val(9)->check(CLI::Range(2, 41));
   app.footer("Example:\n  strabo fixations models/normal_idealized.urdf --grid 3x3 --range 20 --out grid.json --plot grid.png");
   return runApp(app, argc, argv, [&] {
+    const auto [nh, nv] = parseGrid(grid, "--grid", 1, 41);
+    FixationTarget target = parseFixationTarget("0,0", torsion);
     const Model model = loadModel(margs);
     const OrbitMechanics mech(model);
-    const auto [nh, nv] = parseGrid(grid);
-    if (!(range > 0 && range <= 50)) throw Error("--range must be in (0, 50] degrees");
     Json points = Json::array();
     double worst = 0;
     plot::Series targets{"target", {}, {}, true}, achieved{"achieved", {}, {}, true};
@@ -65,9 +52,9 @@ int runFixations(int argc, char** argv) {
     for (int j = 0; j < nv; ++j)
       for (int i = 0; i < nh; ++i) {
         const double h = at(i, nh, range), v = at(j, nv, range);
-        std::ostringstream g;
-        g << h << "," << v;
-        const FixationResult r = solveFixation(mech, parseFixationTarget(g.str(), torsion));
+        target.horizontal_deg = h;
+        target.vertical_deg = v;
+        const FixationResult r = solveFixation(mech, target);
         Json p;
         p["gaze"] = {{"horizontal_deg", h}, {"vertical_deg", v}};
         Json body = fixationJson(mech, r);
@@ -123,7 +110,10 @@ int runFixations(int argc, char** argv) {
       p2.finish();
       plot::writeContours(stem + "_iso." + ext, cs, 3);
     }
-    writeJsonAtomic(out, res);
+    writeOrPrint(out, res.dump(2) + "\n");
+    std::ostringstream sm;
+    sm << nh * nv << " fixations over ±" << range << " deg, largest error " << res["max_error_deg"] << " deg";
+    summary(sm.str());
     return 0;
   });
 }

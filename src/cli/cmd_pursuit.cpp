@@ -1,5 +1,6 @@
 // strabo pursuit: sinusoidal smooth pursuit under per-step inverse control.
 #include <iostream>
+#include <sstream>
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
@@ -20,23 +21,28 @@ int runPursuit(int argc, char** argv) {
                "V(t) = amplitude·sin(2πt/period), tracked by the per-step inverse (Wei Eq 5.1).",
                "strabo pursuit");
   ModelArgs margs;
-  std::string axis = "horizontal", out, plot, summary;
+  std::string axis = "horizontal", out, plot, summary_path;
   double amplitude = 20, period = 2, cycles = 1;
   addModelArgs(app, margs);
-  app.add_option("--amplitude", amplitude, "deg")->default_val(20);
-  app.add_option("--period", period, "s")->default_val(2);
-  app.add_option("--cycles", cycles, "number of periods simulated")->default_val(1);
-  app.add_option("--axis", axis, "horizontal | vertical")->default_val("horizontal");
-  app.add_option("--out", out, "time series CSV")->required();
-  app.add_option("--plot", plot, "PNG or SVG figure");
-  app.add_option("--summary", summary, "JSON summary (default: stdout)");
+  RunLimits limits;
+  app.add_option("--amplitude", amplitude, "deg, in (0, 45]")->default_val(20)->check(finiteIn(0, 45, true));
+  // CHOSEN: 0.1 s (10 Hz) is beyond human pursuit (gain falls off above ~1 Hz) yet leaves 100
+  // control steps of 1 ms per cycle.
+  app.add_option("--period", period, "s, in [0.1, 100]")->default_val(2)->check(finiteIn(0.1, 100));
+  app.add_option("--cycles", cycles, "number of periods simulated, in (0, 1000]")
+      ->default_val(1)->check(finiteIn(0, 1000, true));
+  app.add_option("--axis", axis, "horizontal | vertical")->default_val("horizontal")->check(oneOf({"horizontal", "vertical"}));
+  addOutputOption(app, "--out", out, "time series CSV (default: standard output)", {"csv"});
+  addOutputOption(app, "--plot", plot, "PNG or SVG figure", {"png", "svg"});
+  addOutputOption(app, "--summary", summary_path, "JSON summary (default: standard output when --out is given)", {"json"});
+  addRunLimits(app, limits);
   app.footer("Example:\n  strabo pursuit models/normal_idealized_segmented.urdf --amplitude 20 --period 2 --out pursuit.csv --plot pursuit.png\n"
              "Adds LR_/MR_{posterior,middle,anterior}_stretch columns (segment length over its primary-position\n"
              "length; with models/normal_idealized.urdf, whose strands are uniform, the three thirds stretch alike).");
   return runApp(app, argc, argv, [&] {
+    const double T = cycles * period;
+    checkRunSize(limits, T, DynamicOptions{}.control_interval_s, "the pursuit (--cycles x --period)");
     const Model model = loadModel(margs);
-    if (axis != "horizontal" && axis != "vertical") throw Error("--axis must be horizontal or vertical");
-    if (!(period > 0) || !(cycles > 0)) throw Error("--period and --cycles must be positive");
     const Plant plant(model);
     const PursuitTrajectory traj(amplitude, period, axis == "horizontal", model.eye);
     const FixationResult start = solveFixation(plant.mechanics(), FixationTarget{});
@@ -49,10 +55,11 @@ int runPursuit(int argc, char** argv) {
     SimulationOptions so;
     Progress progress("pursuit", 1000);
     so.progress = [&](double t, double T) { progress.update(static_cast<long>(1000 * t / T)); };
-    const double T = cycles * period;
     const auto r = plant.simulateControlled([&](const PlantState& st, std::vector<double>& a) { ctl(st, a); },
                                             s0, T, opt.control_interval_s, so);
     progress.finish();
+    if (r.samples.size() < 3)
+      throw Error("the pursuit produced " + std::to_string(r.samples.size()) + " samples (nothing simulated)");
     std::vector<Eigen::Quaterniond> desired;
     double worst = 0;
     for (const auto& smp : r.samples) {
@@ -70,22 +77,14 @@ int runPursuit(int argc, char** argv) {
     j["max_tracking_error_deg"] = roundTo(worst, 5);
     j["qp"] = {{"solves", ctl.stats().solves}, {"failures", ctl.stats().failures}};
     // Stretch ratios of the thirds (Wei Fig 5.9; compare Piccirelli et al. 2007).
-    Json thirds = Json::object();
-    for (const std::string m : {"LR", "MR"}) {
-      Json mj = Json::object();
-      for (const std::string part : {"posterior", "middle", "anterior"}) {
-        const std::size_t c = table.column(m + "_" + part + "_stretch");
-        double lo = 1e9, hi = -1e9;
-        for (const auto& row : table.rows) { lo = std::min(lo, row[c]); hi = std::max(hi, row[c]); }
-        mj[part] = {{"min", roundTo(lo, 5)}, {"max", roundTo(hi, 5)}};
-      }
-      mj["segmented"] = model.muscle(m).segment_area.size() == 3;
-      thirds[m] = mj;
-    }
-    j["stretch_ratios"] = thirds;
-    writeCsvAtomic(out, table);
+    j["stretch_ratios"] = stretchRangesJson(model, table, {"LR", "MR"});
+    writeOrPrint(out, csvText(table));
     if (!plot.empty()) plotMotion(plot, table, "pursuit " + axis);
-    writeOrPrint(summary, j.dump(2) + "\n");
+    if (!out.empty() || !summary_path.empty()) writeOrPrint(summary_path, j.dump(2) + "\n");
+    std::ostringstream sm;
+    sm << axis << " pursuit ±" << amplitude << " deg, period " << period << " s, " << cycles << " cycle(s): "
+       << r.samples.size() << " samples, largest tracking error " << j["max_tracking_error_deg"] << " deg";
+    summary(sm.str());
     return 0;
   });
 }

@@ -1,6 +1,7 @@
 // strabo saccade: a saccade under inverse control or the abducens drive.
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
@@ -24,34 +25,42 @@ int runSaccadeCmd(int argc, char** argv) {
                "the forward simulation shows the saccade it produces.",
                "strabo saccade");
   ModelArgs margs;
-  std::string from = "0,0", to, drive = "solver", out, plot, summary;
+  std::string from = "0,0", to, drive = "solver", out, plot, summary_path;
   SaccadeOptions opt;
   addModelArgs(app, margs);
   addClinicalArgs(app, margs);
+  RunLimits limits;
   app.add_option("--from", from, "start gaze H,V (eye-relative Fick deg)")->default_val("0,0");
   app.add_option("--to", to, "end gaze H,V")->required();
-  app.add_option("--drive", drive, "solver | abducens")->default_val("solver");
-  app.add_option("--onset", opt.onset_s, "fixation before the saccade (s)")->default_val(0.02);
-  app.add_option("--settle", opt.settle_s, "simulated after the movement (s)")->default_val(0.25);
-  app.add_option("--out", out, "time series CSV")->required();
-  app.add_option("--plot", plot, "PNG or SVG figure (position, speed, innervation)");
-  app.add_option("--summary", summary, "JSON with the main-sequence metrics (default: stdout)");
+  app.add_option("--drive", drive, "solver | abducens")->default_val("solver")->check(oneOf({"solver", "abducens"}));
+  app.add_option("--onset", opt.onset_s, "fixation before the saccade (s), in [0, 10]")
+      ->default_val(0.02)->check(finiteIn(0, 10));
+  app.add_option("--settle", opt.settle_s, "simulated after the movement (s), in [0, 10]")
+      ->default_val(0.25)->check(finiteIn(0, 10));
+  addOutputOption(app, "--out", out, "time series CSV (default: standard output)", {"csv"});
+  addOutputOption(app, "--plot", plot, "PNG or SVG figure (position, speed, innervation)", {"png", "svg"});
+  addOutputOption(app, "--summary", summary_path,
+                  "JSON with the main-sequence metrics (default: standard output when --out is given)", {"json"});
+  addRunLimits(app, limits);
   std::string command = "self";
   app.add_option("--command", command,
                  "self: the solver controls this (possibly paretic) eye; normal: the eye receives the "
                  "innervation a normal eye uses for the saccade (healthy fellow fixating, Hering)")
-      ->default_val("self");
+      ->default_val("self")->check(oneOf({"self", "normal"}));
   app.footer("Example:\n  strabo saccade models/normal_idealized.urdf --from 0,0 --to 20,0 --out sac.csv --plot sac.png\n"
              "  strabo saccade models/normal_idealized.urdf --palsy SO=0 --command normal --from -10,0 --to -10,-20 --out sop.csv\n"
              "Columns: t_s,horizontal_deg,vertical_deg,torsion_deg,qw,qx,qy,qz,a_<strand>...,\n"
              "horizontal_dps,vertical_dps,torsion_dps,target_{horizontal,vertical,torsion}_deg.\n"
              "a_<strand> at t is the innervation applied from t to the next sample.");
   return runApp(app, argc, argv, [&] {
-    const Model model = loadModel(margs);
+    const auto f = parseGaze(from, "--from"), t = parseGaze(to, "--to");
     if (drive == "solver") opt.drive = SaccadeDrive::Solver;
-    else if (drive == "abducens") opt.drive = SaccadeDrive::Abducens;
-    else throw Error("--drive must be solver or abducens, got '" + drive + "'");
-    const auto f = parsePair(from, "--from"), t = parsePair(to, "--to");
+    else opt.drive = SaccadeDrive::Abducens;
+    if (command == "normal" && opt.drive != SaccadeDrive::Solver)
+      throw UsageError("--command normal needs --drive solver");
+    // The desired movement lasts at most ~0.3 s (main sequence up to 90 deg).
+    checkRunSize(limits, opt.onset_s + opt.settle_s + 0.3, opt.control.control_interval_s, "the saccade");
+    const Model model = loadModel(margs);
     const Plant plant(model);
     std::unique_ptr<Plant> normal;
     if (command == "normal") {
@@ -59,11 +68,16 @@ int runSaccadeCmd(int argc, char** argv) {
       plain.palsy = plain.stiff = plain.weak = plain.surgery = "";
       normal = std::make_unique<Plant>(loadModel(plain));
       opt.normal_reference = normal.get();
-      if (opt.drive != SaccadeDrive::Solver) throw Error("--command normal needs --drive solver");
-    } else if (command != "self") {
-      throw Error("--command must be self or normal");
     }
+    Heartbeat heartbeat("saccade");
     const SaccadeRun run = runSaccade(plant, f[0], f[1], t[0], t[1], opt);
+    heartbeat.stop();
+    if (run.samples.size() < 3)
+      throw Error("the saccade produced " + std::to_string(run.samples.size()) + " samples (nothing simulated)");
+    if (run.metrics.amplitude_deg < 0.05)
+      throw Error("the eye did not move (achieved amplitude " + std::to_string(run.metrics.amplitude_deg) +
+                  " deg for a requested " + std::to_string(angleBetweenDeg(run.start.target_q, run.end.target_q)) +
+                  " deg)");
     if (run.controller.failures > 0)
       logWarning(std::to_string(run.controller.failures) + " of " + std::to_string(run.controller.solves) +
                  " per-step QPs did not converge (previous innervation kept)");
@@ -72,21 +86,17 @@ int runSaccadeCmd(int argc, char** argv) {
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
     j["drive"] = drive;
-    const auto& m = run.metrics;
-    j["amplitude_deg"] = roundTo(m.amplitude_deg, 4);
-    j["desired_duration_s"] = roundTo(run.desired_duration_s, 5);
-    j["desired_peak_velocity_dps"] = roundTo(MainSequence::peakVelocityDps(m.amplitude_deg), 3);
-    j["peak_velocity_dps"] = roundTo(m.peak_velocity_dps, 3);
-    j["duration_s"] = roundTo(m.duration_s, 5);
-    j["end_error_deg"] = roundTo(m.end_error_deg, 5);
-    j["end_listing_torsion_deg"] = roundTo(m.end_listing_torsion_deg, 5);
-    j["max_tracking_error_deg"] = roundTo(m.max_tracking_error_deg, 5);
-    j["settled_tracking_error_deg"] = roundTo(m.settled_tracking_error_deg, 5);
-    j["achieved"] = orientationJson(run.samples.back().q_HG, model.eye);
-    j["qp"] = {{"solves", run.controller.solves}, {"failures", run.controller.failures}};
-    writeCsvAtomic(out, table);
+    j["command"] = command;
+    j.update(saccadeMetricsJson(model, run));
+    writeOrPrint(out, csvText(table));
     if (!plot.empty()) plotMotion(plot, table, "saccade " + from + " -> " + to + " (" + drive + ")");
-    writeOrPrint(summary, j.dump(2) + "\n");
+    if (!out.empty() || !summary_path.empty()) writeOrPrint(summary_path, j.dump(2) + "\n");
+    std::ostringstream sm;
+    sm << from << " -> " << to << " (" << drive << ", command " << command << "): amplitude " << j["amplitude_deg"]
+       << " deg of " << j["requested_amplitude_deg"] << " requested, peak " << j["peak_velocity_dps"] << " deg/s (main sequence "
+       << j["desired_peak_velocity_dps"] << " for the requested amplitude), duration " << j["duration_s"]
+       << " s, end error " << j["end_error_deg"] << " deg";
+    summary(sm.str());
     return 0;
   });
 }

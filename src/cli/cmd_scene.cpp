@@ -15,8 +15,6 @@
 
 namespace strabo::cli {
 
-FixationTarget parseFixationTarget(const std::string& gaze, const std::string& torsion);  // cmd_fixate.cpp
-
 namespace {
 
 /// Labels written to VTP point data: 0 globe, 1-6 muscles (Model order), 10 pulleys, 20 trochlea,
@@ -87,15 +85,19 @@ int runScene(int argc, char** argv) {
                "LR MR SR IR SO IO order, 10 pulleys, 20 fixed via points, 30 suspensions and bands).",
                "strabo scene");
   ModelArgs margs;
-  std::string gaze, innervation, out;
+  std::string gaze, innervation, out, format;
   addModelArgs(app, margs);
   auto* g = app.add_option("--gaze", gaze, "H,V eye-relative Fick degrees (Listing torsion)");
   app.add_option("--innervation", innervation, "as for strabo equilibrium")->excludes(g);
-  app.add_option("--out", out, "SCENE.obj or SCENE.vtp")->required();
+  addOutputOption(app, "--out", out, "SCENE.obj or SCENE.vtp (default: standard output, in --format)", {"obj", "vtp"});
+  app.add_option("--format", format, "obj | vtp: the format on standard output (default: --out's extension, else obj)")
+      ->check(oneOf({"obj", "vtp"}));
   app.footer("Example:\n  strabo scene models/normal_idealized.urdf --gaze 25,-10 --out scene.vtp");
   return runApp(app, argc, argv, [&] {
-    const std::string ext = fileExtension(out);
-    if (ext != "obj" && ext != "vtp") throw Error("--out must end in .obj or .vtp, got '" + out + "'");
+    const std::string ext = !out.empty() ? fileExtension(out) : format.empty() ? "obj" : format;
+    if (!out.empty() && !format.empty() && format != ext)
+      throw UsageError("--format " + format + " contradicts --out '" + out + "'");
+    if (!gaze.empty()) parseFixationTarget(gaze, "listing");
     const Model model = loadModel(margs);
     const OrbitMechanics mech(model);
     OrbitPose pose;
@@ -142,8 +144,9 @@ int runScene(int argc, char** argv) {
     for (const auto& e : model.elastics)
       if (e.kind != ElasticSpec::Kind::Coupling && (endPoint(e.a) - endPoint(e.b)).norm() > 1e-6)
         appendMesh(scene, tubeMesh({endPoint(e.a), endPoint(e.b)}, 0.25, kElasticLabel));
-    if (ext == "obj") writeObj(out, scene);
-    else writeVtp(out, scene);
+    writeOrPrint(out, ext == "obj" ? objText(scene) : vtpText(scene));
+    summary(std::to_string(scene.vertices.size()) + " vertices, " + std::to_string(scene.faces.size()) +
+            " triangles (" + ext + ")");
     return 0;
   });
 }

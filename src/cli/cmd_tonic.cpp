@@ -14,15 +14,16 @@ namespace {
 
 int runTonic(int argc, char** argv) {
   CLI::App app("Compute the tonic innervation: per muscle, the values closest (least squares) to a "
-               "uniform LEVEL that hold the globe in primary position. The result goes into the "
-               "model file's tonic_innervation attributes.",
+               "uniform LEVEL that hold the globe in primary position. It prints them (or "
+               "writes --out); the model file is not changed: copy them into its muscles' "
+               "tonic_innervation attributes.",
                "strabo tonic");
   ModelArgs margs;
   double level = 0.1;
   std::string out;
   addModelArgs(app, margs);
-  app.add_option("--level", level, "uniform reference level")->default_val(0.1)->check(CLI::Range(0.0, 1.0));
-  app.add_option("--out", out, "JSON output (default: standard output)");
+  app.add_option("--level", level, "uniform reference level")->default_val(0.1)->check(finiteIn(0.0, 1.0));
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
   app.footer("Example:\n  strabo tonic models/normal_idealized.urdf --level 0.1");
   return runApp(app, argc, argv, [&] {
     const Model model = loadModel(margs);
@@ -39,6 +40,9 @@ int runTonic(int argc, char** argv) {
     j["achieved"] = st["achieved"];
     j["muscles"] = st["muscles"];
     writeOrPrint(out, j.dump(2) + "\n");
+    std::string line = "tonic innervation (not written to the model):";
+    for (auto it = t.begin(); it != t.end(); ++it) line += " " + it.key() + " " + it.value().dump();
+    summary(line);
     return 0;
   });
 }

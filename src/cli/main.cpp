@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli/command.hpp"
+#include "cli/common.hpp"
 
 namespace strabo::cli {
 
@@ -27,7 +28,9 @@ void printUsage() {
   for (const auto& c : strabo::cli::commands())
     std::cout << "  " << c.name << std::string(c.name.size() < 18 ? 18 - c.name.size() : 1, ' ')
               << c.summary << "\n";
-  std::cout << "\nexample: strabo equilibrium models/normal_idealized.urdf --innervation LR=+0.1 "
+  std::cout << "\noptions: --help, --version\n"
+               "exit codes: 0 success, 1 runtime failure, 2 usage error\n"
+               "\nexample: strabo equilibrium models/normal_idealized.urdf --innervation LR=+0.1 "
                "--out eq.json\n";
 }
 }  // namespace
@@ -38,6 +41,11 @@ int main(int argc, char** argv) {
     printUsage();
     return argc < 2 ? 2 : 0;
   }
+  if (!std::strcmp(argv[1], "--version") || !std::strcmp(argv[1], "version")) {
+    std::cout << "strabo " << strabo::cli::version() << "\n";
+    std::cout.flush();
+    return std::cout ? 0 : 1;
+  }
   for (const auto& c : strabo::cli::commands()) {
     if (c.name == argv[1]) {
       std::string prog = std::string("strabo ") + argv[1];
@@ -45,6 +53,10 @@ int main(int argc, char** argv) {
       return c.run(argc - 1, argv + 1);
     }
   }
-  std::cerr << "strabo: unknown command '" << argv[1] << "' (run strabo --help)\n";
+  std::vector<std::string> names;
+  for (const auto& c : strabo::cli::commands()) names.push_back(c.name);
+  const std::string guess = strabo::cli::suggest(argv[1], names);
+  std::cerr << "strabo: unknown command '" << argv[1] << "'"
+            << (guess.empty() ? "" : "; did you mean '" + guess + "'?") << " (run strabo --help)\n";
   return 2;
 }

@@ -81,7 +81,7 @@ int runRegister(int argc, char** argv) {
   app.add_option("DEFORMED_ORBIT", def_dir, "deformed `reconstruct` output (directory or orbit.json)")->required();
   app.add_option("--structure", structure, "structure name (MR LR SR IR SO IO ON)")->required();
   app.add_option("--strain", strain_json, "`strabo strain` result for this structure's two meshes")->required();
-  app.add_option("--out", out, "output directory (created if missing)")->required();
+  addOutputOption(app, "--out", out, "output directory (created if missing)", {}, true)->required();
   app.add_option("--around", around, "control points around each ring when orbit.json lacks 'nu'")->default_val(8);
   app.add_option("--smoothness", opt.smoothness, "relative thin-plate weight")->default_val(1e-3);
   app.add_option("--bound-margin", opt.bound_margin_mm, "box-bound margin around the deformed mesh, mm")->default_val(5.0);

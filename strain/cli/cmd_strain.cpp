@@ -1,4 +1,5 @@
 // strabo strain: longitudinal strain between two shapes of one tissue (dissertation §4.2).
+#include <algorithm>
 #include <chrono>
 
 #include "cli/command.hpp"
@@ -6,6 +7,7 @@
 #include "core/error.hpp"
 #include "core/json.hpp"
 #include "core/log.hpp"
+#include "plot/plot.hpp"
 #include "strain/input.hpp"
 #include "strain/strain.hpp"
 
@@ -20,7 +22,7 @@ int runStrain(int argc, char** argv) {
       "and segment i's strain is ln(l'_i / l_i) (Eq 4.2). Inputs: closed meshes (.obj, .ply, "
       ".stl) or binary NIfTI masks (.nii, .nii.gz; voxels > 0.5 are tissue), in mm.",
       "strabo strain");
-  std::string reference, deformed, start, markers, out, level;
+  std::string reference, deformed, start, markers, out, plot, level;
   int segments = 20;
   app.add_option("REFERENCE", reference, "reference-state mesh or mask")->required();
   app.add_option("DEFORMED", deformed, "deformed-state mesh or mask")->required();
@@ -32,7 +34,8 @@ int runStrain(int argc, char** argv) {
                  "axis, signed so its largest component is positive; the deformed shape starts "
                  "at the same physical end)");
   app.add_option("--markers", markers, "CSV id,x,y,z (mm) of markers in the reference state");
-  app.add_option("--out", out, "result JSON")->required();
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
+  addOutputOption(app, "--plot", plot, "PNG/SVG: strain and stretch of each segment along the axis", {"png", "svg"});
   addLogLevelOption(app, level);
   app.footer(
       "Output JSON: volume_reference_mm3, volume_deformed_mm3, volume_change_percent,\n"
@@ -51,6 +54,7 @@ int runStrain(int argc, char** argv) {
       "Masks work the same way: strabo strain lr_primary_mask.nii.gz lr_up_mask.nii.gz --out lr.json");
   return runApp(app, argc, argv, [&] {
     setLogLevel(parseLogLevel(level));
+    if (!start.empty()) parseTriple(start, "--start");
     const auto t0 = std::chrono::steady_clock::now();
     const strain::Solid ref = strain::loadSolid(reference);
     const strain::Solid def = strain::loadSolid(deformed);
@@ -65,7 +69,26 @@ int runStrain(int argc, char** argv) {
     if (!markers.empty()) strain::readMarkers(markers, &ids, &pos);
     strain::StrainResult r = strain::estimateStrain(ref, def, opt);
     if (!ids.empty()) strain::addMarkers(r, ids, pos);
-    writeJsonAtomic(out, strain::toJson(r));
+    writeOrPrint(out, strain::toJson(r).dump(2) + "\n");
+    if (!plot.empty()) {
+      plot::Series s{"strain ln(l'/l)", {}, {}, true}, line{"", {}, {}, false};
+      for (const auto& seg : r.segments) {
+        s.x.push_back(seg.index);
+        s.y.push_back(seg.strain);
+      }
+      line.x = s.x;
+      line.y = s.y;
+      plot::Panel p{"longitudinal strain per segment (1 = start end)", "segment", "strain", {s, line}};
+      plot::writePanels(plot, {p}, 1, 900, 500);
+    }
+    double lo = 0, hi = 0;
+    for (std::size_t k = 0; k < r.segments.size(); ++k) {
+      lo = k ? std::min(lo, r.segments[k].strain) : r.segments[k].strain;
+      hi = k ? std::max(hi, r.segments[k].strain) : r.segments[k].strain;
+    }
+    summary(std::to_string(segments) + " segments, strain from " + std::to_string(lo) + " to " + std::to_string(hi) +
+            ", volume change " + std::to_string(r.volume_change_percent) + " %" +
+            (r.warnings.empty() ? "" : " (" + std::to_string(r.warnings.size()) + " warning(s) in the JSON)"));
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     logInfo("strain: " + std::to_string(segments) + " segments, volume change " +
             std::to_string(r.volume_change_percent) + "%, " + std::to_string(ms) + " ms");

@@ -22,7 +22,7 @@ int runSensitivity(int argc, char** argv) {
       "strabo strain-sensitivity");
   std::string out, level;
   strain::SensitivityOptions o;
-  app.add_option("--out", out, "output directory (created if missing)")->required();
+  addOutputOption(app, "--out", out, "output directory (created if missing)", {}, true)->required();
   app.add_option("--trials", o.trials, "trials per noise level")->default_val(100)->check(CLI::Range(1, 100000));
   app.add_option("--segments", o.segments, "equal-volume segments")->default_val(20)->check(CLI::Range(2, 1000));
   app.add_option("--seed", o.seed, "random seed")->default_val(12345);
