@@ -131,7 +131,7 @@ TEST(Cli, EquilibriumAndInfoOutputsHaveTheDocumentedFields) {
 
 TEST(Cli, EveryCommandHasHelpWithAnExample) {
   for (const std::string c : {"info", "equilibrium", "simulate", "fixate", "tonic", "scene", "fixations",
-                              "saccade", "pursuit", "hess", "compare-pulleys", "pulleys"}) {
+                              "saccade", "pursuit", "hess", "compare-pulleys", "pulleys", "view"}) {
     const std::string cmd = cliPath() + " " + c + " --help";
     FILE* p = popen(cmd.c_str(), "r");
     ASSERT_NE(p, nullptr);
@@ -259,8 +259,7 @@ TEST(Cli, UsageErrorsExitTwoForEveryCommand) {
       {"equilibrium " + M + " --pulleys springs", "--pulleys"},
       {"tonic " + M + " --level nan", "--level"},
       {"pulleys " + M + " --gaze 1,2,3", "--gaze"},
-      {"scene " + M + " --gaze 10,0 --out " + tmp("s.stl").string(), "must end in .obj or .vtp"},
-      {"scene " + M + " --format ply", "--format"},
+      {"scene " + M + " --gaze 10,0 --out " + tmp("s.stl").string(), "must end in .obj, .vtp or .pvd"},
       {"compare-pulleys " + M + " --grid 3", "--grid"},
       {"compare-pulleys " + M + " --range 0", "--range"},
       {"saccade " + M + " --to 10,0 --drive foo", "--drive"},
@@ -371,7 +370,6 @@ TEST(Cli, OutIsOptionalEverywhereWithASummaryOnStandardError) {
       {"tonic " + kModel, "{"},
       {"pulleys " + kModel + " --gaze 10,0", "{"},
       {"fixations " + kModel + " --grid 1x1", "{"},
-      {"scene " + kModel + " --gaze 10,0", "# strabo triangle mesh"},
       {"simulate " + kModel + " --innervation " + stepCsv().string(), "t_s,horizontal_deg"},
       {"saccade " + kModel + " --to 5,0 --settle 0.05", "t_s,horizontal_deg"},
       {"pursuit " + kModel + " --period 0.2", "t_s,horizontal_deg"},
