@@ -216,6 +216,7 @@ PYBIND11_MODULE(_strabo, m) {
           table = motionTable(*p.model, run.samples, &run.desired);
           summary = p.header();
           summary["drive"] = drive;
+          summary["command"] = command;
           summary = merged(summary, api::saccadeSummaryJson(*p.model, run));
         }
         py::dict d = tableToDict(table);

@@ -117,20 +117,7 @@ Json fixationJson(const OrbitMechanics& mech, const FixationResult& r) {
 }
 
 Json saccadeSummaryJson(const Model& model, const SaccadeRun& run) {
-  const auto& m = run.metrics;
-  Json j;
-  j["amplitude_deg"] = roundTo(m.amplitude_deg, 4);
-  j["desired_duration_s"] = roundTo(run.desired_duration_s, 5);
-  j["desired_peak_velocity_dps"] = roundTo(MainSequence::peakVelocityDps(m.amplitude_deg), 3);
-  j["peak_velocity_dps"] = roundTo(m.peak_velocity_dps, 3);
-  j["duration_s"] = roundTo(m.duration_s, 5);
-  j["end_error_deg"] = roundTo(m.end_error_deg, 5);
-  j["end_listing_torsion_deg"] = roundTo(m.end_listing_torsion_deg, 5);
-  j["max_tracking_error_deg"] = roundTo(m.max_tracking_error_deg, 5);
-  j["settled_tracking_error_deg"] = roundTo(m.settled_tracking_error_deg, 5);
-  j["achieved"] = orientationJson(run.samples.back().q_HG, model.eye);
-  j["qp"] = {{"solves", run.controller.solves}, {"failures", run.controller.failures}};
-  return j;
+  return saccadeMetricsJson(model, run);  // results/results.hpp: the CLI's writer
 }
 
 PursuitRun runPursuit(const Plant& plant, double amplitude, double period, double cycles,
