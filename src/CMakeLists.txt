@@ -35,7 +35,8 @@ add_library(strabo_clinic STATIC clinic/clinic.cpp)
 add_library(strabo::clinic ALIAS strabo_clinic)
 target_link_libraries(strabo_clinic PUBLIC strabo_control)
 
-# results: one writer per result block (JSON/CSV field names and units live here).
+# results: the computations the commands report (analysis.hpp) and one writer per result block
+# (JSON/CSV field names and units live here); above control.
 add_library(strabo_results STATIC results/results.cpp results/analysis.cpp)
 target_link_libraries(strabo_results PUBLIC strabo_control)
 
