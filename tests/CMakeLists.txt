@@ -35,3 +35,5 @@ endif()
 strabo_add_test(NAME test_fuzz_regressions SOURCES test_fuzz_regressions.cpp LIBS strabo_core LABELS fast)
 # Every force element type through one property suite (force = -grad U, energy, mirror).
 strabo_add_test(NAME test_elements SOURCES test_elements.cpp LIBS strabo_plant strabo_model LABELS fast)
+# The results layer: plane thickness, side-slip, grids against closed forms.
+strabo_add_test(NAME test_results SOURCES test_results.cpp LIBS strabo_results LABELS fast)
