@@ -25,7 +25,8 @@ target_include_directories(strabo_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 
 # control: inverse problems (Ipopt).
 add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp control/trajectory.cpp
-  control/dynamic.cpp control/saccade.cpp control/physiological.cpp)
+  control/dynamic.cpp control/saccade.cpp control/physiological.cpp control/generator.cpp
+  control/listing.cpp)
 add_library(strabo::control ALIAS strabo_control)
 target_link_libraries(strabo_control PUBLIC strabo_plant PRIVATE PkgConfig::IPOPT)
 

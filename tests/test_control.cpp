@@ -3,6 +3,7 @@
 
 #include "control/dynamic.hpp"
 #include "control/fixation.hpp"
+#include "control/generator.hpp"
 #include "control/saccade.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
@@ -152,14 +153,72 @@ TEST(Saccade, ObliqueTertiaryEndsOnListingsTorsion) {
   EXPECT_LT(r.metrics.max_tracking_error_deg, 1.0);
 }
 
-TEST(Saccade, AbducensDrivenSaccadeLandsNearItsTarget) {
-  // Wei §5.4.1, Figs 5.11–5.13: the LR driven by FR = b + kE + rĖ (k 4.2, r 5.0) lands within
-  // 1.5° of its target.
+TEST(Saccade, AbducensExperimentAt20DegElevation) {
+  // Wei §5.4.1, Figs 5.11–5.13: 10/20/30° abducting saccades at 20° elevation, the LR driven by
+  // the abducens motoneuron model FR = b + kE + rĖ (Sylvestre & Cullen 1999) with r/k the
+  // plant's own time constant, the other muscles by the per-step solver. Targets: elevation
+  // within 2° of the desired path and torsion within 2° of Listing's plane throughout, landing
+  // within 1.5°, peak velocity within ±30 % of the human main sequence 462(1 − e^(−A/9.1)) °/s
+  // (horizontal video norms of 100 subjects, PMC6143243; Collewijn et al. 1988 saturation
+  // 502 ± 32 °/s); MR paused (≤ 0.01) while the eye moves faster than 100 °/s.
   SaccadeOptions o;
   o.drive = SaccadeDrive::Abducens;
+  o.abducens_rk_from_plant = true;
+  for (double A : {10.0, 20.0, 30.0}) {
+    SCOPED_TRACE(A);
+    const SaccadeRun r = runSaccade(plant(), 0, 20, A, 20, o);
+    EXPECT_LT(r.metrics.max_vertical_error_deg, 2.0);
+    EXPECT_LT(r.metrics.max_listing_torsion_deg, 2.0);
+    EXPECT_LT(r.metrics.end_error_deg, 1.5);
+    EXPECT_TRUE(near(r.metrics.peak_velocity_dps, MainSequence::peakVelocityDps(r.metrics.amplitude_deg),
+                     0.3 * MainSequence::peakVelocityDps(r.metrics.amplitude_deg)));
+    EXPECT_LE(r.metrics.antagonist_max_fast, 0.01);
+    EXPECT_EQ(r.controller.failures, 0);
+  }
+}
+
+TEST(Saccade, AntagonistsPauseInEverySolverSaccade) {
+  // Sylvestre & Cullen 1999: abducens-pathway antagonists cease firing during saccades in their
+  // OFF direction. Criterion: ≤ 0.01 while the eye moves faster than 100 °/s, for horizontal,
+  // tertiary (at 20° elevation) and vertical saccades.
+  const struct { double fh, fv, th, tv; } cases[] = {{0, 0, 20, 0}, {0, 20, 20, 20}, {20, 0, 0, 0}, {0, -10, 0, 15}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(std::to_string(c.fh) + "," + std::to_string(c.fv) + " -> " + std::to_string(c.th) + "," + std::to_string(c.tv));
+    const SaccadeRun r = runSaccade(plant(), c.fh, c.fv, c.th, c.tv);
+    EXPECT_LE(r.metrics.antagonist_max_fast, 0.01);
+    EXPECT_LT(r.metrics.max_tracking_error_deg, 1.0);
+  }
+}
+
+TEST(Generator, NeuralMapAgreesWithTheStaticInverse) {
+  // The generator's fixed map m(P) against the static inverse (solveFixation, Listing's law) at
+  // gazes off its 7×7 learning grid (spacing 10°). Tolerance 0.01 per strand: under a degree
+  // of gaze at the ~0.013/deg innervation slope of the horizontal recti.
+  const Plant& p = plant();
+  const NeuralMap map = learnNeuralMap(p);
+  EXPECT_GT(map.tau_s, 0.05);  // Robinson 1964: the dominant time constant is ~0.1–0.25 s
+  EXPECT_LT(map.tau_s, 0.4);
+  const struct { double h, v; } gazes[] = {{5, 0}, {0, -5}, {-5, 5}, {15, 0}, {15, 15}, {25, -15}};
+  for (const auto& g : gazes) {
+    const FixationResult f = solveFixation(p.mechanics(), gaze(g.h, g.v));
+    const auto a = map.tonic(quaternionToRotationVector(f.target_q));
+    for (std::size_t k = 0; k < a.size(); ++k)
+      EXPECT_TRUE(near(a[k], f.strand_innervation[k], 0.01)) << g.h << "," << g.v << " strand " << k;
+  }
+}
+
+TEST(Generator, HorizontalSaccadeFollowsTheMainSequence) {
+  // The commutative generator on the idealized plant: a 20° abduction from primary position.
+  // Peak within ±30 % of the main sequence (as above), lands within 1.5°, torsion < 1°, MR
+  // paused (≤ 0.01 above 100 °/s, Sylvestre & Cullen 1999).
+  SaccadeOptions o;
+  o.drive = SaccadeDrive::Generator;
   const SaccadeRun r = runSaccade(plant(), 0, 0, 20, 0, o);
+  const double v = MainSequence::peakVelocityDps(20);
+  EXPECT_TRUE(near(r.metrics.peak_velocity_dps, v, 0.3 * v));
   EXPECT_LT(r.metrics.end_error_deg, 1.5);
-  EXPECT_GT(r.metrics.peak_velocity_dps, 200.0);
+  EXPECT_LT(r.metrics.max_listing_torsion_deg, 1.0);
+  EXPECT_LE(r.metrics.antagonist_max_fast, 0.01);
 }
 
 TEST(Pursuit, TracksWithinAFifthOfADegree) {
@@ -175,5 +234,33 @@ TEST(Pursuit, TracksWithinAFifthOfADegree) {
   double worst = 0;
   for (const auto& s : r.samples) worst = std::max(worst, angleBetweenDeg(s.q_HG, traj.orientation(s.t_s)));
   EXPECT_LT(worst, 0.2);
+  EXPECT_EQ(ctl.stats().failures, 0);
+}
+
+TEST(Pursuit, InnervationsAreSmooth) {
+  // During pursuit motoneuron rates are smooth functions of eye position and velocity
+  // (Sylvestre & Cullen 1999, FR = b + kE + rĖ): a 20°, 2 s sinusoid changes an innervation by
+  // about K·(Ė + τË)·h ≈ 0.013/deg · (63 °/s + 0.15 s · 197 °/s²) · 1 ms ≈ 0.0012 per 1 ms
+  // step at most. Criteria: no step changes any strand by more than 0.005, and no strand
+  // alternates (successive steps of opposite sign both larger than 0.002).
+  const PursuitTrajectory traj(20, 2.0, true, model().eye);
+  InnervationController ctl(plant().mechanics(), traj);
+  PlantState s0;
+  s0.pose = solveFixation(plant().mechanics(), FixationTarget{}).achieved.pose;
+  s0.rates.w_HG_H = traj.at(0).w;
+  s0.rates.pulley_v_mm_s.assign(4, 0.0);
+  const auto r = plant().simulateControlled([&](const PlantState& s, std::vector<double>& a) { ctl(s, a); },
+                                            s0, 2.0, 1e-3);
+  double max_step = 0;
+  int alternations = 0;
+  for (std::size_t i = 2; i < r.samples.size(); ++i)
+    for (std::size_t k = 0; k < r.samples[i].innervation.size(); ++k) {
+      const double d1 = r.samples[i].innervation[k] - r.samples[i - 1].innervation[k];
+      const double d0 = r.samples[i - 1].innervation[k] - r.samples[i - 2].innervation[k];
+      max_step = std::max(max_step, std::abs(d1));
+      if (d1 * d0 < 0 && std::abs(d1) > 0.002 && std::abs(d0) > 0.002) ++alternations;
+    }
+  EXPECT_LT(max_step, 0.005);
+  EXPECT_EQ(alternations, 0);
   EXPECT_EQ(ctl.stats().failures, 0);
 }

@@ -2,12 +2,15 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
 #include "control/fixation.hpp"
+#include "control/generator.hpp"
+#include "control/listing.hpp"
 #include "control/physiological.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
@@ -24,7 +27,11 @@ int runComparePulleys(int argc, char** argv) {
                "Wei §5.5) over a gaze grid, the fixation effort Σ_strands (area fraction)·a² with "
                "Listing's torsion, the torsion the least effort chooses (--torsion free) and its "
                "spread — the thickness of Listing's plane (SD of the rotation vector's torsional "
-               "component) — and the pulley positions.",
+               "component) — and the pulley positions; and the Listing's-law experiment of strabo "
+               "listing on the same grid (the commutative saccade generator with one neural map, "
+               "learnt on the model file's own pulleys, for all three): plane thickness, largest "
+               "torsion and half-angle tilt ratios of the generator's saccades and of the static "
+               "least-effort fixations.",
                "strabo compare-pulleys");
   ModelArgs margs;
   std::string grid = "3x3", out, plot;
@@ -34,12 +41,20 @@ int runComparePulleys(int argc, char** argv) {
   app.add_option("--range", range, "degrees to each side")->default_val(20);
   app.add_option("--out", out, "result JSON (default: standard output)");
   app.add_option("--plot", plot, "PNG/SVG: effort and free torsion per gaze for each hypothesis");
+  bool no_listing = false;
+  app.add_flag("--no-listing", no_listing, "skip the Listing's-law saccade experiment (the slow part)");
   app.footer("Example:\n  strabo compare-pulleys models/normal_idealized.urdf --grid 3x3 --range 20 --plot pulleys.png");
   return runApp(app, argc, argv, [&] {
     const int n = grid == "3x3" ? 3 : grid == "5x5" ? 5 : 0;
     if (!n) throw Error("--grid must be 3x3 or 5x5");
     if (!(range > 0 && range <= 40)) throw Error("--range must be in (0, 40] degrees");
     const Model base = loadModel(margs);
+    std::unique_ptr<Plant> base_plant;
+    NeuralMap map;
+    if (!no_listing) {
+      base_plant = std::make_unique<Plant>(base);
+      map = learnNeuralMap(*base_plant);
+    }
     Json res;
     res["model"] = margs.path;
     res["eye"] = eyeSideName(base.eye);
@@ -48,7 +63,8 @@ int runComparePulleys(int argc, char** argv) {
     Json hyps = Json::object();
     std::ostringstream table;
     table << std::left << std::setw(15) << "hypothesis" << std::setw(14) << "mean effort" << std::setw(14)
-          << "max effort" << std::setw(22) << "Listing thickness deg" << "max |torsion| deg\n";
+          << "max effort" << std::setw(22) << "Listing thickness deg" << std::setw(20) << "max |torsion| deg"
+          << (no_listing ? "" : "saccades: thickness  max torsion  tilt H  tilt V | static tilt H  tilt V") << "\n";
     std::vector<plot::Panel> panels;
     plot::Panel pe{"fixation effort (Listing torsion)", "gaze index", "sum a^2", {}},
         pt{"least-effort torsion (free)", "gaze index", "Listing torsion (deg)", {}};
@@ -94,9 +110,26 @@ int runComparePulleys(int argc, char** argv) {
       hj["listing_plane_thickness_deg"] = roundTo(sd, 4);
       hj["max_abs_free_torsion_deg"] = roundTo(tmax, 4);
       hj["fixations"] = pts;
-      hyps[h] = hj;
       table << std::setw(15) << h << std::setw(14) << roundTo(sum / N, 5) << std::setw(14) << roundTo(mx, 5)
-            << std::setw(22) << roundTo(sd, 3) << roundTo(tmax, 3) << "\n";
+            << std::setw(22) << roundTo(sd, 3) << std::setw(20) << roundTo(tmax, 3);
+      if (!no_listing) {
+        const Plant plant(m);
+        ListingOptions lo;
+        lo.n_horizontal = lo.n_vertical = n;
+        lo.range_deg = range;
+        ListingResult lr = runListingMovements(generatorRunner(plant, map), m.eye, lo);
+        addStaticListing(mech, lo, lr);
+        Json lj = listingResultJson(lr);
+        lj["neural_map_time_constant_s"] = roundTo(map.tau_s, 5);
+        hj["listing"] = lj;
+        table << std::setw(21) << roundTo(lr.dynamic.plane_thickness_deg, 3) << std::setw(13)
+              << roundTo(lr.dynamic.max_listing_torsion_deg, 3) << std::setw(8)
+              << roundTo(lr.dynamic.tilt_ratio_horizontal, 3) << std::setw(8)
+              << roundTo(lr.dynamic.tilt_ratio_vertical, 3) << "| " << std::setw(14)
+              << roundTo(lr.statics_summary.tilt_ratio_horizontal, 3) << roundTo(lr.statics_summary.tilt_ratio_vertical, 3);
+      }
+      table << "\n";
+      hyps[h] = hj;
       pe.series.push_back(se);
       pt.series.push_back(st);
       ++colour;

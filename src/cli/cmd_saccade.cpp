@@ -18,10 +18,16 @@ namespace {
 int runSaccadeCmd(int argc, char** argv) {
   CLI::App app("A saccade between two gazes (Listing's law at both ends), with the desired time "
                "course from the human main sequence. --drive solver: per-step inverse control "
-               "(Ipopt QP of Wei Eq 5.1 every 1 ms); --drive abducens: every muscle follows the "
-               "abducens firing-rate model FR = b + kE + rĖ (k 4.2, r 5.0; Sylvestre & Cullen 1999 "
-               "as fitted in Wei §5.4.1), scaled between the solved start and end innervations, and "
-               "the forward simulation shows the saccade it produces.",
+               "(QP of Wei Eq 5.1 every 1 ms; the movement's antagonists paused while it is fast). "
+               "--drive abducens: Wei §5.4.1's experiment - the LR follows the abducens motoneuron "
+               "model FR = b + kE + rĖ, mapped affinely onto the innervation so that the start and "
+               "end rates give the static inverse's LR innervations; every other muscle from the "
+               "per-step solver. --abducens-params wei uses the dissertation's b 156, k 4.2, r 5.0 "
+               "(r/k = 1.19 s); plant (default) takes r/k from the plant's own step-response time "
+               "constant; or give --abducens-k/--abducens-r. --drive pulse-step: every muscle follows "
+               "the same normalised pulse-step (r/k as above) between its start and end innervation, "
+               "no solver. --drive generator: the commutative burst generator and integrator with a "
+               "fixed neural map (strabo listing).",
                "strabo saccade");
   ModelArgs margs;
   std::string from = "0,0", to, drive = "solver", out, plot, summary;
@@ -30,7 +36,13 @@ int runSaccadeCmd(int argc, char** argv) {
   addClinicalArgs(app, margs);
   app.add_option("--from", from, "start gaze H,V (eye-relative Fick deg)")->default_val("0,0");
   app.add_option("--to", to, "end gaze H,V")->required();
-  app.add_option("--drive", drive, "solver | abducens")->default_val("solver");
+  app.add_option("--drive", drive, "solver | abducens | pulse-step | generator")->default_val("solver");
+  std::string abd = "plant";
+  app.add_option("--abducens-params", abd, "abducens / pulse-step r/k: plant (the plant's time constant) | wei (k 4.2, r 5.0)")
+      ->default_val("plant");
+  double abd_k = 0, abd_r = 0;
+  auto* ok = app.add_option("--abducens-k", abd_k, "position sensitivity k (spikes/s per deg); with --abducens-r");
+  auto* orr = app.add_option("--abducens-r", abd_r, "velocity sensitivity r (spikes/s per deg/s); with --abducens-k");
   app.add_option("--onset", opt.onset_s, "fixation before the saccade (s)")->default_val(0.02);
   app.add_option("--settle", opt.settle_s, "simulated after the movement (s)")->default_val(0.25);
   app.add_option("--out", out, "time series CSV")->required();
@@ -42,6 +54,7 @@ int runSaccadeCmd(int argc, char** argv) {
                  "innervation a normal eye uses for the saccade (healthy fellow fixating, Hering)")
       ->default_val("self");
   app.footer("Example:\n  strabo saccade models/normal_idealized.urdf --from 0,0 --to 20,0 --out sac.csv --plot sac.png\n"
+             "  strabo saccade models/normal_idealized.urdf --from 0,20 --to 20,20 --drive abducens --out abd.csv\n"
              "  strabo saccade models/normal_idealized.urdf --palsy SO=0 --command normal --from -10,0 --to -10,-20 --out sop.csv\n"
              "Columns: t_s,horizontal_deg,vertical_deg,torsion_deg,qw,qx,qy,qz,a_<strand>...,\n"
              "horizontal_dps,vertical_dps,torsion_dps,target_{horizontal,vertical,torsion}_deg.\n"
@@ -50,7 +63,19 @@ int runSaccadeCmd(int argc, char** argv) {
     const Model model = loadModel(margs);
     if (drive == "solver") opt.drive = SaccadeDrive::Solver;
     else if (drive == "abducens") opt.drive = SaccadeDrive::Abducens;
-    else throw Error("--drive must be solver or abducens, got '" + drive + "'");
+    else if (drive == "pulse-step") opt.drive = SaccadeDrive::PulseStep;
+    else if (drive == "generator") opt.drive = SaccadeDrive::Generator;
+    else throw Error("--drive must be solver, abducens, pulse-step or generator, got '" + drive + "'");
+    if (ok->count() != orr->count()) throw Error("--abducens-k and --abducens-r go together");
+    if (ok->count()) {
+      if (!(abd_k > 0) || !(abd_r >= 0)) throw Error("--abducens-k must be positive and --abducens-r non-negative");
+      opt.abducens_k = abd_k;
+      opt.abducens_r = abd_r;
+    } else if (abd == "plant") {
+      opt.abducens_rk_from_plant = true;
+    } else if (abd != "wei") {
+      throw Error("--abducens-params must be plant or wei, got '" + abd + "'");
+    }
     const auto f = parsePair(from, "--from"), t = parsePair(to, "--to");
     const Plant plant(model);
     std::unique_ptr<Plant> normal;
@@ -82,6 +107,12 @@ int runSaccadeCmd(int argc, char** argv) {
     j["end_listing_torsion_deg"] = roundTo(m.end_listing_torsion_deg, 5);
     j["max_tracking_error_deg"] = roundTo(m.max_tracking_error_deg, 5);
     j["settled_tracking_error_deg"] = roundTo(m.settled_tracking_error_deg, 5);
+    j["max_vertical_error_deg"] = roundTo(m.max_vertical_error_deg, 5);
+    j["max_listing_torsion_deg"] = roundTo(m.max_listing_torsion_deg, 5);
+    j["antagonist_max_above_100dps"] = roundTo(m.antagonist_max_fast, 5);
+    if (opt.drive == SaccadeDrive::Abducens || opt.drive == SaccadeDrive::PulseStep)
+      j["r_over_k_s"] = roundTo(run.r_over_k_s, 5);
+    if (opt.drive == SaccadeDrive::Generator) j["neural_map_time_constant_s"] = roundTo(run.r_over_k_s, 5);
     j["achieved"] = orientationJson(run.samples.back().q_HG, model.eye);
     j["qp"] = {{"solves", run.controller.solves}, {"failures", run.controller.failures}};
     writeCsvAtomic(out, table);

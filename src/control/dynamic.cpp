@@ -1,6 +1,7 @@
 #include "control/dynamic.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 #include "control/fixation.hpp"
@@ -21,9 +22,13 @@ struct InnervationController::Impl {
   Eigen::VectorXd a_prev;  // per unknown
   Eigen::VectorXd tonic;   // per unknown
   std::vector<double> last_lb;
+  std::vector<PrescribedMuscle> prescribed;
 
-  Impl(const OrbitMechanics& m, const Trajectory& d, const DynamicOptions& o)
-      : mech(m), desired(d), opt(o), on(muscleOnDirections(m)), u(innervationUnknowns(m)) {
+  Impl(const OrbitMechanics& m, const Trajectory& d, const DynamicOptions& o, std::vector<PrescribedMuscle> pr)
+      : mech(m), desired(d), opt(o), on(muscleOnDirections(m)), u(innervationUnknowns(m)), prescribed(std::move(pr)) {
+    for (const auto& x : prescribed)
+      if (x.muscle < 0 || x.muscle >= static_cast<int>(m.model().muscles.size()) || !x.a_of_t)
+        throw Error("prescribed muscle index out of range or without a drive");
     const auto& model = m.model();
     const auto n = static_cast<Eigen::Index>(u.muscle.size());
     tonic.resize(n);
@@ -33,9 +38,10 @@ struct InnervationController::Impl {
   }
 
   /// Torque affine in the unknowns at a moving state (pulleys where the state has them).
-  void affine(const OrbitPose& pose, const OrbitRates& rates, Eigen::MatrixXd& A, Eigen::Vector3d& b) const {
+  void affine(const OrbitPose& pose, const OrbitRates& rates, const Eigen::VectorXd& a_lin, Eigen::MatrixXd& A,
+              Eigen::Vector3d& b) const {
     Eigen::MatrixXd As;
-    const Eigen::VectorXd a = u.M * a_prev;
+    const Eigen::VectorXd a = u.M * a_lin;
     const std::vector<double> aref(a.data(), a.data() + a.size());
     mech.torqueAffine(pose, rates, EvaluationOptions{}, As, b, &aref);
     A = As * u.M;
@@ -43,8 +49,8 @@ struct InnervationController::Impl {
 };
 
 InnervationController::InnervationController(const OrbitMechanics& mech, const Trajectory& desired,
-                                             const DynamicOptions& options)
-    : impl_(std::make_unique<Impl>(mech, desired, options)) {}
+                                             const DynamicOptions& options, std::vector<PrescribedMuscle> prescribed)
+    : impl_(std::make_unique<Impl>(mech, desired, options, std::move(prescribed))) {}
 InnervationController::~InnervationController() = default;
 
 const ControllerStats& InnervationController::stats() const { return impl_->stats; }
@@ -59,51 +65,60 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
   const Eigen::Vector3d e = quaternionToRotationVector(d.q * state.pose.q_HG.inverse());
   const Eigen::Vector3d w_t = d.w + e / I.opt.feedback_time_s;
 
-  // Linearise about the current velocity: far from it (e.g. a target speed the muscles'
-  // force–velocity relation cannot reach) the affine map would misrepresent the muscles.
-  const OrbitRates rt = state.rates;
-  Eigen::MatrixXd A;
-  Eigen::Vector3d b;
-  I.affine(state.pose, rt, A, b);
-  // Damping matrix D = ∂torque/∂ω at the previous innervation.
-  Eigen::Matrix3d D;
-  const double dw = 1e-3;  // rad/s
-  const Eigen::Vector3d t0 = A * I.a_prev + b;
-  for (int j = 0; j < 3; ++j) {
-    OrbitRates rj = rt;
-    rj.w_HG_H[j] += dw;
-    Eigen::MatrixXd Aj;
-    Eigen::Vector3d bj;
-    I.affine(state.pose, rj, Aj, bj);
-    D.col(j) = (Aj * I.a_prev + bj - t0) / dw;
-  }
-  const Eigen::Matrix3d Dinv = D.inverse();
+  // The per-step QP is linearised at a_lin: the damping D = ∂torque/∂ω grows with the
+  // innervation (force–velocity), so a solution far from the linearisation point sees a
+  // different plant. Linearising at the previous step's innervation made the co-contraction
+  // mode alternate between successive steps (pursuit: all strands 0.012 ↔ 0.047 every 1 ms).
+  // The linearisation point is therefore made consistent with the solution by a damped
+  // fixed-point iteration within the step (a_lin ← (a_lin + x)/2, until |x − a_lin| < 1e-4).
   const Eigen::Vector3d Ia = model.globe.inertia_kgmm2 * d.alpha;
-  // Physiological pulleys settle within milliseconds: an innervation change moves them, and
-  // with them the torque (the OL acts on the globe only so). Add that quasi-static response,
-  // ΔA = ∂τ/∂a with the pulleys re-equilibrated minus ∂τ/∂a with them held, about a_prev.
-  if (model.hasPhysiologicalPulleys()) {
-    const Eigen::VectorXd a = I.u.M * I.a_prev;
-    const std::vector<double> aref(a.data(), a.data() + a.size());
-    Eigen::MatrixXd As, Af;
-    Eigen::Vector3d bs, bf;
-    try {
-      I.mech.staticTorqueAffine(state.pose, As, bs, &aref);
-      I.mech.torqueAffine(state.pose, OrbitRates{}, EvaluationOptions{false, false, false}, Af, bf, &aref);
-      const Eigen::MatrixXd dA = (As - Af) * I.u.M;
-      b -= dA * I.a_prev;
-      A += dA;
-    } catch (const Error&) {
-      // No static pulley equilibrium at this instant (far from rest): keep the held map.
-    }
-  }
-  const Eigen::MatrixXd H = -Dinv * A;  // velocity per unit innervation
-  // Velocity reached with a, minus the target: (ω_cur − D⁻¹(A a + b − Iα)) − ω_t.
-  const Eigen::Vector3d f0 = state.rates.w_HG_H - Dinv * (b - Ia) - w_t;
-
   QpProblem p;
-  p.Q = 2.0 * (I.opt.w_a * Eigen::MatrixXd::Identity(n, n) + I.opt.w_x * H.transpose() * H);
-  p.c = 2.0 * I.opt.w_x * H.transpose() * f0;
+  auto linearise = [&](const Eigen::VectorXd& a_lin) {
+    // Linearise about the current velocity: far from it (e.g. a target speed the muscles'
+    // force–velocity relation cannot reach) the affine map would misrepresent the muscles.
+    const OrbitRates rt = state.rates;
+    Eigen::MatrixXd A;
+    Eigen::Vector3d b;
+    I.affine(state.pose, rt, a_lin, A, b);
+    // Damping matrix D = ∂torque/∂ω at the linearisation point.
+    Eigen::Matrix3d D;
+    const double dw = 1e-3;  // rad/s
+    const Eigen::Vector3d t0 = A * a_lin + b;
+    for (int j = 0; j < 3; ++j) {
+      OrbitRates rj = rt;
+      rj.w_HG_H[j] += dw;
+      Eigen::MatrixXd Aj;
+      Eigen::Vector3d bj;
+      I.affine(state.pose, rj, a_lin, Aj, bj);
+      D.col(j) = (Aj * a_lin + bj - t0) / dw;
+    }
+    const Eigen::Matrix3d Dinv = D.inverse();
+    // Physiological pulleys settle within milliseconds: an innervation change moves them, and
+    // with them the torque (the OL acts on the globe only so). Add that quasi-static response,
+    // ΔA = ∂τ/∂a with the pulleys re-equilibrated minus ∂τ/∂a with them held, about a_lin.
+    if (model.hasPhysiologicalPulleys()) {
+      const Eigen::VectorXd a = I.u.M * a_lin;
+      const std::vector<double> aref(a.data(), a.data() + a.size());
+      Eigen::MatrixXd As, Af;
+      Eigen::Vector3d bs, bf;
+      try {
+        I.mech.staticTorqueAffine(state.pose, As, bs, &aref);
+        I.mech.torqueAffine(state.pose, OrbitRates{}, EvaluationOptions{false, false, false}, Af, bf, &aref);
+        const Eigen::MatrixXd dA = (As - Af) * I.u.M;
+        b -= dA * a_lin;
+        A += dA;
+      } catch (const Error&) {
+        // No static pulley equilibrium at this instant (far from rest): keep the held map.
+      }
+    }
+    const Eigen::MatrixXd H = -Dinv * A;  // velocity per unit innervation
+    // Velocity reached with a, minus the target: (ω_cur − D⁻¹(A a + b − Iα)) − ω_t.
+    const Eigen::Vector3d f0 = state.rates.w_HG_H - Dinv * (b - Ia) - w_t;
+
+    p.Q = 2.0 * (I.opt.w_a * Eigen::MatrixXd::Identity(n, n) + I.opt.w_x * H.transpose() * H);
+    p.c = 2.0 * I.opt.w_x * H.transpose() * f0;
+  };
+  linearise(I.a_prev);
   p.A.resize(0, n);
   p.b.resize(0);
   p.ub = Eigen::VectorXd::Ones(n);
@@ -126,10 +141,55 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
     const Eigen::Vector2d heading(fd.horizontal_deg - f.horizontal_deg, fd.vertical_deg - f.vertical_deg);
     addLayerConstraints(model, I.on, {gaze, heading}, I.opt.layer_offset, p);
   }
-  // Normalise the objective so Ipopt's tolerances are scale-free.
-  const double scale = std::max(1.0, p.Q.cwiseAbs().maxCoeff());
-  p.Q /= scale;
-  p.c /= scale;
+  // Unknowns held at a given value: prescribed muscles, and the paused antagonists.
+  std::vector<bool> held(static_cast<std::size_t>(n), false);
+  if (I.opt.antagonist_pause) {
+    // While the command or the eye is fast; along the command's direction, or the eye's once
+    // the command has ended (the pause lasts until the eye has stopped).
+    const bool commanded = units::radToDeg(d.w.norm()) > I.opt.v_max_dps;
+    const Eigen::Quaterniond q1 = commanded ? d.q : state.pose.q_HG;
+    const Eigen::Quaterniond q2 = commanded ? I.desired.at(state.t_s + h + 1e-3).q
+                                            : rotationVectorToQuaternion(1e-3 * state.rates.w_HG_H) * q1;
+    const FickAngles f1 = quaternionToFick(q1, model.eye), f2 = quaternionToFick(q2, model.eye);
+    const Eigen::Vector2d dir(f2.horizontal_deg - f1.horizontal_deg, f2.vertical_deg - f1.vertical_deg);
+    if ((commanded || speed_dps > I.opt.v_max_dps) && dir.norm() > 0) {
+      const Eigen::Vector2d uh = dir.normalized();
+      for (Eigen::Index j = 0; j < n; ++j) {
+        const auto m = static_cast<std::size_t>(I.u.muscle[static_cast<std::size_t>(j)]);
+        if (I.on[m].dot(uh) < -0.5) {
+          p.lb[j] = p.ub[j] = 0.0;
+          held[static_cast<std::size_t>(j)] = true;
+        }
+      }
+    }
+  }
+  for (const auto& pm : I.prescribed) {
+    const double v = std::clamp(pm.a_of_t(state.t_s + 0.5 * h), 0.0, 1.0);
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (I.u.muscle[static_cast<std::size_t>(j)] == pm.muscle) {
+        p.lb[j] = p.ub[j] = v;
+        held[static_cast<std::size_t>(j)] = true;
+      }
+  }
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (held[static_cast<std::size_t>(j)]) I.last_lb[static_cast<std::size_t>(I.u.muscle[static_cast<std::size_t>(j)])] = p.lb[j];
+  if (p.G.rows()) {  // a layer constraint on a held unknown no longer applies
+    std::vector<Eigen::Index> keep;
+    for (Eigen::Index k = 0; k < p.G.rows(); ++k) {
+      bool touches = false;
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (p.G(k, j) != 0.0 && held[static_cast<std::size_t>(j)]) touches = true;
+      if (!touches) keep.push_back(k);
+    }
+    Eigen::MatrixXd G(static_cast<Eigen::Index>(keep.size()), n);
+    Eigen::VectorXd g(static_cast<Eigen::Index>(keep.size()));
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      G.row(static_cast<Eigen::Index>(k)) = p.G.row(keep[k]);
+      g[static_cast<Eigen::Index>(k)] = p.g_lb[keep[k]];
+    }
+    p.G = G;
+    p.g_lb = g;
+  }
   Eigen::VectorXd warm = I.a_prev.cwiseMax(p.lb).cwiseMin(p.ub);
   if (p.G.rows()) {  // a feasible warm start for the layer constraints
     for (Eigen::Index k = 0; k < p.G.rows(); ++k) {
@@ -139,14 +199,28 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
       warm[ol] = std::min(1.0, std::max(warm[ol], warm[gl] + p.g_lb[k]));
     }
   }
-  const QpResult r = I.qp.solve(p, &warm);
-  ++I.stats.solves;
-  I.stats.max_iterations = std::max(I.stats.max_iterations, r.iterations);
+  Eigen::VectorXd a_lin = I.a_prev;
+  QpResult r;
+  for (int it = 0; it < 8; ++it) {
+    if (it > 0) linearise(a_lin);
+    // Normalise the objective so Ipopt's tolerances are scale-free.
+    const double scale = std::max(1.0, p.Q.cwiseAbs().maxCoeff());
+    p.Q /= scale;
+    p.c /= scale;
+    r = I.qp.solve(p, &warm);
+    ++I.stats.solves;
+    I.stats.max_iterations = std::max(I.stats.max_iterations, r.iterations);
+    if (!r.converged) break;
+    const Eigen::VectorXd x = r.x.cwiseMax(p.lb).cwiseMin(p.ub);
+    warm = x;
+    if ((x - a_lin).cwiseAbs().maxCoeff() < 1e-4) break;
+    a_lin = 0.5 * (a_lin + x);
+  }
   if (r.converged) {
     I.a_prev = r.x.cwiseMax(p.lb).cwiseMin(p.ub);
   } else {
     ++I.stats.failures;
-    I.a_prev = warm;
+    I.a_prev = I.a_prev.cwiseMax(p.lb).cwiseMin(p.ub);
   }
   const Eigen::VectorXd a = I.u.M * I.a_prev;
   strand_a.assign(a.data(), a.data() + a.size());

@@ -14,6 +14,7 @@
 // The target velocity v_x is the desired velocity plus position feedback,
 // ω_t = ω_d + rotvec(q_d q⁻¹)/τ_fb.
 #pragma once
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -32,6 +33,18 @@ struct DynamicOptions {
                                     ///< 0.23° at 20°, vs 0.38° with 5 ms, which chatters)
   double control_interval_s = 1e-3;
   double layer_offset = 0.05;       ///< Eq 5.5's Δa (physiological pulleys); see FixationOptions
+  /// Saccades: while the desired speed exceeds v_max_dps, the antagonists of the movement
+  /// (muscles whose ON direction lies within 60° of the movement's opposite, CHOSEN) are held
+  /// at zero — the inhibitory burst neurons silence them (Sylvestre & Cullen 1999: abducens-
+  /// pathway antagonists pause completely; Cullen & Guitton 1997). Off for pursuit.
+  bool antagonist_pause = false;
+};
+
+/// A muscle whose innervation is prescribed (e.g. by a firing-rate model) rather than solved:
+/// every strand of it receives a_of_t(t) (clamped to [0, 1]) at the middle of each step.
+struct PrescribedMuscle {
+  int muscle = -1;
+  std::function<double(double)> a_of_t;
 };
 
 struct ControllerStats {
@@ -43,7 +56,8 @@ struct ControllerStats {
 class InnervationController {
  public:
   InnervationController(const OrbitMechanics& mech, const Trajectory& desired,
-                        const DynamicOptions& options = {});
+                        const DynamicOptions& options = {},
+                        std::vector<PrescribedMuscle> prescribed = {});
   ~InnervationController();
   /// Computes the innervation for the interval starting at state.t_s (per strand).
   void operator()(const PlantState& state, std::vector<double>& strand_a);

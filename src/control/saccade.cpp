@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/generator.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "plant/equilibrium.hpp"
@@ -11,15 +12,12 @@ namespace strabo {
 
 namespace {
 
-/// Wei §5.4.1: the LR follows the abducens firing rate, linearly scaled so that the fixation
-/// rates before and after map to the solved start and end innervations; normalised,
-/// drive(t) = s(t) + (r/k)·ṡ(t) with s the desired movement's progress. We apply the same
-/// normalised pulse–step to every muscle between its own start and end innervation (the
-/// antagonists then receive the reciprocal pulse, as reciprocal innervation prescribes), clamped
-/// to [0, 1] — a choice, stated in the README, since the dissertation specifies only the LR.
-class AbducensDrive : public InnervationSource {
+/// Feed-forward pulse–step: every muscle follows the normalised drive s(t) + (r/k)·ṡ(t)
+/// between its own start and end innervation (the antagonists receive the reciprocal pulse),
+/// clamped to [0, 1]. Not the dissertation's experiment (which drives only the LR).
+class PulseStepDrive : public InnervationSource {
  public:
-  AbducensDrive(const SaccadeTrajectory& traj, std::vector<double> a0, std::vector<double> a1, double r_over_k)
+  PulseStepDrive(const SaccadeTrajectory& traj, std::vector<double> a0, std::vector<double> a1, double r_over_k)
       : traj_(traj), a0_(std::move(a0)), a1_(std::move(a1)), rk_(r_over_k) {}
   void innervationAt(double t, std::vector<double>& a) const override {
     const double d = traj_.progress(t) + rk_ * traj_.progressRate(t);
@@ -33,6 +31,25 @@ class AbducensDrive : public InnervationSource {
   std::vector<double> a0_, a1_;
   double rk_;
 };
+
+int muscleIndex(const Model& model, const std::string& name) {
+  for (std::size_t m = 0; m < model.muscles.size(); ++m)
+    if (model.muscles[m].name == name) return static_cast<int>(m);
+  throw Error("the model has no " + name);
+}
+
+double muscleMean(const Model& model, const std::vector<double>& strand_a, int muscle) {
+  std::size_t k = 0;
+  double sum = 0;
+  int count = 0;
+  for (std::size_t m = 0; m < model.muscles.size(); ++m)
+    for (std::size_t s = 0; s < model.muscles[m].strands.size(); ++s, ++k)
+      if (static_cast<int>(m) == muscle) {
+        sum += strand_a[k];
+        ++count;
+      }
+  return sum / count;
+}
 
 }  // namespace
 
@@ -57,12 +74,31 @@ SaccadeMetrics measureSaccade(const Model& model, const std::vector<TrajectorySa
     const double err = angleBetweenDeg(s[i].q_HG, desired[i]);
     if (s[i].t_s >= t0 && s[i].t_s <= t1) m.max_tracking_error_deg = std::max(m.max_tracking_error_deg, err);
     if (s[i].t_s >= s.back().t_s - 0.1) m.settled_tracking_error_deg = std::max(m.settled_tracking_error_deg, err);
+    const double dv = quaternionToFick(s[i].q_HG, model.eye).vertical_deg - quaternionToFick(desired[i], model.eye).vertical_deg;
+    m.max_vertical_error_deg = std::max(m.max_vertical_error_deg, std::abs(dv));
+    m.max_listing_torsion_deg = std::max(m.max_listing_torsion_deg, std::abs(listingTorsionDeg(s[i].q_HG, model.eye)));
   }
   m.duration_s = first >= 0 ? last - first : 0.0;
   m.amplitude_deg = angleBetweenDeg(s.front().q_HG, s.back().q_HG);
   m.end_error_deg = angleBetweenDeg(s.back().q_HG, target);
   m.end_listing_torsion_deg = listingTorsionDeg(s.back().q_HG, model.eye);
   return m;
+}
+
+double antagonistMaxWhileFast(const OrbitMechanics& mech, const std::vector<TrajectorySample>& s,
+                              double fh, double fv, double th, double tv, double speed_dps) {
+  const Eigen::Vector2d dir(th - fh, tv - fv);
+  if (!(dir.norm() > 0)) return 0.0;
+  const auto on = muscleOnDirections(mech);
+  const auto v = sampleSpeedsDps(s);
+  double mx = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (v[i] <= speed_dps) continue;
+    for (int k = 0; k < mech.strandCount(); ++k)
+      if (on[static_cast<std::size_t>(mech.strandMuscle(k))].dot(dir.normalized()) < -0.5)
+        mx = std::max(mx, s[i].innervation[static_cast<std::size_t>(k)]);
+  }
+  return mx;
 }
 
 SaccadeRun runSaccade(const Plant& plant, double fh, double fv, double th, double tv,
@@ -93,7 +129,9 @@ SaccadeRun runSaccade(const Plant& plant, double fh, double fv, double th, doubl
     // which starts where that innervation holds it.
     const Plant& ref = *opt.normal_reference;
     PlantState r0 = s0;
-    InnervationController ctl(ref.mechanics(), traj, opt.control);
+    DynamicOptions co = opt.control;
+    co.antagonist_pause = true;
+    InnervationController ctl(ref.mechanics(), traj, co);
     const auto r = ref.simulateControlled([&](const PlantState& st, std::vector<double>& out) { ctl(st, out); },
                                           r0, T, opt.control.control_interval_s, so);
     run.controller = ctl.stats();
@@ -113,19 +151,74 @@ SaccadeRun runSaccade(const Plant& plant, double fh, double fv, double th, doubl
     so.sample_interval_s = opt.control.control_interval_s;
     run.samples = plant.simulate(PiecewiseLinearInnervation(times, values), s0, T, so).samples;
   } else if (opt.drive == SaccadeDrive::Solver) {
-    InnervationController ctl(mech, traj, opt.control);
+    DynamicOptions co = opt.control;
+    co.antagonist_pause = true;
+    InnervationController ctl(mech, traj, co);
     auto r = plant.simulateControlled([&](const PlantState& st, std::vector<double>& out) { ctl(st, out); },
                                       s0, T, opt.control.control_interval_s, so);
     run.samples = std::move(r.samples);
     run.controller = ctl.stats();
-  } else {
-    const AbducensDrive drive(traj, run.start.strand_innervation, run.end.strand_innervation,
-                              opt.abducens_r / opt.abducens_k);
+  } else if (opt.drive == SaccadeDrive::Abducens || opt.drive == SaccadeDrive::PulseStep) {
+    run.r_over_k_s = opt.abducens_rk_from_plant
+                         ? plantStepTimeConstantS(plant, run.start.strand_innervation, run.end.strand_innervation)
+                         : opt.abducens_r / opt.abducens_k;
+    if (opt.drive == SaccadeDrive::PulseStep) {
+      const PulseStepDrive drive(traj, run.start.strand_innervation, run.end.strand_innervation, run.r_over_k_s);
+      run.samples = plant.simulate(drive, s0, T, so).samples;
+    } else {
+      const int lr = muscleIndex(model, "LR");
+      const double E0 = quaternionToFick(run.start.target_q, model.eye).horizontal_deg;
+      const double E1 = quaternionToFick(run.end.target_q, model.eye).horizontal_deg;
+      if (std::abs(E1 - E0) < 0.5)
+        throw Error("--drive abducens needs a horizontal component (the LR's firing rate follows the horizontal "
+                    "position); this saccade changes it by " + std::to_string(E1 - E0) + " deg");
+      const double b = opt.abducens_b, k = opt.abducens_k, rk = run.r_over_k_s;
+      const double fr0 = b + k * E0, fr1 = b + k * E1;
+      const double a0 = muscleMean(model, run.start.strand_innervation, lr);
+      const double a1 = muscleMean(model, run.end.strand_innervation, lr);
+      auto rate = [&traj, &model, b, k, rk](double t) {
+        const double dt = 1e-4;
+        const double E = quaternionToFick(traj.orientation(t), model.eye).horizontal_deg;
+        const double Ed = (quaternionToFick(traj.orientation(t + dt), model.eye).horizontal_deg -
+                           quaternionToFick(traj.orientation(t - dt), model.eye).horizontal_deg) / (2 * dt);
+        return std::max(0.0, b + k * E + k * rk * Ed);  // r = k·(r/k)
+      };
+      PrescribedMuscle pm{lr, [=](double t) { return a0 + (a1 - a0) * (rate(t) - fr0) / (fr1 - fr0); }};
+      DynamicOptions co = opt.control;
+      co.antagonist_pause = true;
+      InnervationController ctl(mech, traj, co, {pm});
+      auto r = plant.simulateControlled([&](const PlantState& st, std::vector<double>& out) { ctl(st, out); },
+                                        s0, T, opt.control.control_interval_s, so);
+      run.samples = std::move(r.samples);
+      run.controller = ctl.stats();
+    }
+  } else {  // Generator
+    NeuralMap learnt;
+    const NeuralMap* map = opt.neural_map;
+    if (!map) {
+      learnt = learnNeuralMap(plant);
+      map = &learnt;
+    }
+    const Eigen::Vector3d P0 = quaternionToRotationVector(run.start.target_q);
+    const Eigen::Vector3d P1 = quaternionToRotationVector(run.end.target_q);
+    const std::vector<double> a_start = map->tonic(P0);
+    EquilibriumOptions eo;
+    eo.initial = run.start.target_q;
+    s0.pose = solveEquilibrium(mech, a_start, eo).pose;
+    s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
+    const auto on = muscleOnDirections(mech);
+    const Eigen::Vector2d dir = Eigen::Vector2d(th - fh, tv - fv).normalized();
+    std::vector<bool> paused(static_cast<std::size_t>(mech.strandCount()), false);
+    for (int k = 0; k < mech.strandCount(); ++k)
+      paused[static_cast<std::size_t>(k)] = on[static_cast<std::size_t>(mech.strandMuscle(k))].dot(dir) < -0.5;
+    const GeneratorDrive drive(*map, P0, P1, traj, paused, opt.control.v_max_dps);
     run.samples = plant.simulate(drive, s0, T, so).samples;
+    run.r_over_k_s = map->tau_s;
   }
   for (const auto& smp : run.samples) run.desired.push_back(traj.orientation(smp.t_s));
   run.metrics = measureSaccade(model, run.samples, run.desired, run.end.target_q, opt.onset_s,
                                opt.onset_s + run.desired_duration_s);
+  run.metrics.antagonist_max_fast = antagonistMaxWhileFast(mech, run.samples, fh, fv, th, tv);
   return run;
 }
 

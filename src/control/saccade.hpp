@@ -12,18 +12,34 @@
 namespace strabo {
 
 enum class SaccadeDrive {
-  Solver,   ///< per-step inverse control (Eq 5.1)
-  Abducens  ///< FR = b + kE + rĖ (Sylvestre & Cullen 1999; b 156, k 4.2, r 5.0 from Wei §5.4.1)
+  Solver,     ///< per-step inverse control (Eq 5.1), antagonists paused
+  Abducens,   ///< Wei §5.4.1: the LR from FR = b + kE + rĖ, the other muscles from the solver
+  PulseStep,  ///< every muscle follows the normalised pulse–step s + (r/k)ṡ between its own
+              ///< start and end innervations (feed-forward, no solver)
+  Generator   ///< the commutative burst generator + integrator + fixed neural map (generator.hpp)
 };
+
+struct NeuralMap;
 
 struct SaccadeOptions {
   double onset_s = 0.02;   ///< fixation before the saccade
   double settle_s = 0.25;  ///< simulated after the desired movement ends
   SaccadeDrive drive = SaccadeDrive::Solver;
   DynamicOptions control;
-  // Abducens model (spikes/s, deg, deg/s): only the ratio r/k shapes the normalised drive.
+  // Abducens motoneuron model FR = b + kE + rĖ (spikes/s; E in deg, Ė in deg/s), Wei §5.4.1's
+  // fit b 156, k 4.2, r 5.0. FR maps affinely onto the LR innervation, a = a_0 + (a_1 −
+  // a_0)(FR − FR_0)/(FR_1 − FR_0), FR_0,1 the model's rates at the start and end gazes and
+  // a_0,1 the static inverse's LR innervations there (the dissertation's "linearly scaled such
+  // that the starting and ending values match"); FR is floored at 0 and a clamped to [0, 1].
+  // Only r/k shapes the drive (b cancels).
+  double abducens_b = 156.0;
   double abducens_k = 4.2;
   double abducens_r = 5.0;
+  /// If set, r/k is the plant's own time constant (plantStepTimeConstantS for this saccade's
+  /// start and end innervations) instead of abducens_r/abducens_k.
+  bool abducens_rk_from_plant = false;
+  /// Generator drive: the neural map (learnt from `plant` if null).
+  const NeuralMap* neural_map = nullptr;
   /// If set (with drive Solver), the innervation is the one this *normal* plant's inverse
   /// control uses for the same saccade, replayed on the simulated (e.g. paretic) plant: the
   /// paretic eye when the healthy fellow eye fixates (Hering's law; Wei Figs 5.16–5.17).
@@ -38,6 +54,11 @@ struct SaccadeMetrics {
   double end_listing_torsion_deg = 0;
   double max_tracking_error_deg = 0;  ///< during the movement (onset to end of desired)
   double settled_tracking_error_deg = 0;  ///< max over the last 100 ms
+  double max_vertical_error_deg = 0;      ///< max |Fick V − desired Fick V| over the run
+  double max_listing_torsion_deg = 0;     ///< max |torsion out of Listing's plane| over the run
+  /// Max innervation of the movement's antagonists (ON direction within 60° of the movement's
+  /// opposite) while the eye moves faster than 100 °/s (Sylvestre & Cullen 1999: they pause).
+  double antagonist_max_fast = 0;
 };
 
 struct SaccadeRun {
@@ -47,6 +68,7 @@ struct SaccadeRun {
   SaccadeMetrics metrics;
   ControllerStats controller;
   double desired_duration_s = 0;
+  double r_over_k_s = 0;  ///< the pulse-to-step ratio of the abducens / pulse-step drive
 };
 
 /// Runs a saccade between two gazes (eye-relative Fick H,V in degrees; Listing's law at both
@@ -59,6 +81,11 @@ SaccadeMetrics measureSaccade(const Model& model, const std::vector<TrajectorySa
                               const std::vector<Eigen::Quaterniond>& desired,
                               const Eigen::Quaterniond& target, double move_begin_s,
                               double move_end_s);
+
+/// Max innervation over the strands of the muscles antagonist to the movement from → to
+/// (eye-relative Fick H,V) while the speed exceeds `speed_dps`.
+double antagonistMaxWhileFast(const OrbitMechanics& mech, const std::vector<TrajectorySample>& samples,
+                              double from_h, double from_v, double to_h, double to_v, double speed_dps = 100.0);
 
 /// Speed (deg/s) of each sample, from the sampled angular velocity.
 std::vector<double> sampleSpeedsDps(const std::vector<TrajectorySample>& samples);
