@@ -109,6 +109,7 @@ int runSaccadeCmd(int argc, char** argv) {
     j["settled_tracking_error_deg"] = roundTo(m.settled_tracking_error_deg, 5);
     j["max_vertical_error_deg"] = roundTo(m.max_vertical_error_deg, 5);
     j["max_listing_torsion_deg"] = roundTo(m.max_listing_torsion_deg, 5);
+    j["overshoot_deg"] = roundTo(m.overshoot_deg, 5);
     j["antagonist_max_above_100dps"] = roundTo(m.antagonist_max_fast, 5);
     if (opt.drive == SaccadeDrive::Abducens || opt.drive == SaccadeDrive::PulseStep)
       j["r_over_k_s"] = roundTo(run.r_over_k_s, 5);

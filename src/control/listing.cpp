@@ -80,12 +80,19 @@ ListingResult runListingMovements(const MovementRunner& run, EyeSide eye, const 
   const auto hs = gridValues(o.n_horizontal, o.range_deg), vs = gridValues(o.n_vertical, o.range_deg);
   ListingResult res;
   auto record = [&](const std::string& kind, const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
-    const auto s = run(from, to);
-    if (s.empty()) throw Error("a Listing movement produced no samples");
     ListingMovement m;
     m.kind = kind;
     m.from = from;
     m.to = to;
+    std::vector<TrajectorySample> s;
+    try {
+      s = run(from, to);
+    } catch (const std::exception& e) {  // e.g. the integrator cannot follow the movement
+      m.failure = e.what();
+      res.movements.push_back(m);
+      return;
+    }
+    if (s.empty()) throw Error("a Listing movement produced no samples");
     m.end = quaternionToFick(s.back().q_HG, eye);
     m.end_listing_torsion_deg = listingTorsionDeg(s.back().q_HG, eye);
     m.end_error_deg = angleBetweenDeg(s.back().q_HG, listingQuaternion(to.x(), to.y(), eye));
@@ -103,6 +110,10 @@ ListingResult runListingMovements(const MovementRunner& run, EyeSide eye, const 
   for (double v : vs) record("horizontal", {-o.range_deg, v}, {o.range_deg, v});
   std::vector<double> ends, eh, th, ev, tv;
   for (const auto& m : res.movements) {
+    if (!m.failure.empty()) {
+      ++res.failed_movements;
+      continue;
+    }
     ends.push_back(m.end_listing_torsion_deg);
     res.dynamic.max_listing_torsion_deg = std::max(res.dynamic.max_listing_torsion_deg, std::abs(m.end_listing_torsion_deg));
     res.max_transient_torsion_deg = std::max(res.max_transient_torsion_deg, m.max_listing_torsion_deg);
@@ -174,12 +185,18 @@ Json listingSummaryJson(const ListingSummary& s) {
 Json listingResultJson(const ListingResult& r) {
   Json d = listingSummaryJson(r.dynamic);
   d["max_transient_torsion_deg"] = roundTo(r.max_transient_torsion_deg, 4);
+  d["failed_movements"] = r.failed_movements;
   Json mv = Json::array();
   for (const auto& m : r.movements) {
     Json x;
     x["kind"] = m.kind;
     x["from"] = {{"horizontal_deg", m.from.x()}, {"vertical_deg", m.from.y()}};
     x["to"] = {{"horizontal_deg", m.to.x()}, {"vertical_deg", m.to.y()}};
+    if (!m.failure.empty()) {
+      x["failure"] = m.failure.substr(0, 200);
+      mv.push_back(x);
+      continue;
+    }
     x["end"] = {{"horizontal_deg", roundTo(m.end.horizontal_deg, 4)},
                 {"vertical_deg", roundTo(m.end.vertical_deg, 4)},
                 {"torsion_deg", roundTo(m.end.torsion_deg, 4)}};

@@ -45,6 +45,7 @@ struct ListingMovement {
   double max_listing_torsion_deg = 0;  ///< during the movement
   double eccentricity_deg = 0;         ///< θ (vertical/horizontal movements only)
   double axis_tilt_deg = 0;            ///< φ
+  std::string failure;                 ///< non-empty if the simulation failed (then excluded)
 };
 
 struct ListingStaticPoint {
@@ -63,6 +64,7 @@ struct ListingResult {
   std::vector<ListingMovement> movements;
   ListingSummary dynamic;            ///< movement ends; max torsion also during the movements
   double max_transient_torsion_deg = 0;
+  int failed_movements = 0;          ///< excluded from the summaries (see ListingMovement::failure)
   std::vector<ListingStaticPoint> statics;
   ListingSummary statics_summary;    ///< tilts from successive least-effort fixations
 };

@@ -92,8 +92,15 @@ double antagonistMaxWhileFast(const OrbitMechanics& mech, const std::vector<Traj
   const auto on = muscleOnDirections(mech);
   const auto v = sampleSpeedsDps(s);
   double mx = 0;
+  const EyeSide eye = mech.model().eye;
   for (std::size_t i = 0; i < s.size(); ++i) {
     if (v[i] <= speed_dps) continue;
+    // The eye's velocity along this movement (a return movement has its own antagonists).
+    const FickAngles f1 = quaternionToFick(s[i].q_HG, eye);
+    const FickAngles f2 = quaternionToFick(rotationVectorToQuaternion(1e-4 * s[i].w_HG_H) * s[i].q_HG, eye);
+    const double along = Eigen::Vector2d(f2.horizontal_deg - f1.horizontal_deg, f2.vertical_deg - f1.vertical_deg)
+                             .dot(dir.normalized()) / 1e-4;
+    if (along <= speed_dps) continue;
     for (int k = 0; k < mech.strandCount(); ++k)
       if (on[static_cast<std::size_t>(mech.strandMuscle(k))].dot(dir.normalized()) < -0.5)
         mx = std::max(mx, s[i].innervation[static_cast<std::size_t>(k)]);
@@ -159,9 +166,14 @@ SaccadeRun runSaccade(const Plant& plant, double fh, double fv, double th, doubl
     run.samples = std::move(r.samples);
     run.controller = ctl.stats();
   } else if (opt.drive == SaccadeDrive::Abducens || opt.drive == SaccadeDrive::PulseStep) {
-    run.r_over_k_s = opt.abducens_rk_from_plant
-                         ? plantStepTimeConstantS(plant, run.start.strand_innervation, run.end.strand_innervation)
-                         : opt.abducens_r / opt.abducens_k;
+    if (opt.abducens_rk_from_plant) {  // the plant's time constant for a 10° abduction from primary
+      const FixationResult p0 = solveFixation(mech, FixationTarget{});
+      FixationTarget t10;
+      t10.horizontal_deg = 10;
+      run.r_over_k_s = plantStepTimeConstantS(plant, p0.strand_innervation, solveFixation(mech, t10).strand_innervation);
+    } else {
+      run.r_over_k_s = opt.abducens_r / opt.abducens_k;
+    }
     if (opt.drive == SaccadeDrive::PulseStep) {
       const PulseStepDrive drive(traj, run.start.strand_innervation, run.end.strand_innervation, run.r_over_k_s);
       run.samples = plant.simulate(drive, s0, T, so).samples;
@@ -219,6 +231,15 @@ SaccadeRun runSaccade(const Plant& plant, double fh, double fv, double th, doubl
   run.metrics = measureSaccade(model, run.samples, run.desired, run.end.target_q, opt.onset_s,
                                opt.onset_s + run.desired_duration_s);
   run.metrics.antagonist_max_fast = antagonistMaxWhileFast(mech, run.samples, fh, fv, th, tv);
+  {
+    const FickAngles e0 = quaternionToFick(run.start.target_q, model.eye), e1 = quaternionToFick(run.end.target_q, model.eye);
+    const Eigen::Vector2d dir(e1.horizontal_deg - e0.horizontal_deg, e1.vertical_deg - e0.vertical_deg);
+    for (const auto& smp : run.samples) {
+      const FickAngles f = quaternionToFick(smp.q_HG, model.eye);
+      const double beyond = Eigen::Vector2d(f.horizontal_deg - e1.horizontal_deg, f.vertical_deg - e1.vertical_deg).dot(dir.normalized());
+      run.metrics.overshoot_deg = std::max(run.metrics.overshoot_deg, beyond);
+    }
+  }
   return run;
 }
 

@@ -35,8 +35,9 @@ struct SaccadeOptions {
   double abducens_b = 156.0;
   double abducens_k = 4.2;
   double abducens_r = 5.0;
-  /// If set, r/k is the plant's own time constant (plantStepTimeConstantS for this saccade's
-  /// start and end innervations) instead of abducens_r/abducens_k.
+  /// If set, r/k is the plant's own time constant instead of abducens_r/abducens_k: the time
+  /// to 63.2 % of a 10° abduction from primary position when the innervation steps between the
+  /// static inverse's (plantStepTimeConstantS), one number per plant.
   bool abducens_rk_from_plant = false;
   /// Generator drive: the neural map (learnt from `plant` if null).
   const NeuralMap* neural_map = nullptr;
@@ -56,8 +57,10 @@ struct SaccadeMetrics {
   double settled_tracking_error_deg = 0;  ///< max over the last 100 ms
   double max_vertical_error_deg = 0;      ///< max |Fick V − desired Fick V| over the run
   double max_listing_torsion_deg = 0;     ///< max |torsion out of Listing's plane| over the run
+  double overshoot_deg = 0;               ///< max angle beyond the target along the movement
   /// Max innervation of the movement's antagonists (ON direction within 60° of the movement's
-  /// opposite) while the eye moves faster than 100 °/s (Sylvestre & Cullen 1999: they pause).
+  /// opposite) while the eye moves along the movement faster than 100 °/s (Sylvestre & Cullen
+  /// 1999: they pause).
   double antagonist_max_fast = 0;
 };
 
@@ -83,7 +86,8 @@ SaccadeMetrics measureSaccade(const Model& model, const std::vector<TrajectorySa
                               double move_end_s);
 
 /// Max innervation over the strands of the muscles antagonist to the movement from → to
-/// (eye-relative Fick H,V) while the speed exceeds `speed_dps`.
+/// (eye-relative Fick H,V) while the eye moves along that movement faster than `speed_dps`
+/// (Fick velocity component; a return movement after an overshoot has its own antagonists).
 double antagonistMaxWhileFast(const OrbitMechanics& mech, const std::vector<TrajectorySample>& samples,
                               double from_h, double from_v, double to_h, double to_v, double speed_dps = 100.0);
 
