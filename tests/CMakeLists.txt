@@ -37,3 +37,5 @@ strabo_add_test(NAME test_fuzz_regressions SOURCES test_fuzz_regressions.cpp LIB
 strabo_add_test(NAME test_elements SOURCES test_elements.cpp LIBS strabo_plant strabo_model LABELS fast)
 # The results layer: plane thickness, side-slip, grids against closed forms.
 strabo_add_test(NAME test_results SOURCES test_results.cpp LIBS strabo_results LABELS fast)
+# The Listing's-law experiment on kinematic plants with closed-form answers.
+strabo_add_test(NAME test_listing SOURCES test_listing.cpp LIBS strabo_control LABELS fast)

@@ -20,10 +20,16 @@ namespace {
 int runSaccadeCmd(int argc, char** argv) {
   CLI::App app("A saccade between two gazes (Listing's law at both ends), with the desired time "
                "course from the human main sequence. --drive solver: per-step inverse control "
-               "(Ipopt QP of Wei Eq 5.1 every 1 ms); --drive abducens: every muscle follows the "
-               "abducens firing-rate model FR = b + kE + rĖ (k 4.2, r 5.0; Sylvestre & Cullen 1999 "
-               "as fitted in Wei §5.4.1), scaled between the solved start and end innervations, and "
-               "the forward simulation shows the saccade it produces.",
+               "(QP of Wei Eq 5.1 every 1 ms; the movement's antagonists paused while it is fast). "
+               "--drive abducens: Wei §5.4.1's experiment - the LR follows the abducens motoneuron "
+               "model FR = b + kE + rĖ, mapped affinely onto the innervation so that the start and "
+               "end rates give the static inverse's LR innervations; every other muscle from the "
+               "per-step solver. --abducens-params wei uses the dissertation's b 156, k 4.2, r 5.0 "
+               "(r/k = 1.19 s); plant (default) takes r/k from the plant's own step-response time "
+               "constant; or give --abducens-k/--abducens-r. --drive pulse-step: every muscle follows "
+               "the same normalised pulse-step (r/k as above) between its start and end innervation, "
+               "no solver. --drive generator: the commutative burst generator and integrator with a "
+               "fixed neural map (strabo listing).",
                "strabo saccade");
   ModelArgs margs;
   std::string from = "0,0", to, drive = "solver", out, plot, summary_path;
@@ -33,7 +39,16 @@ int runSaccadeCmd(int argc, char** argv) {
   RunLimits limits;
   app.add_option("--from", from, "start gaze H,V (eye-relative Fick deg)")->default_val("0,0");
   app.add_option("--to", to, "end gaze H,V")->required();
-  app.add_option("--drive", drive, "solver | abducens")->default_val("solver")->check(oneOf({"solver", "abducens"}));
+  app.add_option("--drive", drive, "solver | abducens | pulse-step | generator")->default_val("solver")
+      ->check(oneOf({"solver", "abducens", "pulse-step", "generator"}));
+  std::string abd = "plant";
+  app.add_option("--abducens-params", abd, "abducens / pulse-step r/k: plant (the plant's time constant) | wei (k 4.2, r 5.0)")
+      ->default_val("plant")->check(oneOf({"plant", "wei"}));
+  double abd_k = 0, abd_r = 0;
+  auto* ok = app.add_option("--abducens-k", abd_k, "position sensitivity k (spikes/s per deg), in (0, 100]; with --abducens-r")
+      ->check(finiteIn(0, 100, true));
+  auto* orr = app.add_option("--abducens-r", abd_r, "velocity sensitivity r (spikes/s per deg/s), in [0, 100]; with --abducens-k")
+      ->check(finiteIn(0, 100));
   app.add_option("--onset", opt.onset_s, "fixation before the saccade (s), in [0, 10]")
       ->default_val(0.02)->check(finiteIn(0, 10));
   app.add_option("--settle", opt.settle_s, "simulated after the movement (s), in [0, 10]")
@@ -52,6 +67,7 @@ int runSaccadeCmd(int argc, char** argv) {
                  "innervation a normal eye uses for the saccade (healthy fellow fixating, Hering)")
       ->default_val("self")->check(oneOf({"self", "normal"}));
   app.footer("Example:\n  strabo saccade models/normal_idealized.urdf --from 0,0 --to 20,0 --out sac.csv --plot sac.png\n"
+             "  strabo saccade models/normal_idealized.urdf --from 0,20 --to 20,20 --drive abducens --out abd.csv\n"
              "  strabo saccade models/normal_idealized.urdf --palsy SO=0 --command normal --from -10,0 --to -10,-20 --out sop.csv\n"
              "  strabo saccade models/normal_idealized.urdf --to 20,0 --qp active-set --out sac.csv\n"
              "Columns: t_s,horizontal_deg,vertical_deg,torsion_deg,qw,qx,qy,qz,a_<strand>...,\n"
@@ -61,9 +77,18 @@ int runSaccadeCmd(int argc, char** argv) {
     const auto f = parseGaze(from, "--from"), t = parseGaze(to, "--to");
     opt.control.qp.method = parseQpMethod(qp);
     if (drive == "solver") opt.drive = SaccadeDrive::Solver;
-    else opt.drive = SaccadeDrive::Abducens;
+    else if (drive == "abducens") opt.drive = SaccadeDrive::Abducens;
+    else if (drive == "pulse-step") opt.drive = SaccadeDrive::PulseStep;
+    else opt.drive = SaccadeDrive::Generator;
     if (command == "normal" && opt.drive != SaccadeDrive::Solver)
       throw UsageError("--command normal needs --drive solver");
+    if (ok->count() != orr->count()) throw UsageError("--abducens-k and --abducens-r go together");
+    if (ok->count()) {
+      opt.abducens_k = abd_k;
+      opt.abducens_r = abd_r;
+    } else if (abd == "plant") {
+      opt.abducens_rk_from_plant = true;
+    }
     // The desired movement lasts at most ~0.3 s (main sequence up to 90 deg).
     checkRunSize(limits, opt.onset_s + opt.settle_s + 0.3, opt.control.control_interval_s, "the saccade");
     const Model model = loadModel(margs);
@@ -95,6 +120,14 @@ int runSaccadeCmd(int argc, char** argv) {
     j["command"] = command;
     if (drive == "solver") j["qp_solver"] = qpMethodName(opt.control.qp.method);
     j.update(saccadeMetricsJson(model, run));
+    const auto& m = run.metrics;
+    j["max_vertical_error_deg"] = roundTo(m.max_vertical_error_deg, 5);
+    j["max_listing_torsion_deg"] = roundTo(m.max_listing_torsion_deg, 5);
+    j["overshoot_deg"] = roundTo(m.overshoot_deg, 5);
+    j["antagonist_max_above_100dps"] = roundTo(m.antagonist_max_fast, 5);
+    if (opt.drive == SaccadeDrive::Abducens || opt.drive == SaccadeDrive::PulseStep)
+      j["r_over_k_s"] = roundTo(run.r_over_k_s, 5);
+    if (opt.drive == SaccadeDrive::Generator) j["neural_map_time_constant_s"] = roundTo(run.r_over_k_s, 5);
     writeOrPrint(out, csvText(table));
     if (!plot.empty()) plotMotion(plot, table, "saccade " + from + " -> " + to + " (" + drive + ")");
     if (!out.empty() || !summary_path.empty()) writeOrPrint(summary_path, j.dump(2) + "\n");
