@@ -8,7 +8,7 @@
   GL's primary strain; the GL slides through it to the globe and keeps the one-layer model's
   strength (Collins' tendon forces are the GL's), so max_force_gf is the one-layer value / 0.6. Values below are CHOSEN (no
   published number) to meet Kono et al. 2002 (pulleys travel about as far as their insertions)
-  and Clark et al. 2000 (side-slips < 1 mm); see src/control/physiological.cpp.
+  and Clark et al. 2000 (side-slips < 1 mm); see src/pulleys/pulley_hypothesis.cpp.
   Suspensions: two per rectus, anterior, straddling the muscle plane at ±70 deg about the force they balance in primary
   position (the tonic OL's pull), 16 mm to the orbital wall, stretch 3 (200 % beyond rest, Wei), axial slope 30 mN/mm,
   T = scale·(exp(exponent·(λ-1)) - 1) (the shape of Wei's Fig 5.22).

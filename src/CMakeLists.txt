@@ -7,7 +7,7 @@ target_link_libraries(strabo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_j
 
 # The CLI: sources here plus those strain/ and reconstruction/ add with target_sources.
 add_executable(strabo cli/main.cpp cli/common.cpp)
-target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp)
+target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp cli/hess_setup.cpp)
 set_target_properties(strabo PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
 
@@ -25,12 +25,18 @@ target_include_directories(strabo_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 
 # control: inverse problems (Ipopt).
 add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp control/trajectory.cpp
-  control/dynamic.cpp control/saccade.cpp control/physiological.cpp)
+  control/dynamic.cpp control/saccade.cpp)
 add_library(strabo::control ALIAS strabo_control)
 target_link_libraries(strabo_control PUBLIC strabo_plant PRIVATE PkgConfig::IPOPT)
 
+# pulleys: pulley hypotheses on an anatomy (Model -> Model). Above control: the physiological
+# hypothesis needs the mechanics (primary paths and forces) and the tonic QP.
+add_library(strabo_pulleys STATIC pulleys/pulley_hypothesis.cpp)
+add_library(strabo::pulleys ALIAS strabo_pulleys)
+target_link_libraries(strabo_pulleys PUBLIC strabo_control)
+
 # clinic: pathologies and surgeries (Model -> Model), binocular alignment and Hess charts.
-add_library(strabo_clinic STATIC clinic/clinic.cpp)
+add_library(strabo_clinic STATIC clinic/clinic.cpp clinic/readout.cpp)
 add_library(strabo::clinic ALIAS strabo_clinic)
 target_link_libraries(strabo_clinic PUBLIC strabo_control)
 
@@ -44,4 +50,4 @@ target_link_libraries(strabo_plot PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT)
 
 file(GLOB STRABO_CLI_COMMANDS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp")
 target_sources(strabo PRIVATE ${STRABO_CLI_COMMANDS})
-target_link_libraries(strabo PRIVATE strabo_control strabo_clinic strabo_results strabo_plot)
+target_link_libraries(strabo PRIVATE strabo_control strabo_pulleys strabo_clinic strabo_results strabo_plot)

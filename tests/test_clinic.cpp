@@ -1,7 +1,9 @@
 // Clinic: palsies, surgery and binocular alignment against clinical patterns (each cited).
 #include <cmath>
+#include <cstdio>
 
 #include "clinic/clinic.hpp"
+#include "clinic/readout.hpp"
 #include "core/error.hpp"
 #include "model/urdf.hpp"
 #include "strabo_test.hpp"
@@ -25,7 +27,15 @@ BinocularSetup setup(const std::function<Model(Model)>& right = {}, const std::f
   s.affected = EyeSide::Right;
   return s;
 }
-Model soPalsy(Model m) { return applyPalsy(m, "SO=0"); }
+Model soPalsy(Model m) { return applyPalsy(m, Palsy{"SO", 0.0}); }
+Surgery op(const std::string& muscle, Operation o, double mm, const std::string& towards = "") {
+  Surgery s;
+  s.muscle = muscle;
+  s.operation = o;
+  s.mm = mm;
+  s.towards = towards;
+  return s;
+}
 }  // namespace
 
 TEST(Clinic, TwoNormalEyesAreAlignedEverywhere) {
@@ -63,7 +73,7 @@ TEST(Clinic, RightSuperiorObliquePalsyPattern) {
 TEST(Clinic, AbducensPalsyEsotropiaIncreasesTowardsTheParesis) {
   // von Noorden & Campos: sixth-nerve palsy → esotropia, incomitant, largest in gaze towards
   // the paretic side.
-  const BinocularSetup s = setup([](Model m) { return applyPalsy(m, "CN6"); });
+  const BinocularSetup s = setup([](Model m) { return applyPalsy(m, Palsy{"CN6", 0.0}); });
   const double left = deviationAt(s, EyeSide::Left, -20, 0).horizontal_deg;
   const double mid = deviationAt(s, EyeSide::Left, 0, 0).horizontal_deg;
   const double right = deviationAt(s, EyeSide::Left, 20, 0).horizontal_deg;
@@ -77,10 +87,10 @@ TEST(Clinic, SoTuckWithYokeIrRecessionHalvesTheHypertropia) {
   // (yoke) IR of 3.5 mm at least halves the primary vertical deviation; recessing the right
   // IR instead makes the hypertropia worse.
   const double before = deviationAt(setup(soPalsy), EyeSide::Left, 0, 0).vertical_deg;
-  const double after = deviationAt(setup([](Model m) { return applySurgery(soPalsy(m), "SO", "tuck", 5); },
-                                         [](Model m) { return applySurgery(m, "IR", "recess", 3.5); }),
+  const double after = deviationAt(setup([](Model m) { return applySurgery(soPalsy(m), op("SO", Operation::Tuck, 5)); },
+                                         [](Model m) { return applySurgery(m, op("IR", Operation::Recess, 3.5)); }),
                                    EyeSide::Left, 0, 0).vertical_deg;
-  const double wrong = deviationAt(setup([](Model m) { return applySurgery(soPalsy(m), "IR", "recess", 3.5); }),
+  const double wrong = deviationAt(setup([](Model m) { return applySurgery(soPalsy(m), op("IR", Operation::Recess, 3.5)); }),
                                    EyeSide::Left, 0, 0).vertical_deg;
   EXPECT_LT(std::abs(after), 0.5 * before) << "before " << before << " after " << after;
   EXPECT_GT(wrong, before);
@@ -89,10 +99,10 @@ TEST(Clinic, SoTuckWithYokeIrRecessionHalvesTheHypertropia) {
 TEST(Clinic, MrRecessionAndLrResectionShiftTowardsExo) {
   // Parks' dose–response (orbit_data.md §10.4): MR recession and LR resection correct
   // esotropia, i.e. shift a normal eye's alignment towards exo. Here 4 mm each.
-  for (const auto& [muscle, op] : {std::pair<std::string, std::string>{"MR", "recess"}, {"LR", "resect"}}) {
-    const auto s = setup([&](Model m) { return applySurgery(m, muscle, op, 4); });
+  for (const auto& [muscle, o] : {std::pair<std::string, Operation>{"MR", Operation::Recess}, {"LR", Operation::Resect}}) {
+    const auto s = setup([&, muscle = muscle, o = o](Model m) { return applySurgery(m, op(muscle, o, 4)); });
     const Deviation d = deviationAt(s, EyeSide::Left, 0, 0);
-    EXPECT_LT(d.horizontal_deg, -1.0) << muscle << " " << op;
+    EXPECT_LT(d.horizontal_deg, -1.0) << muscle << " " << operationName(o);
   }
 }
 
@@ -102,21 +112,24 @@ TEST(Clinic, SurgeryGeometry) {
   // the other insertion.
   const Model m = modelForEye(base(), EyeSide::Right);
   const double R = m.globe.radius_mm;
-  const Model r = applySurgery(m, "MR", "recess", 5);
+  const Model r = applySurgery(m, op("MR", Operation::Recess, 5));
   const double arc = R * std::acos(m.muscle("MR").insertion_mm.normalized().dot(r.muscle("MR").insertion_mm.normalized()));
   EXPECT_TRUE(near(arc, 5.0, 1e-9));
   EXPECT_LT(r.muscle("MR").insertion_mm.y(), m.muscle("MR").insertion_mm.y());  // moved back
-  EXPECT_TRUE(near(applySurgery(m, "LR", "resect", 6).muscle("LR").relaxed_length_mm, 36.2 - 6, 1e-12));
-  EXPECT_TRUE(near(applySurgery(m, "SO", "tuck", 5).muscle("SO").tendon_length_mm, 20.0 - 5, 1e-12));
-  const Model t = applySurgery(m, "SR", "transpose-LR", 4);
+  EXPECT_TRUE(near(applySurgery(m, op("LR", Operation::Resect, 6)).muscle("LR").relaxed_length_mm, 36.2 - 6, 1e-12));
+  EXPECT_TRUE(near(applySurgery(m, op("SO", Operation::Tuck, 5)).muscle("SO").tendon_length_mm, 20.0 - 5, 1e-12));
+  const Model t = applySurgery(m, op("SR", Operation::Transpose, 4, "LR"));
   const auto dist = [&](const Model& x) {
     return std::acos(x.muscle("SR").insertion_mm.normalized().dot(x.muscle("LR").insertion_mm.normalized()));
   };
   EXPECT_TRUE(near(R * (dist(m) - dist(t)), 4.0, 1e-9));
-  EXPECT_THROW(applySurgery(m, "SR", "transpose-LR", 40), Error);
-  EXPECT_THROW(applySurgery(m, "MR", "staple", 3), Error);
-  EXPECT_THROW(parseSurgery("right:MR:recess"), Error);
-  EXPECT_THROW(applyPalsy(m, "CN7"), Error);
+  EXPECT_THROW(applySurgery(m, op("SR", Operation::Transpose, 40, "LR")), Error);
+  EXPECT_THROW(applySurgery(m, op("SR", Operation::Transpose, 4, "SR")), Error);
+  EXPECT_THROW(parseOperation("staple"), Error);
+  EXPECT_THROW(applyPalsy(m, Palsy{"CN7", 0.0}), Error);
+  EXPECT_THROW(applyPalsy(m, Palsy{"SO", 1.5}), Error);
+  EXPECT_THROW(applyWeakness(m, Weakness{"LR", 0.0}), Error);
+  EXPECT_THROW(applyStiffness(m, Stiffness{"IR", -1.0}), Error);
 }
 
 TEST(Clinic, LeftEyePalsyIsTheMirrorOfTheRight) {
@@ -125,7 +138,7 @@ TEST(Clinic, LeftEyePalsyIsTheMirrorOfTheRight) {
   BinocularSetup L;
   L.right_normal = L.right = modelForEye(base(), EyeSide::Right);
   L.left_normal = modelForEye(base(), EyeSide::Left);
-  L.left = applyPalsy(L.left_normal, "SO=0");
+  L.left = applyPalsy(L.left_normal, Palsy{"SO", 0.0});
   L.affected = EyeSide::Left;
   const BinocularSetup R = setup(soPalsy);
   for (double r : {-20.0, 20.0})
@@ -135,4 +148,167 @@ TEST(Clinic, LeftEyePalsyIsTheMirrorOfTheRight) {
       EXPECT_TRUE(near(dl.vertical_deg, dr.vertical_deg, 1e-3));
       EXPECT_TRUE(near(dl.torsion_deg, dr.torsion_deg, 1e-3));
     }
+}
+
+TEST(Clinic, SurgeryIsBoundedByTheAnatomy) {
+  // A recession (and a faden's suture point) moves the insertion back along the muscle's path
+  // at most to the point nearest the pulley (where the muscle would meet the globe at a right
+  // angle), beyond the arc of contact (the tangent point); an advancement at most to the
+  // limbus (kLimbusRadiusMm from the visual axis). Beyond, a clear error.
+  const Model m = modelForEye(base(), EyeSide::Right);
+  const double R = m.globe.radius_mm;
+  for (const std::string mu : {"LR", "MR", "SR", "IR"}) {
+    const SurgeryLimits lim = surgeryLimits(m, mu);
+    // Published arcs of contact of the recti are 6–12 mm and the insertions lie 5.5–7.7 mm
+    // from the limbus (Apt 1980; von Noorden & Campos 2002): the model's must be of that order.
+    EXPECT_GT(lim.arc_of_contact_mm, 3.0) << mu;
+    EXPECT_LT(lim.arc_of_contact_mm, 16.0) << mu;
+    EXPECT_GT(lim.max_recession_mm, lim.arc_of_contact_mm) << mu;
+    EXPECT_LT(lim.max_recession_mm, 0.5 * M_PI * R) << mu;  // never past a quarter of the globe
+    EXPECT_GT(lim.max_advancement_mm, 4.0) << mu;
+    EXPECT_LT(lim.max_advancement_mm, 10.0) << mu;  // the model's SR lies 9.1 mm back (Apt: 7.7)
+    std::printf("%s: arc of contact %.2f mm, recession up to %.2f mm, advancement up to %.2f mm\n", mu.c_str(),
+                lim.arc_of_contact_mm, lim.max_recession_mm, lim.max_advancement_mm);
+    // At the bound the advanced insertion lies on the limbus: its distance from the visual
+    // axis (+y) is the limbus radius.
+    const Model a = applySurgery(m, op(mu, Operation::Advance, lim.max_advancement_mm));
+    const Eigen::Vector3d p = a.muscle(mu).insertion_mm.normalized() * R;
+    EXPECT_TRUE(near(std::hypot(p.x(), p.z()), kLimbusRadiusMm, 1e-6)) << mu;
+    EXPECT_NO_THROW(applySurgery(m, op(mu, Operation::Recess, lim.max_recession_mm)));
+    EXPECT_THROW(applySurgery(m, op(mu, Operation::Recess, lim.max_recession_mm + 0.01)), Error) << mu;
+    EXPECT_THROW(applySurgery(m, op(mu, Operation::Advance, lim.max_advancement_mm + 0.01)), Error) << mu;
+    EXPECT_THROW(applySurgery(m, op(mu, Operation::Faden, lim.max_recession_mm + 0.01)), Error) << mu;
+  }
+  // The cases that used to pass: once round the globe, absurd, and an LR advanced onto the cornea.
+  EXPECT_THROW(applySurgery(m, op("MR", Operation::Recess, 78.0991)), Error);
+  EXPECT_THROW(applySurgery(m, op("MR", Operation::Recess, 1e15)), Error);
+  EXPECT_THROW(applySurgery(m, op("LR", Operation::Advance, 30)), Error);
+  EXPECT_THROW(applySurgery(m, op("LR", Operation::Recess, -1)), Error);
+}
+
+namespace {
+/// Largest change of any deviation component between grid neighbours (10° apart on 7×7 ±30°),
+/// and the field printed for the log.
+double largestStep(const ChartField& f, const char* label) {
+  const int n = f.n;
+  double worst = 0;
+  auto dev = [&](int r, int c) -> const ChartPoint& { return f.points[static_cast<std::size_t>(r * n + c)]; };
+  std::printf("%s, %s eye fixing (H, V, T deg):\n", label, eyeSideName(f.fixing));
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      const auto& p = dev(r, c);
+      if (p.reachable) std::printf(" %5.1f,%5.1f,%5.1f |", p.deviation.horizontal_deg, p.deviation.vertical_deg, p.deviation.torsion_deg);
+      else std::printf("   unreachable     |");
+      for (const auto& [dr, dc] : {std::pair<int, int>{0, 1}, {1, 0}}) {
+        if (r + dr >= n || c + dc >= n) continue;
+        const auto& q = dev(r + dr, c + dc);
+        if (!p.reachable || !q.reachable) continue;
+        worst = std::max({worst, std::abs(p.deviation.horizontal_deg - q.deviation.horizontal_deg),
+                          std::abs(p.deviation.vertical_deg - q.deviation.vertical_deg),
+                          std::abs(p.deviation.torsion_deg - q.deviation.torsion_deg)});
+      }
+    }
+    std::printf("\n");
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(Clinic, HessFieldsAreContinuousOverThirtyDegrees) {
+  // Fields of 7×7 gazes over ±30° in complete palsies of the right eye. Oracle: the deviation
+  // is a smooth function of gaze (clinical Hess charts of these palsies are smooth; von Noorden
+  // & Campos 2002). A fold from a bad warm start shows as a jump: before continuation, the SO
+  // palsy with the right eye fixing read 3.4°, 19.1°, 4.4° down the column at −30°.
+  // Tolerance: no component changes by more than 6° between neighbours 10° apart.
+  // SO and IO: both fields, every gaze solved.
+  for (const std::string mu : {"SO", "IO"}) {
+    const BinocularSetup s = setup([&](Model m) { return applyPalsy(m, Palsy{mu, 0.0}); });
+    for (EyeSide fix : {EyeSide::Left, EyeSide::Right}) {
+      const ChartField f = hessField(s, fix, 7, 30);
+      int unreachable = 0;
+      for (const auto& p : f.points) {
+        if (!p.reachable) std::printf("  %s\n", p.reason.c_str());
+        unreachable += !p.reachable;
+      }
+      EXPECT_EQ(unreachable, 0) << mu << " palsy, " << eyeSideName(fix) << " fixing";
+      EXPECT_LT(largestStep(f, (mu + " palsy").c_str()), 6.0) << mu << " palsy, " << eyeSideName(fix) << " fixing";
+    }
+  }
+  // LR and MR, the healthy eye fixing: every gaze solved, and the horizontal deviation
+  // monotone along every row (the LR palsy's eso grows towards the right, von Noorden &
+  // Campos). A complete LR or MR palsy cannot fixate most of the field with the paretic eye
+  // (the antagonist's tonic floor holds it; reported unreachable), and both healthy-fixing
+  // fields still step by up to 13° (LR) and 19° (MR) at ±30° elevation: not resolved.
+  for (const std::string mu : {"LR", "MR"}) {
+    const BinocularSetup s = setup([&](Model m) { return applyPalsy(m, Palsy{mu, 0.0}); });
+    const ChartField f = hessField(s, EyeSide::Left, 7, 30);
+    int unreachable = 0;
+    for (const auto& p : f.points) unreachable += !p.reachable;
+    EXPECT_EQ(unreachable, 0) << mu;
+    largestStep(f, (mu + " palsy").c_str());
+    if (mu != "LR") continue;
+    for (int r = 0; r < 7; ++r)
+      for (int c = 0; c + 1 < 7; ++c)
+        EXPECT_LT(f.points[static_cast<std::size_t>(r * 7 + c)].deviation.horizontal_deg,
+                  f.points[static_cast<std::size_t>(r * 7 + c + 1)].deviation.horizontal_deg + 1e-3)
+            << "row " << r << " column " << c;
+  }
+}
+
+TEST(Clinic, HeadTiltToTheRightRaisesARightSuperiorObliquePalsy) {
+  // Bielschowsky head-tilt test (von Noorden & Campos 2002): in a right SO palsy the right
+  // hypertropia grows on tilt to the right shoulder (the right eye must intort, and without
+  // its SO the SR's elevation is unopposed) and shrinks on left tilt.
+  const BinocularSetup s = setup(soPalsy);
+  DeviationOptions right, left;
+  right.head_tilt_deg = 30;
+  left.head_tilt_deg = -30;
+  const double v0 = deviationAt(s, EyeSide::Left, 0, 0).vertical_deg;
+  const double vr = deviationAt(s, EyeSide::Left, 0, 0, right).vertical_deg;
+  const double vl = deviationAt(s, EyeSide::Left, 0, 0, left).vertical_deg;
+  std::printf("RHT: left tilt %.2f, upright %.2f, right tilt %.2f deg\n", vl, v0, vr);
+  EXPECT_GT(vr, v0 + 0.3);
+  EXPECT_LT(vl, v0);
+  // Two normal eyes stay aligned on a tilt (the counter-roll is a cycloversion).
+  const Deviation n = deviationAt(setup(), EyeSide::Left, 0, 0, right);
+  EXPECT_LT(std::abs(n.vertical_deg) + std::abs(n.horizontal_deg) + std::abs(n.torsion_deg), 0.05);
+  EXPECT_TRUE(near(counterRollTorsionDeg(30, EyeSide::Right), -4.5, 1e-12));  // 0.15 × 30, intorsion
+}
+
+TEST(Clinic, ThreeStepTestNamesEachCycloverticalMuscle) {
+  // Parks' three-step test (Parks 1958): each of the eight cyclovertical muscles, paralysed
+  // completely in its eye with the other eye fixing, is named by the three answers.
+  for (const EyeSide eye : {EyeSide::Right, EyeSide::Left})
+    for (const std::string mu : {"SO", "IO", "SR", "IR"}) {
+      BinocularSetup s;
+      s.right_normal = s.right = modelForEye(base(), EyeSide::Right);
+      s.left_normal = s.left = modelForEye(base(), EyeSide::Left);
+      (eye == EyeSide::Right ? s.right : s.left) = applyPalsy(eye == EyeSide::Right ? s.right_normal : s.left_normal, Palsy{mu, 0.0});
+      s.affected = eye;
+      const EyeSide fixing = eye == EyeSide::Right ? EyeSide::Left : EyeSide::Right;
+      const ThreeStepResult r = threeStepTest(s, fixing);
+      const std::string expected = std::string(eye == EyeSide::Right ? "R" : "L") + mu;
+      std::printf("%s: %s %.2f, gaze R %.2f L %.2f, tilt R %.2f L %.2f -> %s\n", expected.c_str(), r.hyper.c_str(),
+                  r.primary_rht_pd, r.right_gaze_rht_pd, r.left_gaze_rht_pd, r.right_tilt_rht_pd, r.left_tilt_rht_pd,
+                  r.muscle.c_str());
+      EXPECT_EQ(r.muscle, expected);
+    }
+  EXPECT_EQ(threeStepMuscle("RHT", "left", "right"), "RSO");
+  EXPECT_EQ(threeStepMuscle("LHT", "left", "right"), "LIR");
+}
+
+TEST(Clinic, ReadoutInTheClinicsWords) {
+  // Closed forms: 100·tan; eso and RHT named; whole units.
+  Deviation d;
+  d.fixing = EyeSide::Left;
+  d.horizontal_deg = std::atan(0.22) * 180 / M_PI;  // 22 Δ eso
+  d.vertical_deg = std::atan(0.05) * 180 / M_PI;    // 5 Δ, the affected (right) eye higher
+  d.torsion_deg = 3.2;
+  EXPECT_EQ(describe(readingOf(d, EyeSide::Right)), "22 Δ ET, 5 Δ RHT, 3° excyclo R");
+  EXPECT_EQ(describe(readingOf(d, EyeSide::Left)), "22 Δ ET, 5 Δ LHT, 3° excyclo R");
+  d.horizontal_deg = -d.horizontal_deg;
+  d.vertical_deg = d.torsion_deg = 0;
+  EXPECT_EQ(describe(readingOf(d, EyeSide::Right)), "22 Δ XT");
+  d.horizontal_deg = 0.1;
+  EXPECT_EQ(describe(readingOf(d, EyeSide::Right)), "ortho");
 }

@@ -4,13 +4,13 @@
 #include "clinic/clinic.hpp"
 #include "control/dynamic.hpp"
 #include "control/fixation.hpp"
-#include "control/physiological.hpp"
 #include "control/saccade.hpp"
 #include "control/qp.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "model/urdf.hpp"
 #include "plant/plant.hpp"
+#include "pulleys/pulley_hypothesis.hpp"
 #include "strabo_test.hpp"
 
 using namespace strabo;
@@ -22,7 +22,7 @@ TEST(Pulleys, FixedPulleysStayPutAndIdealizedOnesSlide) {
   const Model base = readModel(test::sourcePath("models/normal_idealized.urdf"));
   FixationTarget t;
   t.vertical_deg = 20;
-  const OrbitMechanics fixed(withPulleyHypothesis(base, "fixed")), ideal(withPulleyHypothesis(base, "idealized"));
+  const OrbitMechanics fixed(applyPulleyHypothesis(base, PulleyHypothesis::Fixed)), ideal(applyPulleyHypothesis(base, PulleyHypothesis::Idealized));
   const auto rf = solveFixation(fixed, t), ri = solveFixation(ideal, t);
   EXPECT_LT(rf.error_deg, 0.1);
   EXPECT_LT(ri.error_deg, 0.1);
@@ -34,8 +34,7 @@ TEST(Pulleys, FixedPulleysStayPutAndIdealizedOnesSlide) {
   double diff = 0;
   for (std::size_t m = 0; m < 6; ++m) diff += std::abs(rf.muscle_innervation[m] - ri.muscle_innervation[m]);
   EXPECT_GT(diff, 1e-3);
-  EXPECT_THROW(withPulleyHypothesis(base, "spring"), Error);
-  EXPECT_THROW(applyPulleyHypothesis(base, "spring"), Error);
+  EXPECT_THROW(parsePulleyHypothesis("spring"), Error);
 }
 
 // ------------------------------------------------------------ physiological pulley model
@@ -81,7 +80,7 @@ TEST(PhysiologicalPulleys, ModelFileRoundTripsAndIsTheBuilderOutput) {
   ASSERT_TRUE(m.hasPhysiologicalPulleys());
   EXPECT_EQ(m.elastics.size(), 4u /*couplings*/ + 8u /*suspensions*/ + 3u /*bands*/);
   EXPECT_GE(m.pulleyIndex("pulley_IO"), 0);  // the IO ring of the IR-IO band
-  const Model built = makePhysiologicalModel(readModel(test::sourcePath("models/normal_idealized.urdf")));
+  const Model built = applyPulleyHypothesis(readModel(test::sourcePath("models/normal_idealized.urdf")), PulleyHypothesis::Physiological);
   const Model back = readModelFromString(writeModelToString(m), "round trip");
   ASSERT_EQ(built.elastics.size(), m.elastics.size());
   for (std::size_t k = 0; k < m.elastics.size(); ++k) {
@@ -98,7 +97,7 @@ TEST(PhysiologicalPulleys, ModelFileRoundTripsAndIsTheBuilderOutput) {
     EXPECT_TRUE(test::near(mu.strands[1].area_fraction, 0.4, 1e-12));  // Wei §5.5.2
   }
   // Back to one layer: the other hypotheses on the same anatomy keep the GL's strength.
-  const Model ideal = withPulleyHypothesis(m, "idealized");
+  const Model ideal = applyPulleyHypothesis(m, PulleyHypothesis::Idealized);
   EXPECT_TRUE(ideal.elastics.empty());
   EXPECT_TRUE(test::near(ideal.muscle("LR").max_force_mN,
                          readModel(test::sourcePath("models/normal_idealized.urdf")).muscle("LR").max_force_mN, 1e-6, 1e-9));
@@ -245,7 +244,7 @@ TEST(PhysiologicalPulleys, RectusPulleysTravelWithTheirInsertions) {
     EXPECT_LT(dp / di, 1.3) << mu << " at " << h << "," << v;
   }
   // The idealized model's rings do not do this (< 0.1 mm in horizontal gaze).
-  const OrbitMechanics ideal(withPulleyHypothesis(physiological(), "idealized"));
+  const OrbitMechanics ideal(applyPulleyHypothesis(physiological(), PulleyHypothesis::Idealized));
   FixationTarget t;
   t.horizontal_deg = 24;
   const auto r = solveFixation(ideal, t);
@@ -304,7 +303,7 @@ TEST(PhysiologicalPulleys, SuperiorObliquePalsyPattern) {
   // right hypertropia that is larger in adduction-depression than abduction-depression.
   const Model normal = physiological();
   clinic::BinocularSetup s;
-  s.right = clinic::applyPalsy(normal, "SO=0");
+  s.right = clinic::applyPalsy(normal, clinic::Palsy{"SO", 0.0});
   s.left = mirrorModel(normal);
   s.right_normal = normal;
   s.left_normal = mirrorModel(normal);
@@ -321,7 +320,7 @@ TEST(PhysiologicalPulleys, ListingThicknessIsReportedForEveryHypothesis) {
   // anatomy (values in the README: fixed 3.8°, idealized 2.9°, physiological 2.6° on 3×3).
   const Model base = readModel(test::sourcePath("models/normal_idealized.urdf"));
   for (const std::string h : {"fixed", "idealized", "physiological"}) {
-    const OrbitMechanics mech(applyPulleyHypothesis(base, h));
+    const OrbitMechanics mech(applyPulleyHypothesis(base, parsePulleyHypothesis(h)));
     FixationTarget t;
     t.horizontal_deg = 20;
     t.vertical_deg = 20;

@@ -8,7 +8,7 @@
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
 #include "control/fixation.hpp"
-#include "control/physiological.hpp"
+#include "pulleys/pulley_hypothesis.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
 #include "core/json.hpp"
@@ -54,7 +54,7 @@ int runComparePulleys(int argc, char** argv) {
         pt{"least-effort torsion (free)", "gaze index", "Listing torsion (deg)", {}};
     int colour = 0;
     for (const std::string h : {"fixed", "idealized", "physiological"}) {
-      const Model m = applyPulleyHypothesis(base, h);
+      const Model m = applyPulleyHypothesis(base, parsePulleyHypothesis(h));
       const OrbitMechanics mech(m);
       Json pts = Json::array();
       double sum = 0, mx = 0, tsum = 0, tsq = 0, tmax = 0;

@@ -5,7 +5,7 @@
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
-#include "control/physiological.hpp"
+#include "pulleys/pulley_hypothesis.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "model/urdf.hpp"
@@ -43,12 +43,12 @@ int runDeriveModel(int argc, char** argv) {
         if (eq == std::string::npos) throw Error("--set: '" + item + "' must be KEY=VALUE");
         setPhysiologicalOption(o, item.substr(0, eq), parseNumber(item.substr(eq + 1), "--set " + item.substr(0, eq)));
       }
-      m = makePhysiologicalModel(m, o);
+      m = applyPulleyHypothesis(m, PulleyHypothesis::Physiological, o);
     } else {
       if (!set.empty()) throw Error("--set applies to --pulleys physiological");
-      if (!margs.pulleys.empty()) m = applyPulleyHypothesis(m, margs.pulleys);
+      m = withPulleys(m, margs.pulleys);
     }
-    if (margs.lr_sag > 0) m = applyLrSag(m, margs.lr_sag);
+    if (margs.lr_sag > 0) m = clinic::applyLrSag(m, clinic::LrSag{margs.lr_sag});
     if (!name.empty()) m.name = name;
     writeModel(out, m);
     logInfo("wrote " + out);

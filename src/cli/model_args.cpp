@@ -7,7 +7,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "clinic/clinic.hpp"
-#include "control/physiological.hpp"
+#include "pulleys/pulley_hypothesis.hpp"
 #include "model/urdf.hpp"
 
 namespace strabo::cli {
@@ -33,21 +33,144 @@ void addClinicalArgs(CLI::App& app, ModelArgs& a) {
                  "transpose-<MUSCLE>, faden; EYE right|left|affected|fellow (default: the --eye eye)");
 }
 
+namespace {
+
+/// "A=x,B=y" with each value a finite number; `dflt` when "=x" is absent (e.g. "CN6").
+std::vector<std::pair<std::string, double>> parseList(const std::string& spec, const std::string& option,
+                                                      double dflt, bool allow_default) {
+  std::vector<std::pair<std::string, double>> out;
+  std::stringstream ss(spec);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    double v = dflt;
+    if (eq == std::string::npos) {
+      if (!allow_default) throw Error(option + ": '" + item + "' must be NAME=value");
+    } else {
+      char* end = nullptr;
+      v = std::strtod(item.c_str() + eq + 1, &end);
+      if (eq + 1 >= item.size() || *end != '\0' || !std::isfinite(v))
+        throw Error(option + ": '" + item + "' has no valid number after '='");
+    }
+    const std::string name = item.substr(0, eq);
+    clinic::musclesOf(name);  // validates the name
+    out.emplace_back(name, v);
+  }
+  return out;
+}
+
+/// Runs `f`, prefixing a library error with the option it came from.
+template <class F>
+Model withOption(const std::string& option, F&& f) {
+  try {
+    return f();
+  } catch (const Error& e) {
+    throw Error(option + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+std::vector<clinic::Palsy> parsePalsy(const std::string& spec) {
+  std::vector<clinic::Palsy> out;
+  for (const auto& [name, v] : parseList(spec, "--palsy", 0.0, true)) {
+    if (v < 0 || v > 1) throw Error("--palsy: residual for " + name + " must be in [0, 1]");
+    out.push_back({name, v});
+  }
+  return out;
+}
+
+std::vector<clinic::Stiffness> parseStiffness(const std::string& spec) {
+  std::vector<clinic::Stiffness> out;
+  for (const auto& [name, v] : parseList(spec, "--stiff", 1.0, false)) {
+    if (!(v > 0)) throw Error("--stiff: factor for " + name + " must be positive");
+    out.push_back({name, v});
+  }
+  return out;
+}
+
+std::vector<clinic::Weakness> parseWeakness(const std::string& spec) {
+  std::vector<clinic::Weakness> out;
+  for (const auto& [name, v] : parseList(spec, "--weak", 1.0, false)) {
+    if (!(v > 0 && v <= 1)) throw Error("--weak: strength factor for " + name + " must be in (0, 1]");
+    out.push_back({name, v});
+  }
+  return out;
+}
+
+std::vector<clinic::Surgery> parseSurgery(const std::string& spec) {
+  std::vector<clinic::Surgery> out;
+  std::stringstream ss(spec);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    std::vector<std::string> f;
+    std::stringstream is(item);
+    std::string part;
+    while (std::getline(is, part, ':')) f.push_back(part);
+    clinic::Surgery s;
+    if (f.size() == 4) {
+      const std::string& e = f[0];
+      if (e == "right") s.eye = clinic::SurgeryEye::Right;
+      else if (e == "left") s.eye = clinic::SurgeryEye::Left;
+      else if (e == "affected") s.eye = clinic::SurgeryEye::Affected;
+      else if (e == "fellow") s.eye = clinic::SurgeryEye::Fellow;
+      else throw Error("--surgery: eye '" + e + "' must be right, left, affected or fellow");
+      f.erase(f.begin());
+    }
+    if (f.size() != 3)
+      throw Error("--surgery: '" + item + "' must be [EYE:]MUSCLE:OPERATION:MM, e.g. right:SO:tuck:5");
+    if (!isMuscleName(f[0])) throw Error("--surgery: unknown muscle '" + f[0] + "' in '" + item + "'");
+    s.muscle = f[0];
+    if (f[1].rfind("transpose-", 0) == 0) {
+      s.operation = clinic::Operation::Transpose;
+      s.towards = f[1].substr(10);
+      if (!isMuscleName(s.towards) || s.towards == s.muscle)
+        throw Error("--surgery: '" + f[1] + "' needs another muscle, e.g. transpose-LR");
+    } else if (f[1] == "transpose") {
+      throw Error("--surgery: 'transpose' needs the muscle to move towards, e.g. transpose-LR");
+    } else {
+      try {
+        s.operation = clinic::parseOperation(f[1]);
+      } catch (const Error&) {
+        throw Error("--surgery: unknown operation '" + f[1] +
+                    "' (recess, advance, resect, tuck, plicate, transpose-<MUSCLE>, faden)");
+      }
+    }
+    char* end = nullptr;
+    s.mm = std::strtod(f[2].c_str(), &end);
+    if (f[2].empty() || *end != '\0' || !std::isfinite(s.mm))
+      throw Error("--surgery: '" + f[2] + "' in '" + item + "' is not a number of millimetres");
+    if (s.mm < 0) throw Error("--surgery: '" + item + "': millimetres must be >= 0");
+    out.push_back(s);
+  }
+  return out;
+}
+
 Model applyClinical(const Model& base, const ModelArgs& a, EyeSide affected) {
   Model m = base;
   if (base.eye == affected) {
-    if (!a.palsy.empty()) m = clinic::applyPalsy(m, a.palsy);
-    if (!a.stiff.empty()) m = clinic::applyStiffness(m, a.stiff);
-    if (!a.weak.empty()) m = clinic::applyWeakness(m, a.weak);
-    if (a.lr_sag > 0) m = applyLrSag(m, a.lr_sag);
+    m = withOption("--palsy", [&] { return clinic::applyPalsy(m, parsePalsy(a.palsy)); });
+    m = withOption("--stiff", [&] { return clinic::applyStiffness(m, parseStiffness(a.stiff)); });
+    m = withOption("--weak", [&] { return clinic::applyWeakness(m, parseWeakness(a.weak)); });
+    if (a.lr_sag > 0) m = withOption("--lr-sag", [&] { return clinic::applyLrSag(m, clinic::LrSag{a.lr_sag}); });
   }
-  for (const auto& st : clinic::parseSurgery(a.surgery)) {
-    const EyeSide side = st.eye.empty() || st.eye == "affected" ? affected
-                         : st.eye == "fellow" ? (affected == EyeSide::Right ? EyeSide::Left : EyeSide::Right)
-                                              : parseEyeSide(st.eye);
-    if (side == base.eye) m = clinic::applySurgery(m, st.muscle, st.operation, st.mm);
-  }
+  for (const auto& st : parseSurgery(a.surgery))
+    if (clinic::surgerySide(st.eye, affected) == base.eye)
+      m = withOption("--surgery", [&] { return clinic::applySurgery(m, st); });
   return m;
+}
+
+Model withPulleys(const Model& m, const std::string& pulleys) {
+  if (pulleys.empty()) return m;
+  PulleyHypothesis h;
+  try {
+    h = parsePulleyHypothesis(pulleys);
+  } catch (const Error& e) {
+    throw Error(std::string("--pulleys: ") + e.what());
+  }
+  return applyPulleyHypothesis(m, h);
 }
 
 Model loadModel(const ModelArgs& a) {
@@ -55,12 +178,11 @@ Model loadModel(const ModelArgs& a) {
   ReadOptions opt;
   opt.strict = a.strict;
   const EyeSide eye = parseEyeSide(a.eye);
-  for (const auto& st : clinic::parseSurgery(a.surgery))
-    if (st.eye == "fellow" || (!st.eye.empty() && st.eye != "affected" && parseEyeSide(st.eye) != eye))
-      throw Error("--surgery: '" + st.muscle + ":" + st.operation + "' names the other eye; this command "
+  for (const auto& st : parseSurgery(a.surgery))
+    if (clinic::surgerySide(st.eye, eye) != eye)
+      throw Error("--surgery: '" + st.muscle + ":" + clinic::operationName(st.operation) + "' names the other eye; this command "
                   "simulates only the --eye eye (use strabo hess for both)");
-  Model m = modelForEye(readModel(a.path, opt), eye);
-  if (!a.pulleys.empty()) m = applyPulleyHypothesis(m, a.pulleys);
+  Model m = withPulleys(modelForEye(readModel(a.path, opt), eye), a.pulleys);
   return applyClinical(m, a, eye);
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "clinic/clinic.hpp"
 #include "model/model.hpp"
 
 namespace strabo::cli {
@@ -29,6 +30,18 @@ void addClinicalArgs(CLI::App& app, ModelArgs& args);
 Model applyClinical(const Model& eye_model, const ModelArgs& args, EyeSide affected);
 
 void addModelArgs(CLI::App& app, ModelArgs& args);
+
+/// The clinical flags' syntax, parsed into the clinic's typed values. @throws Error naming the
+/// flag and the bad item.
+std::vector<clinic::Palsy> parsePalsy(const std::string& spec);         ///< "SO=0,CN6=0.3,CN4"
+std::vector<clinic::Stiffness> parseStiffness(const std::string& spec); ///< "IR=3"
+std::vector<clinic::Weakness> parseWeakness(const std::string& spec);   ///< "LR=0.5"
+/// "[EYE:]MUSCLE:OPERATION:MM,...", OPERATION recess | advance | resect | tuck | plicate |
+/// transpose-<MUSCLE> | faden, EYE right | left | affected | fellow (default affected).
+std::vector<clinic::Surgery> parseSurgery(const std::string& spec);
+
+/// `pulleys` ("" = keep the model's; fixed | idealized | physiological) on the model.
+Model withPulleys(const Model& model, const std::string& pulleys);
 
 /// Applies --log-level, reads the model (strict if asked) and returns it for --eye
 /// (mirrored if the file describes the other eye), with any pathology and surgery flags

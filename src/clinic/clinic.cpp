@@ -1,6 +1,7 @@
 #include "clinic/clinic.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -21,55 +22,78 @@ std::vector<std::string> musclesOf(const std::string& name) {
 
 namespace {
 
-/// "A=x,B=y" with each value a finite number; `dflt` when "=x" is absent (e.g. "CN6").
-std::vector<std::pair<std::string, double>> parseList(const std::string& spec, const std::string& option,
-                                                      double dflt, bool allow_default) {
-  std::vector<std::pair<std::string, double>> out;
-  std::stringstream ss(spec);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    const auto eq = item.find('=');
-    double v = dflt;
-    if (eq == std::string::npos) {
-      if (!allow_default) throw Error(option + ": '" + item + "' must be NAME=value");
-    } else {
-      char* end = nullptr;
-      v = std::strtod(item.c_str() + eq + 1, &end);
-      if (eq + 1 >= item.size() || *end != '\0' || !std::isfinite(v))
-        throw Error(option + ": '" + item + "' has no valid number after '='");
-    }
-    out.emplace_back(item.substr(0, eq), v);
-  }
-  return out;
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
 }
 
 }  // namespace
 
-Model applyPalsy(const Model& in, const std::string& spec) {
+Model applyPalsy(const Model& in, const Palsy& p) {
+  if (!(p.residual >= 0 && p.residual <= 1))
+    throw Error("palsy of " + p.muscle_or_nerve + ": residual innervation " + num(p.residual) + " must be in [0, 1]");
   Model m = in;
-  for (const auto& [name, residual] : parseList(spec, "--palsy", 0.0, true)) {
-    if (residual < 0 || residual > 1) throw Error("--palsy: residual for " + name + " must be in [0, 1]");
-    for (const auto& mu : musclesOf(name)) m.updMuscle(mu).innervation_gain *= residual;
-  }
+  for (const auto& mu : musclesOf(p.muscle_or_nerve)) m.updMuscle(mu).innervation_gain *= p.residual;
   return m;
 }
 
-Model applyStiffness(const Model& in, const std::string& spec) {
+Model applyStiffness(const Model& in, const Stiffness& s) {
+  if (!(s.factor > 0) || !std::isfinite(s.factor))
+    throw Error("stiffness of " + s.muscle_or_nerve + ": factor " + num(s.factor) + " must be positive");
   Model m = in;
-  for (const auto& [name, f] : parseList(spec, "--stiff", 1.0, false)) {
-    if (!(f > 0)) throw Error("--stiff: factor for " + name + " must be positive");
-    for (const auto& mu : musclesOf(name)) m.updMuscle(mu).passive_factor *= f;
-  }
+  for (const auto& mu : musclesOf(s.muscle_or_nerve)) m.updMuscle(mu).passive_factor *= s.factor;
   return m;
 }
 
-Model applyWeakness(const Model& in, const std::string& spec) {
+Model applyWeakness(const Model& in, const Weakness& w) {
+  if (!(w.factor > 0 && w.factor <= 1))
+    throw Error("weakness of " + w.muscle_or_nerve + ": strength factor " + num(w.factor) + " must be in (0, 1]");
   Model m = in;
-  for (const auto& [name, f] : parseList(spec, "--weak", 1.0, false)) {
-    if (!(f > 0 && f <= 1)) throw Error("--weak: strength factor for " + name + " must be in (0, 1]");
-    for (const auto& mu : musclesOf(name)) m.updMuscle(mu).max_force_mN *= f;
+  for (const auto& mu : musclesOf(w.muscle_or_nerve)) m.updMuscle(mu).max_force_mN *= w.factor;
+  return m;
+}
+
+Model applyPalsy(const Model& in, const std::vector<Palsy>& items) {
+  Model m = in;
+  for (const auto& p : items) m = applyPalsy(m, p);
+  return m;
+}
+Model applyStiffness(const Model& in, const std::vector<Stiffness>& items) {
+  Model m = in;
+  for (const auto& p : items) m = applyStiffness(m, p);
+  return m;
+}
+Model applyWeakness(const Model& in, const std::vector<Weakness>& items) {
+  Model m = in;
+  for (const auto& p : items) m = applyWeakness(m, p);
+  return m;
+}
+
+Model applyLrSag(const Model& in, const LrSag& sag) {
+  const double degeneration = sag.degeneration;
+  if (!in.hasPhysiologicalPulleys())
+    throw Error("LR sag needs the physiological pulley model");
+  if (!(degeneration > 0 && degeneration <= 1))
+    throw Error("LR sag: the degeneration factor " + num(degeneration) + " must be in (0, 1]");
+  Model m = in;
+  bool upper = false, band = false;
+  for (auto& e : m.elastics) {
+    if (e.name == "suspension_LR_sup") { e.scale_mN *= degeneration; upper = true; }
+    if (e.name == "band_SR_LR") { e.scale_mN *= degeneration; band = true; }
   }
+  if (!upper || !band) throw Error("LR sag: the model has no suspension_LR_sup or band_SR_LR");
+  auto& lr = m.updMuscle("LR");
+  lr.relaxed_length_mm *= 1.1;  // Wei §5.5.4: LR rest length +10 %
+  for (auto& s : lr.strands)
+    if (s.relaxed_length_mm > 0) s.relaxed_length_mm *= 1.1;
+  m.name += "_lr_sag";
+  std::ostringstream notes;
+  notes << (m.notes.empty() ? std::string() : m.notes + "\n")
+        << "  Sagging LR (Wei 2011 §5.5.4; Rutar & Demer 2009): band_SR_LR and suspension_LR_sup keep "
+        << degeneration << " of their strength (CHOSEN: the degeneration is not quantified in the sources),\n"
+        << "  LR relaxed lengths +10 % (Wei). Tonic innervation kept: the patient's drive is the normal one.";
+  m.notes = notes.str();
   return m;
 }
 
@@ -95,82 +119,163 @@ void shortenTendonThenMuscle(MuscleSpec& mu, double mm, const std::string& what)
   const double rest = mm - std::max(0.0, from_tendon);
   if (rest > 0) mu.relaxed_length_mm -= rest;
   if (!(mu.relaxed_length_mm > 0.3 * (mu.relaxed_length_mm + rest)))
-    throw Error(what + " of " + std::to_string(mm) + " mm on " + mu.name + " leaves too little muscle");
+    throw Error(what + " of " + num(mm) + " mm on " + mu.name + " leaves too little muscle");
 }
 
 }  // namespace
 
-Model applySurgery(const Model& in, const std::string& muscle, const std::string& op, double mm) {
-  if (!std::isfinite(mm) || mm < 0) throw Error("--surgery: " + muscle + ":" + op + ": millimetres must be >= 0");
-  Model m = in;
-  MuscleSpec& mu = m.updMuscle(muscle);
-  const double R = m.globe.radius_mm;
-  // The muscle's primary-position path gives "along the muscle" on the globe.
+const char* operationName(Operation op) {
+  switch (op) {
+    case Operation::Recess: return "recess";
+    case Operation::Advance: return "advance";
+    case Operation::Resect: return "resect";
+    case Operation::Tuck: return "tuck";
+    case Operation::Plicate: return "plicate";
+    case Operation::Transpose: return "transpose";
+    case Operation::Faden: return "faden";
+  }
+  return "?";
+}
+
+Operation parseOperation(const std::string& n) {
+  for (Operation op : {Operation::Recess, Operation::Advance, Operation::Resect, Operation::Tuck,
+                       Operation::Plicate, Operation::Transpose, Operation::Faden})
+    if (n == operationName(op)) return op;
+  throw Error("unknown operation '" + n + "' (recess, advance, resect, tuck, plicate, transpose, faden)");
+}
+
+EyeSide surgerySide(SurgeryEye eye, EyeSide affected) {
+  switch (eye) {
+    case SurgeryEye::Affected: return affected;
+    case SurgeryEye::Fellow: return affected == EyeSide::Right ? EyeSide::Left : EyeSide::Right;
+    case SurgeryEye::Right: return EyeSide::Right;
+    case SurgeryEye::Left: return EyeSide::Left;
+  }
+  return affected;
+}
+
+namespace {
+
+/// The muscle's insertion on the globe (radius R) and the unit tangent there pointing back
+/// along its primary-position path, with the path's tangent point (or the previous path point
+/// for a muscle that does not wrap in primary position).
+struct InsertionFrame {
+  Eigen::Vector3d I, back, towards, previous;  ///< previous: the free path point before the globe
+  bool wraps = false;
+};
+
+InsertionFrame insertionFrame(const Model& in, const std::string& muscle) {
+  const double R = in.globe.radius_mm;
   const OrbitMechanics mech(in);
   OrbitPose pose;
   pose.pulley_s_mm = mech.equilibratePulleys(Eigen::Quaterniond::Identity());
   std::size_t k = 0;
   while (in.muscles[k].name != muscle) ++k;
   const auto path = mech.paths(pose)[k];
-  const Eigen::Vector3d I = mu.insertion_mm.normalized() * R;
-  const Eigen::Vector3d towards = path.wrap.wraps ? path.wrap.tangent_point
-                                                  : path.points_mm[path.points_mm.size() - 2];
-  const Eigen::Vector3d back = tangentTowards(I.normalized(), towards);
-  if (op == "recess" || op == "advance") {
-    mu.insertion_mm = moveOnGlobe(I, back, op == "recess" ? mm : -mm, R);
-  } else if (op == "resect") {
-    mu.relaxed_length_mm -= mm;
-    if (!(mu.relaxed_length_mm > 0.5 * in.muscle(muscle).relaxed_length_mm))
-      throw Error("--surgery: resecting " + std::to_string(mm) + " mm removes over half of " + muscle);
-  } else if (op == "tuck" || op == "plicate") {
-    shortenTendonThenMuscle(mu, mm, op);
-  } else if (op == "faden") {
-    mu.insertion_mm = moveOnGlobe(I, back, mm, R);
-    shortenTendonThenMuscle(mu, mm, op);
-  } else if (op.rfind("transpose-", 0) == 0) {
-    const std::string target = op.substr(10);
-    if (!isMuscleName(target) || target == muscle)
-      throw Error("--surgery: '" + op + "' needs another muscle, e.g. transpose-LR");
-    const Eigen::Vector3d J = in.muscle(target).insertion_mm.normalized() * R;
-    const double dist = R * std::acos(std::clamp(I.normalized().dot(J.normalized()), -1.0, 1.0));
-    if (mm >= dist)
-      throw Error("--surgery: transposing " + muscle + " by " + std::to_string(mm) + " mm would pass " +
-                  target + "'s insertion (" + std::to_string(dist) + " mm away)");
-    mu.insertion_mm = moveOnGlobe(I, tangentTowards(I.normalized(), J), mm, R);
-  } else {
-    throw Error("--surgery: unknown operation '" + op +
-                "' (recess, advance, resect, tuck, plicate, transpose-<MUSCLE>, faden)");
+  InsertionFrame f;
+  f.I = in.muscle(muscle).insertion_mm.normalized() * R;
+  f.wraps = path.wrap.wraps;
+  f.previous = path.points_mm[path.points_mm.size() - (path.wrap.wraps ? 3 : 2)];
+  f.towards = path.wrap.wraps ? path.wrap.tangent_point : f.previous;
+  f.back = tangentTowards(f.I.normalized(), f.towards);
+  return f;
+}
+
+/// Arc length from the insertion along `u` (unit tangent) to the limbus: the circle at polar
+/// angle asin(kLimbusRadiusMm / R) about the anterior pole (+y, the visual axis in primary
+/// position). The whole half circle if the great circle never reaches it.
+double arcToLimbus(const Eigen::Vector3d& I, const Eigen::Vector3d& u, double R) {
+  const double c = std::cos(std::asin(std::min(1.0, kLimbusRadiusMm / R)));
+  const Eigen::Vector3d n = I.normalized();
+  // y-component along the great circle: n_y cos φ + u_y sin φ = A cos(φ − δ).
+  const double A = std::hypot(n.y(), u.y()), delta = std::atan2(u.y(), n.y());
+  if (n.y() >= c) return 0;  // already on the cornea
+  if (A < c) return M_PI * R;
+  double phi = delta - std::acos(c / A);
+  while (phi < 0) phi += 2 * M_PI;
+  return std::min(phi, M_PI) * R;
+}
+
+}  // namespace
+
+SurgeryLimits surgeryLimits(const Model& in, const std::string& muscle) {
+  const InsertionFrame f = insertionFrame(in, muscle);
+  const double R = in.globe.radius_mm;
+  SurgeryLimits lim;
+  const Eigen::Vector3d n = f.I.normalized();
+  // The arc of contact: from the insertion to the tangent point (0 if it does not wrap).
+  lim.arc_of_contact_mm = f.wraps ? R * std::acos(std::clamp(n.dot(f.towards.normalized()), -1.0, 1.0)) : 0.0;
+  // Beyond the point of the globe nearest the path's previous point (the pulley, for a
+  // rectus) moving "back along the muscle" would bring the insertion forward again.
+  lim.max_recession_mm = R * std::acos(std::clamp(n.dot(f.previous.normalized()), -1.0, 1.0));
+  lim.max_advancement_mm = arcToLimbus(f.I, -f.back, R);
+  return lim;
+}
+
+Model applySurgery(const Model& in, const Surgery& op) {
+  const std::string& muscle = op.muscle;
+  const double mm = op.mm;
+  const std::string what = std::string(operationName(op.operation)) + " of " + muscle;
+  if (!isMuscleName(muscle)) throw Error("surgery: unknown muscle '" + muscle + "'");
+  if (!std::isfinite(mm) || mm < 0) throw Error(what + ": millimetres must be >= 0, got " + num(mm));
+  Model m = in;
+  MuscleSpec& mu = m.updMuscle(muscle);
+  const double R = m.globe.radius_mm;
+  // The muscle's primary-position path gives "along the muscle" on the globe.
+  const InsertionFrame f = insertionFrame(in, muscle);
+  const Eigen::Vector3d& I = f.I;
+  const Eigen::Vector3d& back = f.back;
+  auto checkBack = [&](const char* name) {
+    const SurgeryLimits lim = surgeryLimits(in, muscle);
+    if (mm > lim.max_recession_mm + 1e-9)
+      throw Error(what + " by " + num(mm) + " mm would move the " + name +
+                  " past the point where the muscle, coming from its pulley, meets the globe at a right angle (" +
+                  num(std::round(lim.max_recession_mm * 100) / 100) + " mm behind the insertion; its arc of contact ends " +
+                  num(std::round(lim.arc_of_contact_mm * 100) / 100) + " mm behind it)");
+  };
+  switch (op.operation) {
+    case Operation::Recess:
+    case Operation::Advance: {
+      if (op.operation == Operation::Recess) {
+        checkBack("insertion");
+      } else {
+        const double lim = surgeryLimits(in, muscle).max_advancement_mm;
+        if (mm > lim + 1e-9)
+          throw Error(what + " by " + num(mm) + " mm would move the insertion past the limbus (" +
+                      num(std::round(lim * 100) / 100) + " mm in front of the insertion)");
+      }
+      mu.insertion_mm = moveOnGlobe(I, back, op.operation == Operation::Recess ? mm : -mm, R);
+      break;
+    }
+    case Operation::Resect:
+      mu.relaxed_length_mm -= mm;
+      if (!(mu.relaxed_length_mm > 0.5 * in.muscle(muscle).relaxed_length_mm))
+        throw Error(what + ": resecting " + num(mm) + " mm removes over half of the muscle");
+      break;
+    case Operation::Tuck:
+    case Operation::Plicate:
+      shortenTendonThenMuscle(mu, mm, operationName(op.operation));
+      break;
+    case Operation::Faden:
+      checkBack("suture point");
+      mu.insertion_mm = moveOnGlobe(I, back, mm, R);
+      shortenTendonThenMuscle(mu, mm, operationName(op.operation));
+      break;
+    case Operation::Transpose: {
+      const std::string& target = op.towards;
+      if (!isMuscleName(target) || target == muscle)
+        throw Error(what + ": a transposition needs another muscle to move towards, e.g. LR");
+      const Eigen::Vector3d J = in.muscle(target).insertion_mm.normalized() * R;
+      const double dist = R * std::acos(std::clamp(I.normalized().dot(J.normalized()), -1.0, 1.0));
+      if (mm >= dist)
+        throw Error(what + ": transposing by " + num(mm) + " mm would pass " + target + "'s insertion (" +
+                    num(dist) + " mm away)");
+      mu.insertion_mm = moveOnGlobe(I, tangentTowards(I.normalized(), J), mm, R);
+      break;
+    }
   }
   validateModel(m);
   return m;
-}
-
-std::vector<SurgeryStep> parseSurgery(const std::string& spec) {
-  std::vector<SurgeryStep> out;
-  std::stringstream ss(spec);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    std::vector<std::string> f;
-    std::stringstream is(item);
-    std::string part;
-    while (std::getline(is, part, ':')) f.push_back(part);
-    SurgeryStep s;
-    if (f.size() == 4) s.eye = f[0], f.erase(f.begin());
-    if (f.size() != 3)
-      throw Error("--surgery: '" + item + "' must be [EYE:]MUSCLE:OPERATION:MM, e.g. right:SO:tuck:5");
-    if (!s.eye.empty() && s.eye != "right" && s.eye != "left" && s.eye != "affected" && s.eye != "fellow")
-      throw Error("--surgery: eye '" + s.eye + "' must be right, left, affected or fellow");
-    if (!isMuscleName(f[0])) throw Error("--surgery: unknown muscle '" + f[0] + "' in '" + item + "'");
-    s.muscle = f[0];
-    s.operation = f[1];
-    char* end = nullptr;
-    s.mm = std::strtod(f[2].c_str(), &end);
-    if (f[2].empty() || *end != '\0' || !std::isfinite(s.mm))
-      throw Error("--surgery: '" + f[2] + "' in '" + item + "' is not a number of millimetres");
-    out.push_back(s);
-  }
-  return out;
 }
 
 std::string yokeOf(const std::string& m) {
@@ -201,33 +306,56 @@ FixationResult holdOrientation(const OrbitMechanics& mech, const Eigen::Quaterni
 
 }  // namespace
 
-Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg, double up_deg) {
+double counterRollTorsionDeg(double head_tilt_deg, EyeSide eye, double gain) {
+  // Right tilt: the eyes roll towards the left shoulder in the head frame, which is intorsion
+  // of the right eye and extorsion of the left.
+  return (eye == EyeSide::Right ? -1.0 : 1.0) * gain * head_tilt_deg;
+}
+
+Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg, double up_deg,
+                      const DeviationOptions& o) {
   const bool right_fixes = fixing == EyeSide::Right;
   const OrbitMechanics F(right_fixes ? s.right : s.left), N(right_fixes ? s.left : s.right);
   const OrbitMechanics F0(right_fixes ? s.right_normal : s.left_normal),
       N0(right_fixes ? s.left_normal : s.right_normal);
   // Head-fixed target; the Listing orientation is the same head-frame rotation for both eyes.
-  const Eigen::Quaterniond q_target =
-      listingQuaternion(eyeRelativeHorizontal(right_deg, fixing), up_deg, fixing);
+  Eigen::Quaterniond q_target = listingQuaternion(eyeRelativeHorizontal(right_deg, fixing), up_deg, fixing);
+  if (o.head_tilt_deg != 0) {  // ocular counter-roll: a cycloversion, the same head-frame rotation for both eyes
+    FickAngles f = quaternionToFick(q_target, fixing);
+    f.torsion_deg += counterRollTorsionDeg(o.head_tilt_deg, fixing, o.counter_roll_gain);
+    q_target = fickToQuaternion(f, fixing);
+  }
   // The fixing eye fixates the line of sight with Listing's torsion; a paretic eye that cannot
   // hold that torsion fixates with the torsion least effort gives (torsion is not fixated).
   FixationResult fix;
+  bool torsion_free = false;
   try {
     fix = holdOrientation(F, q_target);
   } catch (const Error&) {
+    torsion_free = true;
     FixationTarget t;
     t.horizontal_deg = eyeRelativeHorizontal(right_deg, fixing);
     t.vertical_deg = up_deg;
     t.torsion = TorsionMode::Free;
-    fix = solveFixation(F, t);
+    try {
+      fix = solveFixation(F, t);
+    } catch (const Error& e) {
+      throw Error(std::string("the fixing eye: ") + e.what());
+    }
   }
   std::vector<double> a_nonfixing;
+  Eigen::Quaterniond q_cmd = q_target;
   if (s.hering == HeringMode::Command) {
     // The orientation this command gives a normal fixing eye is the version the brain sends.
     EquilibriumOptions eo;
-    eo.initial = q_target;
-    const Eigen::Quaterniond q_cmd = solveEquilibrium(F0, fix.strand_innervation, eo).pose.q_HG;
-    a_nonfixing = holdOrientation(N0, q_cmd).strand_innervation;
+    eo.initial = o.warm_start ? o.warm_start->command_q : q_target;
+    try {
+      q_cmd = solveEquilibrium(F0, fix.strand_innervation, eo).pose.q_HG;
+      a_nonfixing = holdOrientation(N0, q_cmd).strand_innervation;
+    } catch (const Error& e) {
+      throw Error(std::string("Hering's command (the version the fixing eye's innervation encodes, held by the "
+                              "normal counterpart of the other eye): ") + e.what());
+    }
   } else {
     // Strand by strand: a yoke muscle's layer gets the same layer's innervation (a muscle
     // with one value per muscle gets its first strand's).
@@ -251,8 +379,13 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
     }
   }
   EquilibriumOptions eo;
-  eo.initial = q_target;
-  const Eigen::Quaterniond q_n = solveEquilibrium(N, a_nonfixing, eo).pose.q_HG;
+  eo.initial = o.warm_start ? o.warm_start->non_fixing_q : q_target;
+  Eigen::Quaterniond q_n;
+  try {
+    q_n = solveEquilibrium(N, a_nonfixing, eo).pose.q_HG;
+  } catch (const Error& e) {
+    throw Error(std::string("the non-fixing eye under Hering's command: ") + e.what());
+  }
   const EyeSide ne = N.model().eye;
   const FickAngles fa = quaternionToFick(q_n, ne), ft = quaternionToFick(q_target, ne);
   Deviation d;
@@ -264,7 +397,73 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
   d.torsion_deg = fa.torsion_deg - ft.torsion_deg;
   d.non_fixing_q = q_n;
   d.fixing_q = fix.achieved.pose.q_HG;
+  d.command_q = q_cmd;
+  d.fixing_torsion_free = torsion_free;
   return d;
+}
+
+ChartField hessField(const BinocularSetup& s, EyeSide fixing, int n, double range, const DeviationOptions& base,
+                     const std::function<void()>& on_point) {
+  if (n < 2) throw Error("a Hess field needs at least 2x2 gazes");
+  ChartField field;
+  field.fixing = fixing;
+  field.n = n;
+  field.range_deg = range;
+  field.points.resize(static_cast<std::size_t>(n * n));
+  // Grid index (i: column, right; j: row, up) → output index (rows from the top).
+  auto at = [&](int i, int j) -> ChartPoint& { return field.points[static_cast<std::size_t>((n - 1 - j) * n + i)]; };
+  std::vector<std::pair<int, int>> order;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) order.emplace_back(i, j);
+  const double c = 0.5 * (n - 1);
+  auto ring = [&](const std::pair<int, int>& p) {
+    return std::make_pair(std::max(std::abs(p.first - c), std::abs(p.second - c)),
+                          std::abs(p.first - c) + std::abs(p.second - c));
+  };
+  std::stable_sort(order.begin(), order.end(), [&](const auto& a, const auto& b) { return ring(a) < ring(b); });
+  std::vector<char> done(static_cast<std::size_t>(n * n), 0);
+  const char* eye = eyeSideName(fixing);
+  for (const auto& [i, j] : order) {
+    ChartPoint& p = at(i, j);
+    p.right_deg = -range + 2 * range * i / (n - 1);
+    p.up_deg = -range + 2 * range * j / (n - 1);
+    // The solved neighbour one step nearer the centre (along the row, the column, then the
+    // diagonal).
+    const int si = i < c ? 1 : i > c ? -1 : 0, sj = j < c ? 1 : j > c ? -1 : 0;
+    const Deviation* warm = nullptr;
+    for (const auto& [di, dj] : {std::pair<int, int>{si, 0}, {0, sj}, {si, sj}}) {
+      if (di == 0 && dj == 0) continue;
+      const int ni = i + di, nj = j + dj;
+      if (ni < 0 || nj < 0 || ni >= n || nj >= n) continue;
+      const ChartPoint& q = at(ni, nj);
+      if (done[static_cast<std::size_t>(nj * n + ni)] && q.reachable) { warm = &q.deviation; break; }
+    }
+    DeviationOptions o = base;
+    std::string why;
+    auto attempt = [&](const Deviation* start) {
+      o.warm_start = start;
+      try {
+        p.deviation = deviationAt(s, fixing, p.right_deg, p.up_deg, o);
+        p.reachable = true;
+      } catch (const Error& e) {
+        why = e.what();
+      }
+      return p.reachable;
+    };
+    // From the neighbour first; from the target if that fails.
+    if (!(warm && attempt(warm))) attempt(nullptr);
+    if (!p.reachable) {
+      std::ostringstream os;
+      os << eye << " eye fixing, gaze (" << p.right_deg << ", " << p.up_deg << ") deg: " << why;
+      p.reason = os.str();
+      p.deviation.right_deg = p.right_deg;
+      p.deviation.up_deg = p.up_deg;
+      p.deviation.fixing = fixing;
+    }
+    done[static_cast<std::size_t>(j * n + i)] = 1;
+    if (on_point) on_point();
+  }
+  return field;
 }
 
 }  // namespace strabo::clinic

@@ -2,6 +2,7 @@
 // (Hering's law, Hess/Lancaster charts). The plant never learns what a recession is: it builds
 // whatever Model it is given.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -15,32 +16,93 @@ namespace strabo::clinic {
 /// CN6 (abducens) LR. A muscle name gives itself. @throws Error for other names.
 std::vector<std::string> musclesOf(const std::string& muscle_or_nerve);
 
-/// "SO=0,CN6=0.3": palsy with the residual fraction of innervation reaching the muscles.
-Model applyPalsy(const Model& model, const std::string& spec);
-/// "IR=3": passive stiffness factor (restriction, fibrosis).
-Model applyStiffness(const Model& model, const std::string& spec);
-/// "LR=0.5": strength factor (weakness of the muscle itself).
-Model applyWeakness(const Model& model, const std::string& spec);
+/// Palsy: the fraction `residual` (in [0, 1]) of the innervation reaches the muscles.
+struct Palsy {
+  std::string muscle_or_nerve;  ///< LR MR SR IR SO IO, CN3, CN4 or CN6
+  double residual = 0;
+};
+/// Restriction or fibrosis: the passive stiffness multiplied by `factor` (> 0).
+struct Stiffness {
+  std::string muscle_or_nerve;
+  double factor = 1;
+};
+/// Weakness of the muscle itself: the strength multiplied by `factor` (in (0, 1]).
+struct Weakness {
+  std::string muscle_or_nerve;
+  double factor = 1;
+};
+/// Sagging LR (Wei §5.5.4; Rutar & Demer 2009): the LR–SR band and the LR's upper suspension
+/// keep `degeneration` (in (0, 1]) of their strength, the LR's relaxed lengths grow by 10 %;
+/// the tonic innervation is kept (the patient's drive). Needs physiological pulleys.
+struct LrSag {
+  double degeneration = 1;
+};
+
+/// @throws Error naming the item and its bound.
+Model applyPalsy(const Model& model, const Palsy& palsy);
+Model applyStiffness(const Model& model, const Stiffness& stiffness);
+Model applyWeakness(const Model& model, const Weakness& weakness);
+Model applyLrSag(const Model& model, const LrSag& sag);
+/// Each item in turn.
+Model applyPalsy(const Model& model, const std::vector<Palsy>& palsies);
+Model applyStiffness(const Model& model, const std::vector<Stiffness>& items);
+Model applyWeakness(const Model& model, const std::vector<Weakness>& items);
 
 // ---------------------------------------------------------------- surgery
 /// One operation on one muscle, in millimetres along the muscle or the globe.
-///  recess:MM     insertion moved MM back along the globe, along the muscle's path
-///  advance:MM    insertion moved MM forward (a negative recession)
-///  resect:MM     MM of muscle removed (relaxed length shortened), insertion kept
-///  tuck:MM / plicate:MM  tendon folded by MM (tendon shortened; beyond the tendon, the muscle)
-///  transpose-<M>:MM  insertion moved MM along the globe towards muscle M's insertion
-///  faden:MM      posterior fixation suture MM behind the insertion: the muscle acts from
-///                the suture point (insertion moved back MM, tendon shortened MM)
-Model applySurgery(const Model& model, const std::string& muscle, const std::string& operation,
-                   double mm);
-
-struct SurgeryStep {
-  std::string eye;  ///< right, left, affected, fellow, or "" (the --eye eye)
-  std::string muscle, operation;
-  double mm = 0;
+enum class Operation {
+  Recess,     ///< insertion moved MM back along the globe, along the muscle's path
+  Advance,    ///< insertion moved MM forward (a negative recession)
+  Resect,     ///< MM of muscle removed (relaxed length shortened), insertion kept
+  Tuck,       ///< tendon folded by MM (tendon shortened; beyond the tendon, the muscle)
+  Plicate,    ///< as Tuck
+  Transpose,  ///< insertion moved MM along the globe towards `towards`'s insertion
+  Faden       ///< posterior fixation suture MM behind the insertion: the muscle acts from
+              ///< the suture point (insertion moved back MM, tendon shortened MM)
 };
-/// "[EYE:]MUSCLE:OPERATION:MM,..." @throws Error naming the bad item.
-std::vector<SurgeryStep> parseSurgery(const std::string& spec);
+const char* operationName(Operation op);
+/// "recess", "advance", ..., "transpose" (the muscle is separate). @throws Error.
+Operation parseOperation(const std::string& name);
+
+/// Which eye an operation is on, relative to the affected (pathological) one.
+enum class SurgeryEye { Affected, Fellow, Right, Left };
+
+struct Surgery {
+  SurgeryEye eye = SurgeryEye::Affected;
+  std::string muscle;
+  Operation operation = Operation::Recess;
+  double mm = 0;
+  std::string towards;  ///< Transpose: the muscle whose insertion it moves towards
+};
+
+/// The side a surgery step is on, given the affected eye.
+EyeSide surgerySide(SurgeryEye eye, EyeSide affected);
+
+/// Bounds of the insertion moves, from the anatomy (arc lengths on the globe in mm, along the
+/// muscle's primary-position path):
+///  recession (and a faden's suture point): up to the point of the globe nearest the path's
+///  last free point (the pulley, for a rectus), where the muscle would meet the globe at a
+///  right angle. Beyond it "back along the muscle" turns forward again, and a recession of
+///  78 mm would move the insertion once round the globe. Up to the end of the arc of contact
+///  (the tangent point) the muscle still wraps in primary position; between the two it runs
+///  straight from the pulley to its new insertion (a large recession behind the tangent
+///  point: the muscle no longer wraps in primary position). Clinical LR recessions of 7–9 mm
+///  lie there in this model (its LR arc of contact is 6.0 mm).
+///  advancement: up to the limbus, the edge of the cornea (an insertion cannot sit on the
+///  cornea); the limbus lies kLimbusRadiusMm from the visual axis.
+struct SurgeryLimits {
+  double arc_of_contact_mm = 0;
+  double max_recession_mm = 0;
+  double max_advancement_mm = 0;
+};
+/// CHOSEN 5.85 mm: half the horizontal limbal (white-to-white) diameter, 11.7 mm in adults
+/// (Rüfer, Schröder & Erb 2005, Cornea 24:259).
+constexpr double kLimbusRadiusMm = 5.85;
+SurgeryLimits surgeryLimits(const Model& model, const std::string& muscle);
+
+/// The operation on this eye's model (the step's `eye` is the caller's business).
+/// @throws Error naming the bound it would pass.
+Model applySurgery(const Model& model, const Surgery& surgery);
 
 // ---------------------------------------------------------------- binocular
 enum class HeringMode {
@@ -67,14 +129,58 @@ struct Deviation {
   double torsion_deg = 0;     ///< + = excyclo (of the non-fixing eye)
   Eigen::Quaterniond non_fixing_q = Eigen::Quaterniond::Identity();
   Eigen::Quaterniond fixing_q = Eigen::Quaterniond::Identity();
+  Eigen::Quaterniond command_q = Eigen::Quaterniond::Identity();  ///< version the command encodes
+  bool fixing_torsion_free = false;  ///< the fixing eye could not hold the target torsion
 };
 
 /// Eye-relative Fick H for a head-fixed horizontal gaze (right eye: +right = abduction).
 double eyeRelativeHorizontal(double right_deg, EyeSide eye);
 
+/// Static ocular counter-roll gain: torsion of both eyes against a head tilt, as a fraction of
+/// the tilt. CHOSEN 0.15, the middle of the 10–20 % measured in adults for static roll tilts
+/// (Diamond & Markham 1983, Aviat Space Environ Med 54:1131; Bockisch & Haslwanter 2001,
+/// Vision Res 41:2127).
+constexpr double kCounterRollGain = 0.15;
+
+struct DeviationOptions {
+  /// Head tilt towards the right shoulder (+) or the left (−), degrees. Both eyes' targets
+  /// then carry the counter-roll: torsion −gain·tilt about the line of sight in the head frame
+  /// (right tilt: the right eye intorts, the left eye extorts).
+  double head_tilt_deg = 0;
+  double counter_roll_gain = kCounterRollGain;
+  /// Continuation: a solved neighbouring gaze whose orientations warm-start the forward
+  /// equilibria (nullptr: start from the target).
+  const Deviation* warm_start = nullptr;
+};
+
+/// Fick torsion (+ = extorsion) of `eye` for the ocular counter-roll of a head tilt.
+double counterRollTorsionDeg(double head_tilt_deg, EyeSide eye, double gain = kCounterRollGain);
+
 /// The deviation of the non-fixing eye when `fixing` fixates the head-fixed target.
-/// @throws Error if the fixing eye cannot reach the target.
-Deviation deviationAt(const BinocularSetup& setup, EyeSide fixing, double right_deg, double up_deg);
+/// @throws Error if the fixing eye cannot reach the target or an equilibrium fails.
+Deviation deviationAt(const BinocularSetup& setup, EyeSide fixing, double right_deg, double up_deg,
+                      const DeviationOptions& options = {});
+
+/// One gaze of a chart: solved, or unreachable with the reason.
+struct ChartPoint {
+  double right_deg = 0, up_deg = 0;
+  bool reachable = false;
+  std::string reason;  ///< why not (which eye, what failed); empty if reachable
+  Deviation deviation;
+};
+
+/// One field of a Hess chart: `fixing` fixates an n×n grid of head-fixed targets over
+/// ±range_deg; rows from the top (up = +range) down, each row from left to right. Each point
+/// is warm-started from its solved neighbour nearer primary position (continuation outward
+/// from the centre). A point that cannot be solved is reported, never thrown.
+struct ChartField {
+  EyeSide fixing = EyeSide::Left;
+  int n = 3;
+  double range_deg = 20;
+  std::vector<ChartPoint> points;
+};
+ChartField hessField(const BinocularSetup& setup, EyeSide fixing, int n, double range_deg,
+                     const DeviationOptions& options = {}, const std::function<void()>& on_point = {});
 
 /// The yoke of a muscle in the other eye (Hering): LR↔MR, SR↔IO, IR↔SO.
 std::string yokeOf(const std::string& muscle);

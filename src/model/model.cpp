@@ -251,55 +251,6 @@ Model mirrorModel(const Model& in) {
   return out;
 }
 
-Model withPulleyHypothesis(const Model& model, const std::string& h) {
-  Model m = model;
-  PulleyKind kind;
-  if (h == "fixed") kind = PulleyKind::Fixed;
-  else if (h == "idealized") kind = PulleyKind::Idealized;
-  else if (h == "physiological")
-    throw Error("internal: the physiological hypothesis is built by makePhysiologicalModel");
-  else
-    throw Error("unknown pulley hypothesis '" + h + "' (expected fixed, idealized or physiological)");
-  // Rings the physiological model put on muscles without layers (the IO's, under the IR)
-  // belong to that model only: the other hypotheses route those muscles directly.
-  for (auto& mu : m.muscles) {
-    bool layered = false;
-    for (const auto& s : mu.strands) layered = layered || s.inserts_on_pulley;
-    if (layered) continue;
-    for (auto it = mu.via.begin(); it != mu.via.end();) {
-      if (it->is_pulley && m.pulley(it->name).kind == PulleyKind::Physiological) {
-        const std::string name = it->name;
-        it = mu.via.erase(it);
-        m.pulleys.erase(m.pulleys.begin() + m.pulleyIndex(name));
-      } else {
-        ++it;
-      }
-    }
-  }
-  for (auto& p : m.pulleys) {
-    p.kind = kind;
-    if (kind == PulleyKind::Idealized && !(p.mass_kg > 0)) p.mass_kg = 1e-6;
-    if (kind == PulleyKind::Idealized && !(p.damping_mNs_per_mm > 0)) p.damping_mNs_per_mm = 5e-4;
-  }
-  // One layer: every strand runs to the globe with the muscle's relaxed length, in equal
-  // parts; the strength is the GL's (the part that reached the globe).
-  for (auto& mu : m.muscles) {
-    bool layered = false;
-    for (auto& s : mu.strands)
-      if (s.inserts_on_pulley) {
-        mu.max_force_mN *= 1.0 - s.area_fraction;
-        layered = true;
-      }
-    for (auto& s : mu.strands) {
-      s.inserts_on_pulley = false;
-      s.relaxed_length_mm = 0;
-      if (layered) s.area_fraction = 1.0 / static_cast<double>(mu.strands.size());
-    }
-  }
-  m.elastics.clear();
-  return m;
-}
-
 Model modelForEye(const Model& model, EyeSide eye) {
   return model.eye == eye ? model : mirrorModel(model);
 }

@@ -178,13 +178,6 @@ Model mirrorModel(const Model& model);
 /// The model for the requested eye: the model itself if it already is that eye, else its mirror.
 Model modelForEye(const Model& model, EyeSide eye);
 
-/// A pulley hypothesis on the same anatomy (Model → Model): "fixed" (pulleys immobile in the
-/// orbit, Robinson-style fixed via points) or "idealized" (prismatic, Wei §5.4). Idealized
-/// pulleys need a mass and damping: a model whose pulleys were fixed gets 1 mg and
-/// 0.5 mN·s/mm (the shipped model's values). A physiological model becomes a one-layer
-/// model: every strand runs to the globe, the elastic strands are dropped, the pulleys
-/// take their primary-position place and the axis d ∝ û(next) − û(origin).
-/// "physiological" needs the plant (control/physiological.hpp). @throws Error for other names.
-Model withPulleyHypothesis(const Model& model, const std::string& hypothesis);
+// Pulley hypotheses (fixed, idealized, physiological) on an anatomy: pulleys/pulley_hypothesis.hpp.
 
 }  // namespace strabo

@@ -21,7 +21,7 @@ const int kColours[][3] = {{200, 30, 30}, {30, 30, 200}, {20, 140, 40}, {200, 12
 std::unique_ptr<plstream> openStream(const std::string& path, const AtomicOutput& out, int w, int h,
                                      int nx, int ny) {
   const std::string ext = fileExtension(path);
-  const char* dev = ext == "png" ? "pngcairo" : ext == "svg" ? "svgcairo" : nullptr;
+  const char* dev = ext == "png" ? "pngcairo" : ext == "svg" ? "svg" : nullptr;
   if (!dev) throw Error("cannot plot to '" + path + "': the file must end in .png or .svg");
   auto pls = std::make_unique<plstream>();
   pls->sdev(dev);
@@ -63,8 +63,9 @@ void writePanels(const std::string& path, const std::vector<Panel>& panels, int 
       pls->col0(15);
       pls->wind(x0, x1, y0 - my, y1 + my);
       if (p.equal_axes) pls->wind(x0, x1, y0, y1);
-      pls->box("bcnstg", 0, 0, "bcnstvg", 0, 0);
+      pls->box("bcnstg", p.xtick, 0, "bcnstvg", p.ytick, 0);
       pls->lab(p.xlabel.c_str(), p.ylabel.c_str(), p.title.c_str());
+      if (!p.caption.empty()) pls->mtex("b", 5.0, 0.0, 0.0, p.caption.c_str());
       int labelled = 0;
       for (std::size_t k = 0; k < p.series.size(); ++k) {
         const auto& s = p.series[k];
@@ -73,8 +74,18 @@ void writePanels(const std::string& path, const std::vector<Panel>& panels, int 
         pls->scol0(static_cast<PLINT>(1 + ci), c[0], c[1], c[2]);
         pls->col0(static_cast<PLINT>(1 + ci));
         pls->width(2);
-        if (s.markers) pls->poin(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data(), 17);
-        else pls->line(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data());
+        if (s.markers) {
+          pls->poin(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data(), s.symbol == Symbol::Square ? 6 : 17);
+        } else {  // finite runs only: a non-finite point is a gap
+          std::size_t a = 0;
+          while (a < s.x.size()) {
+            while (a < s.x.size() && !(std::isfinite(s.x[a]) && std::isfinite(s.y[a]))) ++a;
+            std::size_t b = a;
+            while (b < s.x.size() && std::isfinite(s.x[b]) && std::isfinite(s.y[b])) ++b;
+            if (b > a + 1) pls->line(static_cast<PLINT>(b - a), s.x.data() + a, s.y.data() + a);
+            a = b;
+          }
+        }
         pls->width(1);
         if (!s.label.empty())
           pls->mtex("rv", 0.5, 0.98 - 0.07 * static_cast<double>(labelled++), 0.0, s.label.c_str());

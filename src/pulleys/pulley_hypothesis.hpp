@@ -1,9 +1,28 @@
-// The physiological pulley model (Wei 2011 §5.5.2) built on any anatomy (Model → Model), and
-// the sagging-LR pathology of §5.5.4 (Rutar & Demer 2009).
+// Pulley hypotheses on one anatomy (Model → Model): fixed, idealized (Wei 2011 §5.4) and the
+// physiological pulley model (Wei 2011 §5.5.2) with its suspensions, couplings and bands.
+//
+// Why a layer of its own, above control: the physiological hypothesis is not plain data
+// editing. Its layers' lengths come from the primary-position paths (plant mechanics), and
+// its suspensions are set so that primary position is an equilibrium of every pulley under
+// the tonic innervation, which is the tonic QP (control, Ipopt). model/ stays plain data with
+// no solver; clinic/ and the CLI use this module.
 #pragma once
+#include <optional>
+#include <string>
+
 #include "model/model.hpp"
 
 namespace strabo {
+
+enum class PulleyHypothesis {
+  Fixed,          ///< pulleys immobile in the orbit (Robinson-style fixed via points)
+  Idealized,      ///< rings sliding on a rod (Wei §5.4)
+  Physiological   ///< Wei §5.5.2: free pulleys, two layers, suspensions, couplings, bands
+};
+
+/// "fixed" | "idealized" | "physiological". @throws Error naming the known hypotheses.
+PulleyHypothesis parsePulleyHypothesis(const std::string& name);
+const char* pulleyHypothesisName(PulleyHypothesis hypothesis);
 
 /// Choices of the physiological pulley model; every default is CHOSEN (no published value)
 /// and explained in physiological.cpp.
@@ -31,22 +50,22 @@ struct PhysiologicalOptions {
 /// listing the known ones, or a non-positive value.
 void setPhysiologicalOption(PhysiologicalOptions& options, const std::string& name, double value);
 
-/// The physiological hypothesis on a model's anatomy: each rectus pulley becomes a point free
+/// A pulley hypothesis on the same anatomy.
+///  Fixed / Idealized: idealized pulleys need a mass and damping (a model whose pulleys were
+///    fixed gets 1 mg and 0.5 mN·s/mm, the shipped model's values); a physiological model
+///    becomes a one-layer model: every strand runs to the globe, the elastic elements are
+///    dropped, the pulleys keep their primary-position place and axis.
+///  Physiological: a model that already has physiological pulleys is returned as it is,
+///    unless `options` are given (then it is rebuilt from its one-layer anatomy with them).
+///    On another model: each rectus pulley becomes a point free
 /// in 3 translations at its primary place; the rectus's OL (a fraction of its cross-section)
 /// inserts on it and the GL slides through it; two pretensioned suspensions (stretch 3, i.e.
 /// 200 % beyond rest, Wei), anterior, straddling the muscle plane, hold it against the OL and
 /// across that plane; a GL–OL coupling; LR–IO and SR–LR bands (couplings and bands
 /// unstretched in primary position). Directions and pretension make primary position an
 /// equilibrium of every pulley at the recomputed tonic innervation. Works from an idealized, fixed or physiological model.
-/// @throws Error if a rectus has no pulley or no GL/OL strands.
-Model makePhysiologicalModel(const Model& model, const PhysiologicalOptions& options = {});
-
-/// A pulley hypothesis by name on any model: fixed | idealized | physiological.
-Model applyPulleyHypothesis(const Model& model, const std::string& hypothesis);
-
-/// Sagging LR (Wei §5.5.4): the LR–SR band and the LR's upper suspension degenerate to
-/// `degeneration` of their strength and the LR's relaxed lengths grow by 10 %. The tonic
-/// innervation is kept (the patient's drive). Needs a physiological model.
-Model applyLrSag(const Model& model, double degeneration);
+/// @throws Error if a rectus has no pulley or no GL/OL strands (physiological).
+Model applyPulleyHypothesis(const Model& model, PulleyHypothesis hypothesis,
+                            const std::optional<PhysiologicalOptions>& options = std::nullopt);
 
 }  // namespace strabo

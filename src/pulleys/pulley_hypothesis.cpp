@@ -1,4 +1,4 @@
-#include "control/physiological.hpp"
+#include "pulleys/pulley_hypothesis.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -16,6 +16,49 @@ std::string fmtNumber(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
+}
+
+/// Fixed or idealized pulleys, one layer, no elastic elements (see applyPulleyHypothesis).
+Model withOneLayer(const Model& model, PulleyKind kind) {
+  Model m = model;
+  // Rings the physiological model put on muscles without layers (the IO's, under the IR)
+  // belong to that model only: the other hypotheses route those muscles directly.
+  for (auto& mu : m.muscles) {
+    bool layered = false;
+    for (const auto& s : mu.strands) layered = layered || s.inserts_on_pulley;
+    if (layered) continue;
+    for (auto it = mu.via.begin(); it != mu.via.end();) {
+      if (it->is_pulley && m.pulley(it->name).kind == PulleyKind::Physiological) {
+        const std::string name = it->name;
+        it = mu.via.erase(it);
+        m.pulleys.erase(m.pulleys.begin() + m.pulleyIndex(name));
+      } else {
+        ++it;
+      }
+    }
+  }
+  for (auto& p : m.pulleys) {
+    p.kind = kind;
+    if (kind == PulleyKind::Idealized && !(p.mass_kg > 0)) p.mass_kg = 1e-6;
+    if (kind == PulleyKind::Idealized && !(p.damping_mNs_per_mm > 0)) p.damping_mNs_per_mm = 5e-4;
+  }
+  // One layer: every strand runs to the globe with the muscle's relaxed length, in equal
+  // parts; the strength is the GL's (the part that reached the globe).
+  for (auto& mu : m.muscles) {
+    bool layered = false;
+    for (auto& s : mu.strands)
+      if (s.inserts_on_pulley) {
+        mu.max_force_mN *= 1.0 - s.area_fraction;
+        layered = true;
+      }
+    for (auto& s : mu.strands) {
+      s.inserts_on_pulley = false;
+      s.relaxed_length_mm = 0;
+      if (layered) s.area_fraction = 1.0 / static_cast<double>(mu.strands.size());
+    }
+  }
+  m.elastics.clear();
+  return m;
 }
 
 bool isRectus(const std::string& n) { return n == "LR" || n == "MR" || n == "SR" || n == "IR"; }
@@ -122,8 +165,10 @@ void setPhysiologicalOption(PhysiologicalOptions& o, const std::string& name, do
   throw Error("unknown physiological option '" + name + "' (known:" + known + ")");
 }
 
+namespace {
+
 Model makePhysiologicalModel(const Model& in, const PhysiologicalOptions& o) {
-  Model m = withPulleyHypothesis(in, "idealized");  // one layer, no elastics: the anatomy
+  Model m = withOneLayer(in, PulleyKind::Idealized);  // one layer, no elastics: the anatomy
   const double R = m.globe.radius_mm;
   // 1. Layers. The OL inserts on the rectus's pulley; the GL keeps the muscle's relaxed and
   //    tendon lengths and runs to the globe. The OL's relaxed length gives it the GL's strain
@@ -278,7 +323,7 @@ Model makePhysiologicalModel(const Model& in, const PhysiologicalOptions& o) {
         << "  strength (Collins' tendon forces are the GL's), so max_force_gf is the one-layer value / "
         << 1.0 - o.ol_area_fraction << ". Values below are CHOSEN (no\n"
         << "  published number) to meet Kono et al. 2002 (pulleys travel about as far as their insertions)\n"
-        << "  and Clark et al. 2000 (side-slips < 1 mm); see src/control/physiological.cpp.\n"
+        << "  and Clark et al. 2000 (side-slips < 1 mm); see src/pulleys/pulley_hypothesis.cpp.\n"
         << "  Suspensions: two per rectus, anterior, straddling the muscle plane at ±" << o.suspension_half_angle_deg
         << " deg about the force they balance in primary\n  position (the tonic OL's pull), " << o.suspension_length_mm
         << " mm to the orbital wall, stretch 3 (200 % beyond rest, Wei), axial slope "
@@ -297,35 +342,34 @@ Model makePhysiologicalModel(const Model& in, const PhysiologicalOptions& o) {
   return m;
 }
 
-Model applyPulleyHypothesis(const Model& model, const std::string& h) {
-  if (h == "physiological") return model.hasPhysiologicalPulleys() ? model : makePhysiologicalModel(model);
-  return withPulleyHypothesis(model, h);
+}  // namespace
+
+PulleyHypothesis parsePulleyHypothesis(const std::string& name) {
+  if (name == "fixed") return PulleyHypothesis::Fixed;
+  if (name == "idealized") return PulleyHypothesis::Idealized;
+  if (name == "physiological") return PulleyHypothesis::Physiological;
+  throw Error("unknown pulley hypothesis '" + name + "' (expected fixed, idealized or physiological)");
 }
 
-Model applyLrSag(const Model& in, double degeneration) {
-  if (!in.hasPhysiologicalPulleys())
-    throw Error("LR sag needs the physiological pulley model (use --pulleys physiological)");
-  if (!(degeneration > 0 && degeneration <= 1))
-    throw Error("LR sag: the degeneration factor must be in (0, 1]");
-  Model m = in;
-  bool upper = false, band = false;
-  for (auto& e : m.elastics) {
-    if (e.name == "suspension_LR_sup") { e.scale_mN *= degeneration; upper = true; }
-    if (e.name == "band_SR_LR") { e.scale_mN *= degeneration; band = true; }
+const char* pulleyHypothesisName(PulleyHypothesis h) {
+  switch (h) {
+    case PulleyHypothesis::Fixed: return "fixed";
+    case PulleyHypothesis::Idealized: return "idealized";
+    case PulleyHypothesis::Physiological: return "physiological";
   }
-  if (!upper || !band) throw Error("LR sag: the model has no suspension_LR_sup or band_SR_LR");
-  auto& lr = m.updMuscle("LR");
-  lr.relaxed_length_mm *= 1.1;  // Wei §5.5.4: LR rest length +10 %
-  for (auto& s : lr.strands)
-    if (s.relaxed_length_mm > 0) s.relaxed_length_mm *= 1.1;
-  m.name += "_lr_sag";
-  std::ostringstream notes;
-  notes << (m.notes.empty() ? std::string() : m.notes + "\n")
-        << "  Sagging LR (Wei 2011 §5.5.4; Rutar & Demer 2009): band_SR_LR and suspension_LR_sup keep "
-        << degeneration << " of their strength (CHOSEN: the degeneration is not quantified in the sources),\n"
-        << "  LR relaxed lengths +10 % (Wei). Tonic innervation kept: the patient's drive is the normal one.";
-  m.notes = notes.str();
-  return m;
+  return "?";
+}
+
+Model applyPulleyHypothesis(const Model& model, PulleyHypothesis h,
+                            const std::optional<PhysiologicalOptions>& options) {
+  switch (h) {
+    case PulleyHypothesis::Fixed: return withOneLayer(model, PulleyKind::Fixed);
+    case PulleyHypothesis::Idealized: return withOneLayer(model, PulleyKind::Idealized);
+    case PulleyHypothesis::Physiological:
+      if (!options && model.hasPhysiologicalPulleys()) return model;
+      return makePhysiologicalModel(model, options ? *options : PhysiologicalOptions{});
+  }
+  throw Error("internal: unknown pulley hypothesis");
 }
 
 }  // namespace strabo

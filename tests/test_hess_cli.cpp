@@ -1,0 +1,142 @@
+// strabo hess and three-step as a user meets them: every model-taking flag once, both fields in
+// the JSON, a chart that never aborts for one gaze, the clinical read-out.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/json.hpp"
+#include "strabo_test.hpp"
+
+namespace fs = std::filesystem;
+using strabo::test::cliPath;
+using strabo::test::sourcePath;
+
+namespace {
+struct CliRun {
+  int code;
+  std::string err;
+};
+CliRun run(const std::string& args) {
+  const fs::path errfile = fs::temp_directory_path() / ("strabo_hess_" + std::to_string(::getpid()) + ".err");
+  const std::string cmd = cliPath() + " " + args + " > /dev/null 2> " + errfile.string();
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(errfile);
+  std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::remove(errfile);
+  return {WEXITSTATUS(status), err};
+}
+fs::path tmp(const std::string& name) {
+  return fs::temp_directory_path() / ("strabo_hess_" + std::to_string(::getpid()) + "_" + name);
+}
+const std::string kIdeal = sourcePath("models/normal_idealized.urdf");
+const std::string kPhys = sourcePath("models/normal_physiological.urdf");
+const std::string kSag = sourcePath("models/lr_sag_physiological.urdf");
+
+/// Runs hess with `flags`, expects exit 0 and both 3×3 fields, returns the JSON.
+strabo::Json hess(const std::string& model, const std::string& flags) {
+  const fs::path out = tmp("h.json");
+  fs::remove(out);
+  const CliRun r = run("hess " + model + " " + flags + " --out " + out.string());
+  EXPECT_EQ(r.code, 0) << flags << "\n" << r.err;
+  if (r.code != 0) return strabo::Json();
+  auto j = strabo::readJsonFile(out.string());
+  fs::remove(out);
+  for (const char* f : {"right_fixing", "left_fixing"}) {
+    EXPECT_TRUE(j["fields"].contains(f)) << flags;
+    for (const auto& p : j["fields"][f]["points"]) {
+      EXPECT_TRUE(p.contains("gaze") && p.contains("deviation") && p.contains("reachable")) << flags;
+    }
+  }
+  return j;
+}
+}  // namespace
+
+TEST(HessCli, EveryModelTakingFlagWorksOnHess) {
+  // Each flag once (Deliver: every model-taking flag works on hess, --pulleys physiological
+  // included): exit 0 and both fields written.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {kIdeal, "--eye left --palsy SO=0"},
+      {kIdeal, "--eye right --strict --log-level error --palsy CN4"},
+      {kIdeal, "--eye right --pulleys fixed --palsy SO=0"},
+      {kIdeal, "--eye right --pulleys idealized --palsy SO=0"},
+      {kIdeal, "--eye right --pulleys physiological --palsy SO=0"},
+      {kIdeal, "--eye right --stiff IR=3"},
+      {kIdeal, "--eye right --weak LR=0.5"},
+      {kPhys, "--eye right --lr-sag 0.065"},
+      {kIdeal, "--eye right --palsy SO=0 --surgery right:SO:tuck:5,left:IR:recess:3.5"},
+      {kIdeal, "--eye right --palsy SO=0 --fellow " + kIdeal},
+      {kSag, "--eye right --reference " + kPhys},
+      {kIdeal, "--eye right --palsy SO=0 --fixing affected"},
+      {kIdeal, "--eye right --palsy SO=0 --hering literal"},
+      {kIdeal, "--eye right --palsy SO=0 --grid 3x3 --range 15"},
+      {kIdeal, "--eye right --palsy SO=0 --head-tilt 30"},
+  };
+  for (const auto& [model, flags] : cases) {
+    const auto j = hess(model, flags);
+    if (j.is_null()) continue;
+    EXPECT_EQ(j["points"].size(), 9u) << flags;
+    EXPECT_TRUE(j["summary"].contains("text")) << flags;
+  }
+}
+
+TEST(HessCli, AChartNeverAbortsForOneGaze) {
+  // The reproducer: a right abducens palsy charted with the plot used to exit 1 on the second
+  // field ("gaze (0, 20) deg is unreachable"); now every gaze is solved or reported.
+  const fs::path out = tmp("cn6.json"), png = tmp("cn6.png");
+  const CliRun r = run("hess " + kIdeal + " --eye right --palsy CN6 --out " + out.string() + " --plot " + png.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = strabo::readJsonFile(out.string());
+  for (const char* f : {"right_fixing", "left_fixing"})
+    for (const auto& p : j["fields"][f]["points"])
+      if (!p["reachable"].get<bool>()) EXPECT_FALSE(p["reason"].get<std::string>().empty());
+  // The clinical read-out: an esotropia in primary position, in prism dioptres.
+  EXPECT_NE(j["summary"]["primary"].get<std::string>().find("Δ ET"), std::string::npos) << j["summary"];
+  EXPECT_NE(r.err.find("Δ ET"), std::string::npos) << "no per-gaze table on the terminal";
+  EXPECT_TRUE(fs::exists(png));
+  fs::remove(out);
+  fs::remove(png);
+}
+
+TEST(HessCli, SvgChartHasSearchableText) {
+  const fs::path out = tmp("so.json"), svg = tmp("so.svg");
+  ASSERT_EQ(run("hess " + kIdeal + " --eye right --palsy SO=0 --out " + out.string() + " --plot " + svg.string()).code, 0);
+  std::ifstream in(svg);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("<text"), std::string::npos);
+  EXPECT_NE(text.find("inner 15"), std::string::npos);
+  fs::remove(out);
+  fs::remove(svg);
+}
+
+TEST(HessCli, PathologicalModelFileAgainstItsNormalFellow) {
+  // The sagging-LR model file charted against the normal physiological model: the sagging eye
+  // deviates (it read 0.00 everywhere when its own file was Hering's reference).
+  const auto j = hess(kSag, "--eye right --fellow " + kPhys);
+  ASSERT_FALSE(j.is_null());
+  const auto& p = j["points"][4];  // primary position
+  EXPECT_EQ(p["gaze"]["right_deg"], 0.0);
+  const double h = p["deviation"]["horizontal_deg"].get<double>(), v = p["deviation"]["vertical_deg"].get<double>();
+  EXPECT_GT(std::abs(h) + std::abs(v), 0.3) << j["summary"];
+}
+
+TEST(HessCli, SurgeryBeyondTheAnatomyIsRefused) {
+  const fs::path out = tmp("bad.json");
+  fs::remove(out);
+  for (const std::string s : {"MR:recess:78.0991", "MR:recess:1e15", "LR:advance:30"}) {
+    const CliRun r = run("hess " + kIdeal + " --eye right --surgery " + s + " --out " + out.string());
+    EXPECT_EQ(r.code, 1) << s;
+    EXPECT_NE(r.err.find("--surgery"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+TEST(HessCli, ThreeStepNamesTheRightSuperiorOblique) {
+  const fs::path out = tmp("3s.json");
+  const CliRun r = run("three-step " + kIdeal + " --eye right --palsy SO=0 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = strabo::readJsonFile(out.string());
+  EXPECT_EQ(j["muscle"], "RSO");
+  EXPECT_EQ(j["steps"].size(), 3u);
+  fs::remove(out);
+}
