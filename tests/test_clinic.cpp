@@ -97,7 +97,7 @@ TEST(Clinic, SoTuckWithYokeIrRecessionHalvesTheHypertropia) {
 }
 
 TEST(Clinic, MrRecessionAndLrResectionShiftTowardsExo) {
-  // Parks' dose–response (orbit_data.md §10.4): MR recession and LR resection correct
+  // Parks' dose–response (docs/reference/anatomy.md §10.4): MR recession and LR resection correct
   // esotropia, i.e. shift a normal eye's alignment towards exo. Here 4 mm each.
   for (const auto& [muscle, o] : {std::pair<std::string, Operation>{"MR", Operation::Recess}, {"LR", Operation::Resect}}) {
     const auto s = setup([&, muscle = muscle, o = o](Model m) { return applySurgery(m, op(muscle, o, 4)); });
