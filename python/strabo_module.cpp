@@ -323,7 +323,8 @@ PYBIND11_MODULE(_strabo, m) {
   m.def("hess", [](const PyModel& p, const py::object& eye, const py::object& fellow, const py::object& grid,
                    double range_deg, const std::string& fixing, const std::string& hering) {
     const auto g = grid.cast<std::vector<int>>();
-    if (g.size() != 2 || g[0] != g[1] || (g[0] != 3 && g[0] != 5)) throw Error("grid must be (3, 3) or (5, 5)");
+    if (g.size() != 2 || g[0] != g[1] || g[0] < 3 || g[0] > 9 || g[0] % 2 == 0)
+      throw Error("grid must be (N, N) with N odd from 3 to 9");
     api::HessOptions o;
     o.affected = eye.is_none() ? p.model->eye : parseEyeSide(py::str(eye));
     o.fixing = fixing;
@@ -342,6 +343,7 @@ PYBIND11_MODULE(_strabo, m) {
     } else if (!fellow.is_none()) {
       fellow_path = py::str(fellow);
     }
+    o.fellow_is_reference = !fellow.is_none();  // as strabo hess --fellow: the normal reference
     const cli::ModelArgs args = p.args;
     Json j;
     {
@@ -351,18 +353,16 @@ PYBIND11_MODULE(_strabo, m) {
       const api::HessRun run = api::runHess(base, fb, o, [&](const Model& m, EyeSide aff) {
         return cli::applyClinical(m, args, aff);
       });
+      j = run.json;
       j["model"] = args.path;
       j["fellow_model"] = fellow_path;
-      j["affected_eye"] = run.json["affected_eye"];
-      j["fixing_eye"] = run.json["fixing_eye"];
-      j["hering"] = hering;
+      j["reference_model"] = fellow_path;
       j["palsy"] = args.palsy;
       j["stiff"] = args.stiff;
       j["weak"] = args.weak;
       j["surgery"] = args.surgery;
-      j["grid"] = run.json["grid"];
-      j["range_deg"] = range_deg;
-      j["points"] = run.json["points"];
+      if (args.lr_sag > 0) j["lr_sag"] = args.lr_sag;
+      if (!args.pulleys.empty()) j["pulleys"] = args.pulleys;
     }
     return toPython(j);
   }, py::arg("model"), py::arg("eye") = py::none(), py::arg("fellow") = py::none(),

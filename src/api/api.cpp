@@ -1,7 +1,10 @@
 #include "api/api.hpp"
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
+#include "clinic/readout.hpp"
 #include "control/dynamic.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
@@ -249,75 +252,191 @@ SimulationResult simulateSeries(const Plant& plant, const PiecewiseLinearInnerva
   return plant.simulate(source, init, duration, opt);
 }
 
-std::vector<clinic::Deviation> hessField(const clinic::BinocularSetup& s, EyeSide fixing_eye,
-                                         const HessOptions& o, const std::function<void(long)>& progress) {
-  // The clinic's field (continuation from the neighbouring gaze); this result has no place for
-  // an unreachable gaze, so the first one is an error here (strabo hess reports them instead).
-  long done = 0;
-  const clinic::ChartField f = clinic::hessField(s, fixing_eye, o.n, o.range_deg, {}, [&] {
-    if (progress) progress(++done);
-  });
-  std::vector<clinic::Deviation> devs;
-  for (const auto& p : f.points) {
-    if (!p.reachable) throw Error(p.reason);
-    devs.push_back(p.deviation);
-  }
-  return devs;
+namespace {
+
+EyeSide otherEye(EyeSide e) { return e == EyeSide::Right ? EyeSide::Left : EyeSide::Right; }
+
+Json deviationJson(const clinic::Deviation& d) {
+  Json dev;
+  dev["horizontal_deg"] = roundTo(d.horizontal_deg, 4);
+  dev["vertical_deg"] = roundTo(d.vertical_deg, 4);
+  dev["torsion_deg"] = roundTo(d.torsion_deg, 4);
+  dev["horizontal_pd"] = roundTo(units::degToPrismDioptre(d.horizontal_deg), 3);
+  dev["vertical_pd"] = roundTo(units::degToPrismDioptre(d.vertical_deg), 3);
+  return dev;
 }
 
-Json hessPointsJson(const std::vector<clinic::Deviation>& devs, EyeSide fix) {
+Json pointsJson(const clinic::ChartField& f, EyeSide affected) {
   Json pts = Json::array();
-  for (const auto& d : devs) {
+  const EyeSide ne = otherEye(f.fixing);
+  for (const auto& q : f.points) {
     Json p;
-    p["gaze"] = {{"right_deg", d.right_deg}, {"up_deg", d.up_deg}};
-    Json dev;
-    dev["horizontal_deg"] = roundTo(d.horizontal_deg, 4);
-    dev["vertical_deg"] = roundTo(d.vertical_deg, 4);
-    dev["torsion_deg"] = roundTo(d.torsion_deg, 4);
-    dev["horizontal_pd"] = roundTo(units::degToPrismDioptre(d.horizontal_deg), 3);
-    dev["vertical_pd"] = roundTo(units::degToPrismDioptre(d.vertical_deg), 3);
-    p["deviation"] = dev;
-    const EyeSide ne = fix == EyeSide::Right ? EyeSide::Left : EyeSide::Right;
-    p["non_fixing"] = {{"eye", eyeSideName(ne)}, {"achieved", orientationJson(d.non_fixing_q, ne)}};
+    p["gaze"] = {{"right_deg", q.right_deg}, {"up_deg", q.up_deg}};
+    p["reachable"] = q.reachable;
+    if (q.reachable) {
+      p["deviation"] = deviationJson(q.deviation);
+      p["clinical"] = clinic::describe(clinic::readingOf(q.deviation, affected));
+      p["non_fixing"] = {{"eye", eyeSideName(ne)}, {"achieved", orientationJson(q.deviation.non_fixing_q, ne)}};
+      if (q.deviation.fixing_torsion_free) p["fixing_torsion"] = "free (the fixing eye cannot hold Listing's torsion there)";
+    } else {
+      p["deviation"] = nullptr;
+      p["reason"] = q.reason;
+    }
     pts.push_back(p);
   }
   return pts;
 }
 
-HessRun runHess(const Model& base, const Model& fellow_base, const HessOptions& o,
-                const std::function<Model(const Model&, EyeSide)>& apply,
-                const std::function<void(long)>& progress) {
-  if (o.n != 3 && o.n != 5) throw Error("--grid must be 3x3 or 5x5");
+const clinic::ChartPoint* primaryOf(const clinic::ChartField& f) {
+  for (const auto& q : f.points)
+    if (q.right_deg == 0 && q.up_deg == 0) return &q;
+  return nullptr;
+}
+
+/// The field's clinical summary: primary position and the largest deviations.
+Json summaryJson(const clinic::ChartField& f, EyeSide affected, std::string& line) {
+  Json s;
+  const clinic::ChartPoint* p0 = primaryOf(f);
+  std::ostringstream os;
+  if (p0 && p0->reachable) {
+    const clinic::Reading r = clinic::readingOf(p0->deviation, affected);
+    s["primary"] = clinic::describe(r);
+    s["primary_horizontal_pd"] = roundTo(r.horizontal_pd, 2);
+    s["primary_right_over_left_pd"] = roundTo(r.right_over_left_pd, 2);
+    s["primary_torsion_deg"] = roundTo(r.torsion_deg, 2);
+    os << "primary: " << clinic::describe(r);
+  }
+  const clinic::ChartPoint *hmax = nullptr, *vmax = nullptr;
+  int unreachable = 0;
+  for (const auto& q : f.points) {
+    if (!q.reachable) { ++unreachable; continue; }
+    if (!hmax || std::abs(q.deviation.horizontal_deg) > std::abs(hmax->deviation.horizontal_deg)) hmax = &q;
+    if (!vmax || std::abs(q.deviation.vertical_deg) > std::abs(vmax->deviation.vertical_deg)) vmax = &q;
+  }
+  auto where = [](const clinic::ChartPoint& q) {
+    std::ostringstream w;
+    w << "(" << q.right_deg << ", " << q.up_deg << ")";
+    return w.str();
+  };
+  if (hmax) {
+    const clinic::Reading r = clinic::readingOf(hmax->deviation, affected);
+    s["largest_horizontal"] = {{"gaze", where(*hmax)}, {"horizontal_pd", roundTo(r.horizontal_pd, 2)}};
+    os << "; largest horizontal " << std::lround(std::abs(r.horizontal_pd)) << " Δ " << (r.horizontal_pd > 0 ? "ET" : "XT")
+       << " at " << where(*hmax);
+  }
+  if (vmax) {
+    const clinic::Reading r = clinic::readingOf(vmax->deviation, affected);
+    s["largest_vertical"] = {{"gaze", where(*vmax)}, {"right_over_left_pd", roundTo(r.right_over_left_pd, 2)}};
+    os << "; largest vertical " << std::lround(std::abs(r.right_over_left_pd)) << " Δ "
+       << (r.right_over_left_pd > 0 ? "RHT" : "LHT") << " at " << where(*vmax);
+  }
+  s["unreachable_points"] = unreachable;
+  if (unreachable) os << "; " << unreachable << " gaze(s) unreachable";
+  line = os.str();
+  s["text"] = line;
+  return s;
+}
+
+}  // namespace
+
+std::string hessTable(const clinic::clinic::ChartField& f, EyeSide affected, const std::string& summary) {
+  const EyeSide ne = otherEye(f.fixing);
+  std::ostringstream os;
+  os << eyeSideName(f.fixing) << " eye fixing (deviation of the " << eyeSideName(ne) << " eye):\n";
+  os << "  " << std::left << std::setw(16) << "gaze right,up" << "reading\n";
+  for (const auto& q : f.points) {
+    std::ostringstream g;
+    g << std::showpos << q.right_deg << "," << q.up_deg;
+    os << "  " << std::setw(16) << g.str()
+       << (q.reachable ? clinic::describe(clinic::readingOf(q.deviation, affected)) : "unreachable: " + q.reason) << "\n";
+  }
+  os << "  " << summary << "\n";
+  return os.str();
+}
+
+HessSetup hessSetup(const Model& base, const Model& fellow_base, const HessOptions& o,
+                    const std::function<Model(const Model&, EyeSide)>& apply) {
+  if (o.n < 3 || o.n > 9 || o.n % 2 == 0)
+    throw Error("--grid must be NxN with N odd from 3 to 9 (3x3, 5x5, 7x7, 9x9)");
   if (!(o.range_deg > 0 && o.range_deg <= 40)) throw Error("--range must be in (0, 40] degrees");
+  if (!(std::abs(o.head_tilt_deg) <= 60)) throw Error("--head-tilt must be in [-60, 60] degrees");
   const EyeSide affected = o.affected;
-  const EyeSide other = affected == EyeSide::Right ? EyeSide::Left : EyeSide::Right;
-  HessRun run;
-  clinic::BinocularSetup& s = run.setup;
+  const EyeSide other = otherEye(affected);
+  HessSetup out;
+  clinic::BinocularSetup& s = out.setup;
   if (o.hering == "literal") s.hering = clinic::HeringMode::Literal;
   else if (o.hering != "command") throw Error("--hering must be command or literal");
   s.affected = affected;
-  Model aff0 = modelForEye(base, affected), fel0 = modelForEye(fellow_base, other);
-  if (!o.pulleys.empty()) {
-    const PulleyHypothesis h = parsePulleyHypothesis(o.pulleys);
-    aff0 = applyPulleyHypothesis(aff0, h);
-    fel0 = applyPulleyHypothesis(fel0, h);
+  if (o.fixing == "healthy") out.fixing = other;
+  else if (o.fixing == "affected") out.fixing = affected;
+  else if (o.fixing == "right" || o.fixing == "left") out.fixing = parseEyeSide(o.fixing);
+  else throw Error("--fixing must be right, left, healthy or affected, got '" + o.fixing + "'");
+  auto pulleys = [&](const Model& m) {
+    if (o.pulleys.empty()) return m;
+    PulleyHypothesis h;
+    try {
+      h = parsePulleyHypothesis(o.pulleys);
+    } catch (const Error& e) {
+      throw Error(std::string("--pulleys: ") + e.what());
+    }
+    return applyPulleyHypothesis(m, h);
+  };
+  const Model aff0 = pulleys(modelForEye(base, affected)), fel0 = pulleys(modelForEye(fellow_base, other));
+  Model ref_aff = aff0, ref_fel = fel0;
+  if (o.reference || o.fellow_is_reference) {
+    const Model& ref = o.reference ? *o.reference : fellow_base;
+    ref_aff = pulleys(modelForEye(ref, affected));
+    ref_fel = pulleys(modelForEye(ref, other));
   }
   const Model aff = apply(aff0, affected), fel = apply(fel0, affected);
   (affected == EyeSide::Right ? s.right : s.left) = aff;
   (affected == EyeSide::Right ? s.left : s.right) = fel;
-  (affected == EyeSide::Right ? s.right_normal : s.left_normal) = aff0;
-  (affected == EyeSide::Right ? s.left_normal : s.right_normal) = fel0;
-  if (o.fixing == "healthy") run.fixing = other;
-  else if (o.fixing == "affected") run.fixing = affected;
-  else run.fixing = parseEyeSide(o.fixing);
-  run.points = hessField(s, run.fixing, o, progress);
+  (affected == EyeSide::Right ? s.right_normal : s.left_normal) = ref_aff;
+  (affected == EyeSide::Right ? s.left_normal : s.right_normal) = ref_fel;
+  return out;
+}
+
+HessRun runHess(const Model& base, const Model& fellow_base, const HessOptions& o,
+                const std::function<Model(const Model&, EyeSide)>& apply,
+                const std::function<void(long)>& progress) {
+  const HessSetup hs = hessSetup(base, fellow_base, o, apply);
+  HessRun run;
+  run.setup = hs.setup;
+  run.fixing = hs.fixing;
+  const EyeSide affected = o.affected, fix = hs.fixing;
+  clinic::DeviationOptions dopt;
+  dopt.head_tilt_deg = o.head_tilt_deg;
+  long done = 0;
+  auto tick = [&] {
+    if (progress) progress(++done);
+  };
+  // The fixing eye's field first (the top-level points), then the other.
+  run.fixing_field = clinic::hessField(run.setup, fix, o.n, o.range_deg, dopt, tick);
+  run.other_field = clinic::hessField(run.setup, otherEye(fix), o.n, o.range_deg, dopt, tick);
+  for (const auto& p : run.fixing_field.points) run.points.push_back(p.deviation);
+  const bool rf = fix == EyeSide::Right;
+  const clinic::ChartField& right_fixing = rf ? run.fixing_field : run.other_field;
+  const clinic::ChartField& left_fixing = rf ? run.other_field : run.fixing_field;
   Json& j = run.json;
   j["affected_eye"] = eyeSideName(affected);
-  j["fixing_eye"] = eyeSideName(run.fixing);
+  j["fixing_eye"] = eyeSideName(fix);
   j["hering"] = o.hering;
   j["grid"] = std::to_string(o.n) + "x" + std::to_string(o.n);
   j["range_deg"] = o.range_deg;
-  j["points"] = hessPointsJson(run.points, run.fixing);
+  j["head_tilt_deg"] = o.head_tilt_deg;
+  j["counter_roll_gain"] = dopt.counter_roll_gain;
+  j["conventions"] = clinic::conventionText();
+  j["points"] = pointsJson(run.fixing_field, affected);
+  std::string rline, lline;
+  Json fields;
+  fields["right_fixing"]["points"] = pointsJson(right_fixing, affected);
+  fields["right_fixing"]["summary"] = summaryJson(right_fixing, affected, rline);
+  fields["left_fixing"]["points"] = pointsJson(left_fixing, affected);
+  fields["left_fixing"]["summary"] = summaryJson(left_fixing, affected, lline);
+  j["fields"] = fields;
+  j["summary"] = fields[rf ? "right_fixing" : "left_fixing"]["summary"];
+  run.fixing_summary = rf ? rline : lline;
+  run.other_summary = rf ? lline : rline;
   return run;
 }
 

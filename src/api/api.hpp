@@ -4,6 +4,7 @@
 // and NumPy arrays. Field names and units are those of README "Result fields".
 #pragma once
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -58,31 +59,41 @@ SimulationResult simulateSeries(const Plant& plant, const PiecewiseLinearInnerva
                                 const std::string& integrator,
                                 const std::function<void(double, double)>& progress = nullptr);
 
-/// `strabo hess`: the two eyes, the deviation of the non-fixing eye over a grid, and the JSON.
+/// `strabo hess`: the two eyes, both fields (each eye fixing), the clinical read-out and the JSON.
 struct HessOptions {
   EyeSide affected = EyeSide::Right;
   std::string fixing = "healthy";  ///< right | left | healthy | affected
-  int n = 3;                       ///< 3 or 5 (grid n x n)
+  int n = 3;                       ///< odd, 3 to 9 (grid n x n)
   double range_deg = 20;
   std::string hering = "command";  ///< command | literal
   std::string pulleys;             ///< pulley hypothesis on both eyes ("" = the models')
+  double head_tilt_deg = 0;        ///< + = towards the right shoulder (ocular counter-roll)
+  /// Hering's normal reference (mirrored to each side): `reference` if set, else the fellow's
+  /// model if `fellow_is_reference`, else the unmodified `base`.
+  std::shared_ptr<const Model> reference;
+  bool fellow_is_reference = false;
 };
+struct HessSetup {
+  clinic::BinocularSetup setup;
+  EyeSide fixing = EyeSide::Left;
+};
+/// Both eyes with the flags (`apply(eye_model, affected)`; pathologies act only on the affected
+/// one) and their normal references. @throws Error for bad options.
+HessSetup hessSetup(const Model& base, const Model& fellow_base, const HessOptions& options,
+                    const std::function<Model(const Model&, EyeSide)>& apply);
 struct HessRun {
   clinic::BinocularSetup setup;
   EyeSide fixing = EyeSide::Left;
-  std::vector<clinic::Deviation> points;  ///< rows from the top, columns from the left
-  Json json;  ///< without model, fellow_model, palsy, stiff, weak, surgery (the caller's names)
+  clinic::ChartField fixing_field, other_field;  ///< the --fixing eye's field, then the other
+  std::string fixing_summary, other_summary;    ///< the fields' summaries in the clinic's words
+  std::vector<clinic::Deviation> points;  ///< the --fixing eye's field (unreachable: zero deviation)
+  Json json;  ///< without model, fellow_model, reference_model, palsy, stiff, weak, surgery, lr_sag, pulleys
 };
-/// `apply(eye_model, affected)` applies the clinical flags to one eye (both eyes are passed;
-/// pathologies act only on the affected one). `progress(done)` counts grid points.
+/// `progress(done)` counts grid points of both fields.
 HessRun runHess(const Model& base, const Model& fellow_base, const HessOptions& options,
                 const std::function<Model(const Model&, EyeSide)>& apply,
                 const std::function<void(long)>& progress = nullptr);
-/// The deviations when `fixing` fixates each target of the options' grid.
-std::vector<clinic::Deviation> hessField(const clinic::BinocularSetup& setup, EyeSide fixing,
-                                         const HessOptions& options,
-                                         const std::function<void(long)>& progress = nullptr);
-/// The "points" array of the hess JSON.
-Json hessPointsJson(const std::vector<clinic::Deviation>& points, EyeSide fixing);
+/// The per-gaze table of a field (clinic's words) ending with its summary line.
+std::string hessTable(const clinic::ChartField& field, EyeSide affected, const std::string& summary);
 
 }  // namespace strabo::api

@@ -32,7 +32,9 @@ int runThreeStep(int argc, char** argv) {
   return runApp(app, argc, argv, [&] {
     if (!(gaze > 0 && gaze <= 40)) throw Error("--gaze must be in (0, 40] degrees");
     if (!(tilt > 0 && tilt <= 60)) throw Error("--tilt must be in (0, 60] degrees");
-    const HessSetup hs = buildHessSetup(h);
+    const HessInputs in = readHessInputs(h);
+    const api::HessSetup hs = api::hessSetup(in.base, in.fellow_base, in.options,
+                                             [&](const Model& m, EyeSide aff) { return applyClinical(m, h.margs, aff); });
     clinic::ThreeStepOptions o;
     o.gaze_deg = gaze;
     o.tilt_deg = tilt;

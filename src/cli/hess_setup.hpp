@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/model_args.hpp"
+#include "api/api.hpp"
 #include "clinic/clinic.hpp"
 
 namespace strabo::cli {
@@ -21,14 +22,12 @@ struct HessArgs {
 /// --hering and (with `chart`) --grid, --range, --head-tilt.
 void addHessArgs(CLI::App& app, HessArgs& args, bool chart = true);
 
-struct HessSetup {
-  clinic::BinocularSetup setup;
-  EyeSide fixing = EyeSide::Left;
-  int n = 3;                   ///< grid size (n×n)
-  std::string reference_path;  ///< the model file Hering's reference was built from
+/// The models read and the options of api::runHess / api::hessSetup. @throws Error for bad
+/// values (naming the flag).
+struct HessInputs {
+  Model base, fellow_base;
+  api::HessOptions options;
 };
-
-/// Reads and builds both eyes. @throws Error for bad values (naming the flag).
-HessSetup buildHessSetup(const HessArgs& args);
+HessInputs readHessInputs(const HessArgs& args);
 
 }  // namespace strabo::cli
