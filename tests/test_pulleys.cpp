@@ -74,7 +74,7 @@ PulleyAt pulleyAt(const OrbitMechanics& mech, const std::string& muscle, double 
 }  // namespace
 
 TEST(PhysiologicalPulleys, ModelFileRoundTripsAndIsTheBuilderOutput) {
-  // The shipped file is makePhysiologicalModel(normal_idealized); writing and reading it back
+  // The shipped file is the physiological hypothesis on normal_idealized; writing and reading it back
   // keeps every elastic strand and layer.
   const Model& m = physiological();
   ASSERT_TRUE(m.hasPhysiologicalPulleys());

@@ -333,13 +333,14 @@ Json summaryJson(const clinic::ChartField& f, EyeSide affected, std::string& lin
   s["unreachable_points"] = unreachable;
   if (unreachable) os << "; " << unreachable << " gaze(s) unreachable";
   line = os.str();
+  if (line.rfind("; ", 0) == 0) line = line.substr(2);  // no primary position in the field
   s["text"] = line;
   return s;
 }
 
 }  // namespace
 
-std::string hessTable(const clinic::clinic::ChartField& f, EyeSide affected, const std::string& summary) {
+std::string hessTable(const clinic::ChartField& f, EyeSide affected, const std::string& summary) {
   const EyeSide ne = otherEye(f.fixing);
   std::ostringstream os;
   os << eyeSideName(f.fixing) << " eye fixing (deviation of the " << eyeSideName(ne) << " eye):\n";
