@@ -104,7 +104,7 @@ TEST(HessCli, SvgChartHasSearchableText) {
   std::ifstream in(svg);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("<text"), std::string::npos);
-  EXPECT_NE(text.find("inner 15"), std::string::npos);
+  EXPECT_NE(text.find("15/30 deg fields"), std::string::npos);
   fs::remove(out);
   fs::remove(svg);
 }

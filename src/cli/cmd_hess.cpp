@@ -42,7 +42,7 @@ plot::Panel fieldPanel(const ChartField& f, const std::string& title) {
   plot::Panel p{title, "head-fixed gaze, right (deg)", "up (deg)", {}};
   plot::Series targets{"target", {}, {}, true, 0};
   targets.symbol = plot::Symbol::Square;
-  double lo = -f.range_deg, hi = f.range_deg;
+  double lo = -std::max(f.range_deg, 30.0), hi = std::max(f.range_deg, 30.0);  // the outer field in view
   for (const auto& q : f.points) {
     targets.x.push_back(q.right_deg);
     targets.y.push_back(q.up_deg);
@@ -53,7 +53,7 @@ plot::Panel fieldPanel(const ChartField& f, const std::string& title) {
     }
   }
   for (double field : {15.0, 30.0}) {  // the inner and outer fields of the Hess screen
-    plot::Series sq{field == 15.0 ? "inner 15 / outer 30 deg" : "", {}, {}, false, 6};
+    plot::Series sq{field == 15.0 ? "15/30 deg fields" : "", {}, {}, false, 6};
     for (const auto& [x, y] : {std::pair<double, double>{-1, -1}, {1, -1}, {1, 1}, {-1, 1}, {-1, -1}}) {
       sq.x.push_back(x * field);
       sq.y.push_back(y * field);
@@ -140,9 +140,13 @@ int runHess(int argc, char** argv) {
           h.head_tilt_deg != 0 ? ", head tilt " + std::to_string(std::lround(h.head_tilt_deg)) + " deg" : "";
       plot::Panel pl = fieldPanel(right_fixing, "Left eye (right eye fixing)" + tilt),
                   prt = fieldPanel(left_fixing, "Right eye (left eye fixing)" + tilt);
-      pl.caption = rf ? run.fixing_summary : run.other_summary;
-      prt.caption = rf ? run.other_summary : run.fixing_summary;
-      plot::writePanels(plot, {pl, prt}, 2, 1300, 700);
+      auto lines = [](std::string t) {  // the summary, one clause a line
+        for (std::size_t k; (k = t.find("; ")) != std::string::npos;) t.replace(k, 2, "\n");
+        return t;
+      };
+      pl.caption = lines(rf ? run.fixing_summary : run.other_summary);
+      prt.caption = lines(rf ? run.other_summary : run.fixing_summary);
+      plot::writePanels(plot, {pl, prt}, 2, 1300, 760);
     }
     writeJsonAtomic(out, j);
     return 0;

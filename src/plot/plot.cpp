@@ -58,14 +58,22 @@ void writePanels(const std::string& path, const std::vector<Panel>& panels, int 
       if (y1 - y0 < 1e-12) { y0 -= 1; y1 += 1; }
       const double my = 0.05 * (y1 - y0);
       pls->adv(0);
-      pls->vpor(0.08, 0.80, 0.12, 0.88);
+      // Room on the left for the y label and below for the x label and a caption.
+      pls->vpor(0.11, 0.80, p.caption.empty() ? 0.12 : 0.2, 0.88);
       pls->scol0(15, 0, 0, 0);
       pls->col0(15);
       pls->wind(x0, x1, y0 - my, y1 + my);
       if (p.equal_axes) pls->wind(x0, x1, y0, y1);
       pls->box("bcnstg", p.xtick, 0, "bcnstvg", p.ytick, 0);
       pls->lab(p.xlabel.c_str(), p.ylabel.c_str(), p.title.c_str());
-      if (!p.caption.empty()) pls->mtex("b", 5.0, 0.0, 0.0, p.caption.c_str());
+      if (!p.caption.empty()) {  // one line per '\n'
+        std::size_t a = 0;
+        for (int line = 0; a <= p.caption.size(); ++line) {
+          const std::size_t b = std::min(p.caption.find('\n', a), p.caption.size());
+          pls->mtex("b", 4.2 + 1.3 * line, 0.0, 0.0, p.caption.substr(a, b - a).c_str());
+          a = b + 1;
+        }
+      }
       int labelled = 0;
       for (std::size_t k = 0; k < p.series.size(); ++k) {
         const auto& s = p.series[k];
