@@ -102,8 +102,24 @@ TEST(HessCli, SvgChartHasSearchableText) {
   const fs::path out = tmp("so.json"), svg = tmp("so.svg");
   ASSERT_EQ(run("hess " + kIdeal + " --eye right --palsy SO=0 --out " + out.string() + " --plot " + svg.string()).code, 0);
   std::ifstream in(svg);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // PLplot's SVG driver writes <text> with each character as a numeric reference (&#x4c;):
+  // text to a viewer or a browser's search; decode the ASCII ones to read it here.
+  std::string text;
+  for (std::size_t i = 0; i < raw.size();) {
+    if (raw.compare(i, 3, "&#x") == 0) {
+      const std::size_t e = raw.find(';', i);
+      const long c = std::strtol(raw.substr(i + 3, e - i - 3).c_str(), nullptr, 16);
+      if (e != std::string::npos && c > 0 && c < 128) {
+        text += static_cast<char>(c);
+        i = e + 1;
+        continue;
+      }
+    }
+    text += raw[i++];
+  }
   EXPECT_NE(text.find("<text"), std::string::npos);
+  EXPECT_NE(text.find("Left eye (right eye fixing)"), std::string::npos);
   EXPECT_NE(text.find("15/30 deg fields"), std::string::npos);
   fs::remove(out);
   fs::remove(svg);
