@@ -217,9 +217,9 @@ double largestStep(const ChartField& f, const char* label) {
 TEST(Clinic, HessFieldsAreContinuousOverThirtyDegrees) {
   // Fields of 7×7 gazes over ±30° in complete palsies of the right eye. Oracle: the deviation
   // is a smooth function of gaze (clinical Hess charts of these palsies are smooth; von Noorden
-  // & Campos 2002). A fold from a bad warm start shows as a jump: before continuation, the SO
-  // palsy with the right eye fixing read 3.4°, 19.1°, 4.4° down the column at −30°.
-  // Tolerance: no component changes by more than 6° between neighbours 10° apart.
+  // & Campos 2002). A fold shows as a jump. Tolerance: no component changes by more than 6°
+  // between neighbours 10° apart. (On 5×5 ±30° with the right eye fixing, the SO palsy still
+  // jumps to 19.1° at (−30, −15): the fixing eye's torsion fallback, see README.)
   // SO and IO: both fields, every gaze solved.
   for (const std::string mu : {"SO", "IO"}) {
     const BinocularSetup s = setup([&](Model m) { return applyPalsy(m, Palsy{mu, 0.0}); });
