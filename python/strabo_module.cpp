@@ -12,7 +12,7 @@
 
 #include "api/api.hpp"
 #include "cli/model_args.hpp"
-#include "control/physiological.hpp"
+#include "pulleys/pulley_hypothesis.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -104,7 +104,7 @@ struct PyModel {
     ro.strict = a.strict;
     const EyeSide eye = parseEyeSide(a.eye);
     Model m = modelForEye(readModel(a.path, ro), eye);
-    if (!a.pulleys.empty()) m = applyPulleyHypothesis(m, a.pulleys);
+    m = cli::withPulleys(m, a.pulleys);
     PyModel p;
     p.args = a;
     p.model = std::make_shared<const Model>(cli::applyClinical(m, a, eye));
@@ -324,7 +324,8 @@ PYBIND11_MODULE(_strabo, m) {
   m.def("hess", [](const PyModel& p, const py::object& eye, const py::object& fellow, const py::object& grid,
                    double range_deg, const std::string& fixing, const std::string& hering) {
     const auto g = grid.cast<std::vector<int>>();
-    if (g.size() != 2 || g[0] != g[1] || (g[0] != 3 && g[0] != 5)) throw Error("grid must be (3, 3) or (5, 5)");
+    if (g.size() != 2 || g[0] != g[1] || g[0] < 3 || g[0] > 9 || g[0] % 2 == 0)
+      throw Error("grid must be (N, N) with N odd from 3 to 9");
     api::HessOptions o;
     o.affected = eye.is_none() ? p.model->eye : parseEyeSide(py::str(eye));
     o.fixing = fixing;
@@ -343,6 +344,7 @@ PYBIND11_MODULE(_strabo, m) {
     } else if (!fellow.is_none()) {
       fellow_path = py::str(fellow);
     }
+    o.fellow_is_reference = !fellow.is_none();  // as strabo hess --fellow: the normal reference
     const cli::ModelArgs args = p.args;
     Json j;
     {
@@ -352,18 +354,16 @@ PYBIND11_MODULE(_strabo, m) {
       const api::HessRun run = api::runHess(base, fb, o, [&](const Model& m, EyeSide aff) {
         return cli::applyClinical(m, args, aff);
       });
+      j = run.json;
       j["model"] = args.path;
       j["fellow_model"] = fellow_path;
-      j["affected_eye"] = run.json["affected_eye"];
-      j["fixing_eye"] = run.json["fixing_eye"];
-      j["hering"] = hering;
+      j["reference_model"] = fellow_path;
       j["palsy"] = args.palsy;
       j["stiff"] = args.stiff;
       j["weak"] = args.weak;
       j["surgery"] = args.surgery;
-      j["grid"] = run.json["grid"];
-      j["range_deg"] = range_deg;
-      j["points"] = run.json["points"];
+      if (args.lr_sag > 0) j["lr_sag"] = args.lr_sag;
+      if (!args.pulleys.empty()) j["pulleys"] = args.pulleys;
     }
     return toPython(j);
   }, py::arg("model"), py::arg("eye") = py::none(), py::arg("fellow") = py::none(),

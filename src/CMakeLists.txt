@@ -7,7 +7,7 @@ target_link_libraries(strabo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_j
 
 # The CLI: sources here plus those strain/ and reconstruction/ add with target_sources.
 add_executable(strabo cli/main.cpp cli/common.cpp)
-target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp)
+target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp cli/hess_setup.cpp)
 set_target_properties(strabo PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
 target_compile_definitions(strabo PRIVATE STRABO_VERSION="${PROJECT_VERSION}")
@@ -32,20 +32,25 @@ target_link_libraries(strabo_optim PUBLIC strabo_core PkgConfig::IPOPT)
 
 # control: inverse problems (Ipopt).
 add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp control/trajectory.cpp
-  control/dynamic.cpp control/saccade.cpp control/physiological.cpp control/generator.cpp
-  control/listing.cpp)
+  control/dynamic.cpp control/saccade.cpp control/generator.cpp control/listing.cpp)
 add_library(strabo::control ALIAS strabo_control)
 target_link_libraries(strabo_control PUBLIC strabo_plant strabo_optim)
 
+# pulleys: pulley hypotheses on an anatomy (Model -> Model). Above control: the physiological
+# hypothesis needs the mechanics (primary paths and forces) and the tonic QP.
+add_library(strabo_pulleys STATIC pulleys/pulley_hypothesis.cpp)
+add_library(strabo::pulleys ALIAS strabo_pulleys)
+target_link_libraries(strabo_pulleys PUBLIC strabo_control)
+
 # clinic: pathologies and surgeries (Model -> Model), binocular alignment and Hess charts.
-add_library(strabo_clinic STATIC clinic/clinic.cpp)
+add_library(strabo_clinic STATIC clinic/clinic.cpp clinic/readout.cpp)
 add_library(strabo::clinic ALIAS strabo_clinic)
 target_link_libraries(strabo_clinic PUBLIC strabo_control)
 
 # results: the computations the commands report (analysis.hpp) and one writer per result block
 # (JSON/CSV field names and units live here); above control.
 add_library(strabo_results STATIC results/results.cpp results/analysis.cpp)
-target_link_libraries(strabo_results PUBLIC strabo_control)
+target_link_libraries(strabo_results PUBLIC strabo_pulleys)
 
 # plot: PNG/SVG line and contour plots (PLplot cairo); only plot.cpp sees PLplot.
 add_library(strabo_plot STATIC plot/plot.cpp)
@@ -53,7 +58,7 @@ target_link_libraries(strabo_plot PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT)
 
 # api: the operations the commands and the Python bindings share (each builds a command's result).
 add_library(strabo_api STATIC api/api.cpp)
-target_link_libraries(strabo_api PUBLIC strabo_clinic strabo_results)
+target_link_libraries(strabo_api PUBLIC strabo_pulleys strabo_clinic strabo_results)
 
 # scene: the orbit's drawable parts at a pose (meshes for OBJ/VTP/PVD, frames for the viewer).
 add_library(strabo_scene STATIC scene/scene.cpp)
@@ -83,4 +88,4 @@ target_link_libraries(strabo PRIVATE strabo_scene)
 
 file(GLOB STRABO_CLI_COMMANDS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp")
 target_sources(strabo PRIVATE ${STRABO_CLI_COMMANDS})
-target_link_libraries(strabo PRIVATE strabo_control strabo_clinic strabo_results strabo_plot strabo_api strabo_scene)
+target_link_libraries(strabo PRIVATE strabo_control strabo_pulleys strabo_clinic strabo_results strabo_plot strabo_api strabo_scene)

@@ -9,12 +9,12 @@ strabo_add_test(NAME test_physiology SOURCES test_physiology.cpp LIBS strabo_con
 strabo_add_test(NAME test_cli SOURCES test_cli.cpp LIBS strabo_core LABELS slow)
 add_dependencies(test_cli strabo)
 strabo_add_test(NAME test_control SOURCES test_control.cpp LIBS strabo_control LABELS slow QP_CROSSCHECK)
-strabo_add_test(NAME test_clinic SOURCES test_clinic.cpp LIBS strabo_clinic LABELS fast QP_CROSSCHECK)
+strabo_add_test(NAME test_clinic SOURCES test_clinic.cpp LIBS strabo_clinic LABELS slow QP_CROSSCHECK)
 # Cross-check of the closed-form wrap against Simbody's CablePath (the one test that uses it).
 strabo_add_test(NAME test_cablepath SOURCES test_cablepath.cpp LIBS strabo_plant LABELS fast)
 target_link_libraries(test_cablepath PRIVATE ${Simbody_LIBRARIES})
 target_include_directories(test_cablepath SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
-strabo_add_test(NAME test_pulleys SOURCES test_pulleys.cpp LIBS strabo_control strabo_clinic LABELS slow QP_CROSSCHECK)
+strabo_add_test(NAME test_pulleys SOURCES test_pulleys.cpp LIBS strabo_pulleys strabo_clinic LABELS slow QP_CROSSCHECK)
 strabo_add_test(NAME test_segments SOURCES test_segments.cpp LIBS strabo_control strabo_results LABELS fast)
 # The two QP solvers against each other and against closed forms.
 strabo_add_test(NAME test_qp SOURCES test_qp.cpp LIBS strabo_control LABELS fast)
@@ -39,3 +39,5 @@ strabo_add_test(NAME test_elements SOURCES test_elements.cpp LIBS strabo_plant s
 strabo_add_test(NAME test_results SOURCES test_results.cpp LIBS strabo_results LABELS fast)
 # The Listing's-law experiment on kinematic plants with closed-form answers.
 strabo_add_test(NAME test_listing SOURCES test_listing.cpp LIBS strabo_control LABELS fast)
+strabo_add_test(NAME test_hess_cli SOURCES test_hess_cli.cpp LIBS strabo_core LABELS slow)
+add_dependencies(test_hess_cli strabo)

@@ -8,7 +8,7 @@
 #include "cli/model_args.hpp"
 #include "control/generator.hpp"
 #include "control/listing.hpp"
-#include "control/physiological.hpp"
+#include "pulleys/pulley_hypothesis.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
 #include "core/log.hpp"
@@ -53,7 +53,7 @@ int runListing(int argc, char** argv) {
     const Plant base_plant(base);
     logInfo("learning the neural map on the model's own pulleys");
     const NeuralMap map = learnNeuralMap(base_plant);
-    const Model model = margs.pulleys.empty() ? base : applyPulleyHypothesis(base, margs.pulleys);
+    const Model model = margs.pulleys.empty() ? base : applyPulleyHypothesis(base, parsePulleyHypothesis(margs.pulleys));
     const Plant plant(model);
     ListingOptions lo;
     lo.n_horizontal = nh;

@@ -48,7 +48,7 @@ const int kColours[][3] = {{200, 30, 30}, {30, 30, 200}, {20, 140, 40}, {200, 12
 std::unique_ptr<plstream> openStream(const std::string& path, const AtomicOutput& out, int w, int h,
                                      int nx, int ny) {
   const std::string ext = fileExtension(path);
-  const char* dev = ext == "png" ? "pngcairo" : ext == "svg" ? "svgcairo" : nullptr;
+  const char* dev = ext == "png" ? "pngcairo" : ext == "svg" ? "svg" : nullptr;
   if (!dev) throw Error("cannot plot to '" + path + "': the file must end in .png or .svg");
   g_plot_path = path;
   g_plot_abort.clear();
@@ -89,13 +89,22 @@ void writePanels(const std::string& path, const std::vector<Panel>& panels, int 
       if (y1 - y0 < 1e-12) { y0 -= 1; y1 += 1; }
       const double my = 0.05 * (y1 - y0);
       pls->adv(0);
-      pls->vpor(0.08, 0.80, 0.12, 0.88);
+      // Room on the left for the y label and below for the x label and a caption.
+      pls->vpor(0.11, 0.80, p.caption.empty() ? 0.12 : 0.2, 0.88);
       pls->scol0(15, 0, 0, 0);
       pls->col0(15);
       pls->wind(x0, x1, y0 - my, y1 + my);
       if (p.equal_axes) pls->wind(x0, x1, y0, y1);
-      pls->box("bcnstg", 0, 0, "bcnstvg", 0, 0);
+      pls->box("bcnstg", p.xtick, 0, "bcnstvg", p.ytick, 0);
       pls->lab(p.xlabel.c_str(), p.ylabel.c_str(), p.title.c_str());
+      if (!p.caption.empty()) {  // one line per '\n'
+        std::size_t a = 0;
+        for (int line = 0; a <= p.caption.size(); ++line) {
+          const std::size_t b = std::min(p.caption.find('\n', a), p.caption.size());
+          pls->mtex("b", 4.2 + 1.3 * line, 0.0, 0.0, p.caption.substr(a, b - a).c_str());
+          a = b + 1;
+        }
+      }
       int labelled = 0;
       for (std::size_t k = 0; k < p.series.size(); ++k) {
         const auto& s = p.series[k];
@@ -104,8 +113,18 @@ void writePanels(const std::string& path, const std::vector<Panel>& panels, int 
         pls->scol0(static_cast<PLINT>(1 + ci), c[0], c[1], c[2]);
         pls->col0(static_cast<PLINT>(1 + ci));
         pls->width(2);
-        if (s.markers) pls->poin(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data(), 17);
-        else pls->line(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data());
+        if (s.markers) {
+          pls->poin(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data(), s.symbol == Symbol::Square ? 6 : 17);
+        } else {  // finite runs only: a non-finite point is a gap
+          std::size_t a = 0;
+          while (a < s.x.size()) {
+            while (a < s.x.size() && !(std::isfinite(s.x[a]) && std::isfinite(s.y[a]))) ++a;
+            std::size_t b = a;
+            while (b < s.x.size() && std::isfinite(s.x[b]) && std::isfinite(s.y[b])) ++b;
+            if (b > a + 1) pls->line(static_cast<PLINT>(b - a), s.x.data() + a, s.y.data() + a);
+            a = b;
+          }
+        }
         pls->width(1);
         if (!s.label.empty())
           pls->mtex("rv", 0.5, 0.98 - 0.07 * static_cast<double>(labelled++), 0.0, s.label.c_str());

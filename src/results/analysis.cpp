@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "control/fixation.hpp"
-#include "control/physiological.hpp"
+#include "pulleys/pulley_hypothesis.hpp"
 #include "core/error.hpp"
 
 namespace strabo {
@@ -76,7 +76,7 @@ HypothesisComparison compareHypothesis(const Model& anatomy, const std::string& 
                                        const std::function<void(int)>& progress) {
   HypothesisComparison c;
   c.hypothesis = hypothesis;
-  c.model = applyPulleyHypothesis(anatomy, hypothesis);
+  c.model = applyPulleyHypothesis(anatomy, parsePulleyHypothesis(hypothesis));
   const OrbitMechanics mech(c.model);
   std::vector<double> torsion;
   double sum = 0;
