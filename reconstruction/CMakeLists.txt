@@ -1,37 +1,7 @@
 # reconstruction/: subject-specific orbit models from MRI. See README.md.
 #
-# strabo_volume: NIfTI / DICOM image volumes in world (RAS) millimetres. Sources live in
-# src/volume/ so that strain/ can use it; it must not depend on OpenCV.
-find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti)
-find_library(NIFTI_NIFTIIO_LIBRARY niftiio)  # NOT nifti2: same symbols, other struct layout
-find_library(NIFTI_ZNZ_LIBRARY znz)
-find_package(ZLIB REQUIRED)
-if(NOT NIFTI_INCLUDE_DIR OR NOT NIFTI_NIFTIIO_LIBRARY OR NOT NIFTI_ZNZ_LIBRARY)
-  message(FATAL_ERROR "nifticlib not found (Debian: libnifti2-dev): need nifti1_io.h, libniftiio, libznz")
-endif()
-# GDCM's CMake config on Debian 12 works but warns about ~30 missing executables on every
-# configure; find the libraries directly (their .so files carry their own dependencies).
-find_path(GDCM_INCLUDE_DIR gdcmImageReader.h PATH_SUFFIXES gdcm-3.0)
-foreach(_lib gdcmMSFF gdcmIOD gdcmDSED gdcmDICT gdcmCommon)
-  find_library(GDCM_${_lib}_LIBRARY ${_lib})
-  if(NOT GDCM_${_lib}_LIBRARY)
-    message(FATAL_ERROR "GDCM library ${_lib} not found (Debian: libgdcm-dev)")
-  endif()
-  list(APPEND GDCM_LIBS ${GDCM_${_lib}_LIBRARY})
-endforeach()
-if(NOT GDCM_INCLUDE_DIR)
-  message(FATAL_ERROR "GDCM headers not found (Debian: libgdcm-dev)")
-endif()
-
-file(GLOB STRABO_VOLUME_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/volume/*.cpp")
-if(STRABO_VOLUME_SOURCES)
-  add_library(strabo_volume STATIC ${STRABO_VOLUME_SOURCES})
-  add_library(strabo::volume ALIAS strabo_volume)
-  target_include_directories(strabo_volume PUBLIC "${PROJECT_SOURCE_DIR}/src")
-  target_include_directories(strabo_volume PRIVATE ${NIFTI_INCLUDE_DIR} ${GDCM_INCLUDE_DIR})
-  target_link_libraries(strabo_volume PUBLIC strabo_core
-                        PRIVATE ${NIFTI_NIFTIIO_LIBRARY} ${NIFTI_ZNZ_LIBRARY} ZLIB::ZLIB ${GDCM_LIBS})
-endif()
+# strabo_volume (NIfTI / DICOM volumes) is defined in src/volume/CMakeLists.txt; it sets
+# NIFTI_* for the volume test below.
 
 if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_bspline_test SOURCES tests/bspline_test.cpp LIBS strabo_core TIMEOUT 60)
@@ -46,18 +16,31 @@ endif()
 # overlays).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 file(GLOB STRABO_RECON_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
-add_library(strabo_reconstruction STATIC ${STRABO_RECON_SOURCES})
+# The template anatomy is read from models/normal_idealized.urdf (src/anatomy.cpp); its text is
+# built in so the library does not depend on the working directory. Re-configured when it changes.
+set(_template_urdf "${PROJECT_SOURCE_DIR}/models/normal_idealized.urdf")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_template_urdf}")
+file(READ "${_template_urdf}" STRABO_TEMPLATE_URDF)
+configure_file(src/template_model.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/template_model.cpp" @ONLY)
+add_library(strabo_reconstruction STATIC ${STRABO_RECON_SOURCES} "${CMAKE_CURRENT_BINARY_DIR}/template_model.cpp")
 add_library(strabo::reconstruction ALIAS strabo_reconstruction)
 target_include_directories(strabo_reconstruction PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_include_directories(strabo_reconstruction SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(strabo_reconstruction PUBLIC strabo_core strabo_volume strabo_model strabo_plant
                       PRIVATE strabo_control opencv_core opencv_imgproc opencv_imgcodecs PkgConfig::IPOPT)
+# Threads (OpenMP, GCC's libgomp) for the per-edge and per-slice loops of the fit and the
+# registration searches; every parallel loop writes per-item results gathered in a fixed order,
+# so the result does not depend on the thread count (OMP_NUM_THREADS).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(strabo_reconstruction PRIVATE OpenMP::OpenMP_CXX)
 
 if(BUILD_TESTING)
   strabo_add_test(NAME reconstruction_phantom_test SOURCES tests/phantom_test.cpp LIBS strabo_reconstruction TIMEOUT 120)
 endif()
 if(BUILD_TESTING)
-  strabo_add_test(NAME reconstruction_reconstruct_test SOURCES tests/reconstruct_test.cpp LIBS strabo_reconstruction TIMEOUT 170)
+  # one process: its tests share one phantom reconstruction
+  strabo_add_test(NAME reconstruction_reconstruct_test SOURCES tests/reconstruct_test.cpp LIBS strabo_reconstruction TIMEOUT 400
+                  ONE_PROCESS)
 endif()
 
 # CLI: strabo reconstruct
@@ -107,9 +90,31 @@ if(BUILD_TESTING)
 endif()
 if(BUILD_TESTING)
   # Real MRI (Colin27, skipped without mricron-data): both orbits, published cross-sections.
-  strabo_add_test(NAME reconstruction_colin27_test SOURCES tests/colin27_test.cpp LIBS strabo_reconstruction TIMEOUT 240)
+  # Each eye is reconstructed once for the suite, by the CLI, in a CTest fixture; the tests
+  # read its orbit.json (readReconstruction).
+  set(_colin27 /usr/share/mricron/templates/ch2.nii.gz)
+  set(_colin27_dir "${PROJECT_BINARY_DIR}/test_fixtures/colin27")
+  if(EXISTS ${_colin27})
+    foreach(_eye right left)
+      add_test(NAME reconstruction_colin27_setup_${_eye}
+               COMMAND strabo reconstruct ${_colin27} --eye ${_eye} --out ${_colin27_dir}/${_eye})
+      set_tests_properties(reconstruction_colin27_setup_${_eye} PROPERTIES FIXTURES_SETUP colin27 TIMEOUT 240)
+    endforeach()
+    set(_colin27_props FIXTURES_REQUIRED colin27 ENVIRONMENT STRABO_COLIN27_DIR=${_colin27_dir})
+  endif()
+  strabo_add_test(NAME reconstruction_colin27_test SOURCES tests/colin27_test.cpp LIBS strabo_reconstruction TIMEOUT 240
+                  PROPERTIES ${_colin27_props})
 endif()
 if(BUILD_TESTING)
   # The orbital-wall model on a phantom whose recti touch a muscle-dark wall.
   strabo_add_test(NAME reconstruction_wall_test SOURCES tests/wall_test.cpp LIBS strabo_reconstruction TIMEOUT 170)
+endif()
+if(BUILD_TESTING)
+  # Pathological orbits (displaced, enlarged, atrophied recti) on phantoms built independently
+  # of the template, both eyes.
+  strabo_add_test(NAME reconstruction_pathology_test SOURCES tests/pathology_test.cpp LIBS strabo_reconstruction TIMEOUT 300)
+endif()
+if(BUILD_TESTING)
+  # Sizes at 1 mm, with and without blur (the Colin27 cross-section excess).
+  strabo_add_test(NAME reconstruction_sizes_test SOURCES tests/sizes_test.cpp LIBS strabo_reconstruction TIMEOUT 300)
 endif()

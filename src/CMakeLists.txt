@@ -38,6 +38,11 @@ target_link_libraries(strabo_clinic PUBLIC strabo_control)
 add_library(strabo_results STATIC results/results.cpp)
 target_link_libraries(strabo_results PUBLIC strabo_plant)
 
+# volume: NIfTI / DICOM volumes (nifticlib, GDCM), for reconstruction/ and strain/.
+if(STRABO_WITH_RECONSTRUCTION)
+  add_subdirectory(volume)
+endif()
+
 # plot: PNG/SVG line and contour plots (PLplot cairo); only plot.cpp sees PLplot.
 add_library(strabo_plot STATIC plot/plot.cpp)
 target_link_libraries(strabo_plot PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT)

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "model/urdf.hpp"
 
 namespace strabo::recon {
 
@@ -27,39 +28,47 @@ StructureAnatomy& OrbitAnatomy::updStructure(const std::string& name) {
   throw Error("orbit anatomy: no structure named '" + name + "'");
 }
 
-OrbitAnatomy defaultOrbitAnatomy() {
+OrbitAnatomy orbitAnatomyFromModel(const Model& model) {
+  const Model m = model.eye == EyeSide::Right ? model : mirrorModel(model);  // right-eye numbers
   OrbitAnatomy a;
-  // Globe radius 12.43 mm: Volkmann (1869) via the SEE++ manual, the dissertation's value
-  // (docs/reference/anatomy.md §1.2).
-  a.globe_radius_mm = 12.43;
+  a.globe_radius_mm = m.globe.radius_mm;
+  if (!(a.globe_radius_mm > 0)) throw Error("orbit template from " + m.source + ": the globe radius is not positive");
   using V = Eigen::Vector3d;
-  auto rectus = [](std::string n, V o, V p, V i, double a_pg, double a_7) {
+  auto viaPoint = [&](const MuscleSpec& ms) -> V {
+    if (ms.via.empty()) throw Error("orbit template from " + m.source + ": " + ms.name + " has no pulley or trochlea");
+    const ViaSpec& v = ms.via.front();
+    return v.is_pulley ? m.pulley(v.name).position_mm : v.position_mm;
+  };
+  // Cross-sections (mm²) at the posterior globe and 7 mm behind it: PubMed 19643971
+  // (docs/reference/anatomy.md §3.2) — MR 25.5/19.1, IR 26.9/29.5, LR 17.3/32.3; SR: the study
+  // reports the superior muscle group SR + levator (28.2/24.1); CHOSEN: SR = 0.6 × SMG. (The
+  // model file carries one maximal cross-section per muscle; the template needs both planes.)
+  struct Planes {
+    const char* name;
+    double pg, b7;
+  };
+  const Planes planes[] = {{"MR", 25.5, 19.1}, {"LR", 17.3, 32.3}, {"SR", 0.6 * 28.2, 0.6 * 24.1}, {"IR", 26.9, 29.5}};
+  for (const auto& pl : planes) {
+    const MuscleSpec& ms = m.muscle(pl.name);
     StructureAnatomy s;
-    s.name = std::move(n);
-    s.path_mm = {o, p, i};
-    s.area_posterior_globe_mm2 = a_pg;
-    s.area_7mm_behind_mm2 = a_7;
+    s.name = pl.name;
+    s.path_mm = {ms.origin_mm, viaPoint(ms), ms.insertion_mm};
+    s.area_posterior_globe_mm2 = pl.pg;
+    s.area_7mm_behind_mm2 = pl.b7;
     // CHOSEN (not published here): the belly tapers to 35 % of its 7-mm area at the annulus
     // and to a 5 mm² tendon at the insertion.
-    s.area_origin_mm2 = 0.35 * a_7;
+    s.area_origin_mm2 = 0.35 * pl.b7;
     s.area_insertion_mm2 = 5.0;
     s.aspect = 1.6;  // CHOSEN: width/thickness of the rectus belly section
-    return s;
-  };
-  // Origins, pulleys, insertions: Orbit_Norm as carried in SEE++ "Orbit-Data" (docs/reference/anatomy.md
-  // §1.3, [D]). Areas (mm²) at the posterior globe and 7 mm behind it: PubMed 19643971
-  // (docs/reference/anatomy.md §3.2) — MR 25.5/19.1, IR 26.9/29.5, LR 17.3/32.3; SR: the study reports the
-  // superior muscle group SR + levator (28.2/24.1); CHOSEN: SR = 0.6 × SMG.
-  a.structures.push_back(rectus("MR", V(-17, -30, 1.0), V(-13.0, -6.0, 0.1), V(-9.6, 8.8, 0.0), 25.5, 19.1));
-  a.structures.push_back(rectus("LR", V(-13, -34, -1.0), V(13.0, -6.0, 0.3), V(10.1, 6.5, 0.0), 17.3, 32.3));
-  a.structures.push_back(rectus("SR", V(-15, -31.8, 3.6), V(-4.5, -6.0, 13.0), V(1.5, 6.3, 10.6), 0.6 * 28.2, 0.6 * 24.1));
-  a.structures.push_back(rectus("IR", V(-17, -31.8, -2.4), V(-4.5, -6.0, -13.0), V(1.5, 7.0, -10.1), 26.9, 29.5));
+    a.structures.push_back(s);
+  }
   {
-    // SO: annulus origin, trochlea, insertion (docs/reference/anatomy.md §1.3); areas 10.5/9.7 mm²
-    // (§3.2). CHOSEN: 3 mm² reflected tendon; 12 rings (96 control points, dissertation §3.3).
+    // SO: annulus origin, trochlea, insertion; areas 10.5/9.7 mm² (docs/reference/anatomy.md
+    // §3.2). CHOSEN: 3 mm² reflected tendon; 12 rings (96 control points, dissertation §3.3).
+    const MuscleSpec& ms = m.muscle("SO");
     StructureAnatomy s;
     s.name = "SO";
-    s.path_mm = {V(-18, -31.5, 5.0), V(-15.3, 8.0, 11.8), V(2.3, -3.3, 11.6)};
+    s.path_mm = {ms.origin_mm, viaPoint(ms), ms.insertion_mm};
     s.area_posterior_globe_mm2 = 10.5;
     s.area_7mm_behind_mm2 = 9.7;
     s.area_origin_mm2 = 0.5 * 9.7;
@@ -69,19 +78,20 @@ OrbitAnatomy defaultOrbitAnatomy() {
     a.structures.push_back(s);
   }
   {
-    // IO: origin and insertion (docs/reference/anatomy.md §1.3). No MRI area in §3.2: CHOSEN 12 mm².
+    // IO: origin and insertion. No MRI area in docs/reference/anatomy.md §3.2: CHOSEN 12 mm².
+    const MuscleSpec& ms = m.muscle("IO");
     StructureAnatomy s;
     s.name = "IO";
-    s.path_mm = {V(-13, 8.0, -15.5), V(9.2, -7.0, -4.1)};
+    s.path_mm = {ms.origin_mm, ms.insertion_mm};
     s.area_posterior_globe_mm2 = s.area_7mm_behind_mm2 = s.area_origin_mm2 = 12.0;
     s.area_insertion_mm2 = 8.0;
     s.aspect = 2.0;
     a.structures.push_back(s);
   }
   {
-    // Optic nerve: CHOSEN geometry (no source in docs/reference/anatomy.md): from the optic canal near the
-    // annulus (−16, −33, 1) to the globe 3 mm nasal of the posterior pole, circular, 4 mm
-    // diameter (12.6 mm²).
+    // Optic nerve (not in the model file): CHOSEN geometry (no source in
+    // docs/reference/anatomy.md): from the optic canal near the annulus (−16, −33, 1) to the globe
+    // 3 mm nasal of the posterior pole, circular, 4 mm diameter (12.6 mm²).
     StructureAnatomy s;
     s.name = "ON";
     const double R = a.globe_radius_mm;
@@ -92,6 +102,12 @@ OrbitAnatomy defaultOrbitAnatomy() {
     s.aspect = 1.0;
     a.structures.push_back(s);
   }
+  return a;
+}
+
+OrbitAnatomy defaultOrbitAnatomy() {
+  // models/normal_idealized.urdf, built into the library at configure time (template_model.cpp)
+  static const OrbitAnatomy a = orbitAnatomyFromModel(readModelFromString(templateModelUrdf(), "models/normal_idealized.urdf"));
   return a;
 }
 

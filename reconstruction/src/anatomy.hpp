@@ -3,9 +3,11 @@
 // (dissertation §3.3: 9 rings × 8 control points per EOM and for the optic nerve; the SO with
 // 12 rings × 8 = 96 control points, bent through the trochlea).
 //
-// The numbers are carried here, with citations, because the lead's default model file
-// (models/normal_idealized.urdf) did not exist yet when this was written; see
-// defaultOrbitAnatomy().
+// The template's geometry (globe radius, origins, pulleys, trochlea, insertions) is read from
+// the model file models/normal_idealized.urdf through the model library (the file is built
+// into the library at configure time, so `strabo reconstruct` runs from any directory); the
+// per-plane MRI cross-sections and the optic nerve, which the model file does not carry, are
+// given in anatomy.cpp with their sources.
 #pragma once
 #include <Eigen/Core>
 
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "core/bspline.hpp"
+#include "model/model.hpp"
 
 namespace strabo::recon {
 
@@ -41,7 +44,16 @@ const std::vector<std::string>& structureNames();
 /// The four recti.
 bool isRectus(const std::string& name);
 
-/// Default right-eye anatomy: globe radius 12.43 mm (Volkmann via SEE++, the dissertation's
+/// The template anatomy of a model (a left-eye model is mirrored to right-eye numbers): globe
+/// radius, rectus origins / pulley positions / insertions, the SO's origin / trochlea /
+/// insertion and the IO's origin / insertion from the model; cross-sections from MRI.
+/// @throws Error if a muscle or its pulley is missing.
+OrbitAnatomy orbitAnatomyFromModel(const Model& model);
+
+/// The text of models/normal_idealized.urdf as configured into the build.
+const char* templateModelUrdf();
+
+/// Default right-eye anatomy, orbitAnatomyFromModel of models/normal_idealized.urdf: globe radius 12.43 mm (Volkmann via SEE++, the dissertation's
 /// value, docs/reference/anatomy.md §1.2); origins, pulleys, trochlea and insertions of Orbit_Norm
 /// (docs/reference/anatomy.md §1.3); cross-sections from MRI (docs/reference/anatomy.md §3.2, PubMed 19643971).
 OrbitAnatomy defaultOrbitAnatomy();

@@ -104,7 +104,8 @@ std::vector<EdgePoint> detectEdges(const Volume& v, const SliceStack& st, const 
 }
 
 void writeOverlayPng(const std::string& path, const Volume& v, const SliceStack& st, int s,
-                     const std::vector<OverlayCurve>& curves, int zoom, const Eigen::Vector3d& crop_c, double crop_half) {
+                     const std::vector<OverlayCurve>& curves, int zoom, const Eigen::Vector3d& crop_c, double crop_half,
+                     const OverlayAnnotation& ann) {
   std::vector<float> full = st.image(v, s);
   cv::Mat fullm(st.height, st.width, CV_32F, full.data());
   int x0 = 0, y0 = 0, w = st.width, h = st.height;
@@ -143,8 +144,69 @@ void writeOverlayPng(const std::string& path, const Volume& v, const SliceStack&
     }
     if (pts.size() >= 2) cv::polylines(rgb, pts, c.closed, cv::Scalar(c.b, c.g, c.r), 1, cv::LINE_AA);
   }
+  if (ann.enabled) {
+    // a margin below the image for the legend, the scale bar and the slice position
+    const int margin = 44;
+    cv::Mat canvas(rgb.rows + margin, rgb.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+    rgb.copyTo(canvas(cv::Rect(0, 0, rgb.cols, rgb.rows)));
+    const int font = cv::FONT_HERSHEY_SIMPLEX;
+    const cv::Scalar white(255, 255, 255);
+    auto text = [&](const std::string& t, cv::Point at, const cv::Scalar& col, double scale = 0.45) {
+      cv::putText(canvas, t, at, font, scale, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+      cv::putText(canvas, t, at, font, scale, col, 1, cv::LINE_AA);
+    };
+    // orientation: radiological display, the subject's right on the image's left; for the
+    // right eye medial (nasal) is toward the subject's left, i.e. the image's right
+    const bool medial_right = ann.eye == EyeSide::Right;
+    text("S", cv::Point(W / 2 - 5, 16), white);
+    text(medial_right ? "L" : "M", cv::Point(4, H / 2), white);
+    text(medial_right ? "M" : "L", cv::Point(W - 16, H / 2), white);
+    text("(L lateral, M medial, S superior)", cv::Point(4, H - 6), white, 0.35);
+    // 5 mm scale bar, bottom right of the image
+    const double px_per_mm = zoom / v.spacing_mm()(st.axis_x);
+    const int bar = static_cast<int>(std::lround(5.0 * px_per_mm));
+    const cv::Point b0(W - 10 - bar, H - 12), b1(W - 10, H - 12);
+    cv::line(canvas, b0, b1, cv::Scalar(0, 0, 0), 4);
+    cv::line(canvas, b0, b1, white, 2);
+    text("5 mm", cv::Point(W - 10 - bar, H - 18), white, 0.4);
+    // legend: one swatch per distinct label, in the curves' order
+    int x = 6;
+    std::vector<std::string> seen;
+    for (const auto& c : curves) {
+      if (c.label.empty() || std::find(seen.begin(), seen.end(), c.label) != seen.end()) continue;
+      seen.push_back(c.label);
+      cv::rectangle(canvas, cv::Rect(x, H + 8, 12, 12), cv::Scalar(c.b, c.g, c.r), cv::FILLED);
+      cv::putText(canvas, c.label, cv::Point(x + 16, H + 19), font, 0.42, white, 1, cv::LINE_AA);
+      x += 22 + 9 * static_cast<int>(c.label.size()) + 6;
+    }
+    cv::putText(canvas, ann.position, cv::Point(6, H + 38), font, 0.42, white, 1, cv::LINE_AA);
+    rgb = canvas;
+  }
   AtomicOutput out(path);
   if (!cv::imwrite(out.tempPath(), rgb)) throw Error("cannot write overlay '" + path + "'");
+  out.commit();
+}
+
+void writeOverlayMosaic(const std::string& path, const std::vector<std::string>& pngs, int columns, int tile_px) {
+  if (pngs.empty()) throw Error("overlay mosaic: no slices");
+  std::vector<cv::Mat> tiles;
+  int tile_h = 0;
+  for (const auto& p : pngs) {
+    const cv::Mat im = cv::imread(p, cv::IMREAD_COLOR);
+    if (im.empty()) throw Error("overlay mosaic: cannot read '" + p + "'");
+    cv::Mat t;
+    cv::resize(im, t, cv::Size(tile_px, std::max(1, static_cast<int>(std::lround(double(im.rows) * tile_px / im.cols)))), 0, 0,
+               cv::INTER_AREA);
+    tile_h = std::max(tile_h, t.rows);
+    tiles.push_back(t);
+  }
+  const int cols = std::max(1, std::min(columns, static_cast<int>(tiles.size())));
+  const int rows = (static_cast<int>(tiles.size()) + cols - 1) / cols;
+  cv::Mat mosaic(rows * tile_h, cols * tile_px, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (size_t i = 0; i < tiles.size(); ++i)
+    tiles[i].copyTo(mosaic(cv::Rect(static_cast<int>(i % cols) * tile_px, static_cast<int>(i / cols) * tile_h, tiles[i].cols, tiles[i].rows)));
+  AtomicOutput out(path);
+  if (!cv::imwrite(out.tempPath(), mosaic)) throw Error("cannot write overlay mosaic '" + path + "'");
   out.commit();
 }
 

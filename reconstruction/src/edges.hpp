@@ -2,6 +2,7 @@
 // the dissertation's Matlab parameters THRESH 0.125 and SIGMA 0.8, Algorithm 1 step 2) mapped
 // to world millimetres, and PNG overlays of contours on slices. OpenCV stays inside the .cpp.
 #pragma once
+#include "core/rotation.hpp"
 #include <Eigen/Core>
 
 #include <string>
@@ -56,6 +57,16 @@ struct OverlayCurve {
   std::vector<Eigen::Vector3d> points_world;
   unsigned char r = 255, g = 0, b = 0;
   bool closed = true;
+  std::string label;  ///< legend entry (one per distinct label); empty: not in the legend
+};
+
+/// What a reader needs on an overlay: the legend (from the curves' labels), the orientation
+/// (S at the top; M and L on the sides, from `eye` and the radiological display), a 5 mm scale
+/// bar and the slice's position.
+struct OverlayAnnotation {
+  bool enabled = false;
+  EyeSide eye = EyeSide::Right;
+  std::string position;  ///< e.g. "slice 12, 8.5 mm behind the globe centre"
 };
 
 /// Writes slice s (intensity windowed to the 1–99 % range of the shown part, upscaled by
@@ -64,6 +75,11 @@ struct OverlayCurve {
 /// around crop_center_world (projected on the slice) is shown. @throws Error on write failure.
 void writeOverlayPng(const std::string& path, const Volume& v, const SliceStack& stack, int s,
                      const std::vector<OverlayCurve>& curves, int zoom = 2,
-                     const Eigen::Vector3d& crop_center_world = Eigen::Vector3d::Zero(), double crop_half_mm = 0);
+                     const Eigen::Vector3d& crop_center_world = Eigen::Vector3d::Zero(), double crop_half_mm = 0,
+                     const OverlayAnnotation& annotation = {});
+
+/// Tiles the PNGs (in order, row by row, `columns` per row, each scaled to `tile_px` wide) into
+/// one PNG (each overlay carries its own legend and slice position). @throws Error on read/write failure.
+void writeOverlayMosaic(const std::string& path, const std::vector<std::string>& pngs, int columns = 6, int tile_px = 280);
 
 }  // namespace strabo::recon

@@ -327,8 +327,37 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
         }
       f.lo.array() -= prm.prune_distance_mm, f.hi.array() += prm.prune_distance_mm;
     }
-    std::vector<std::vector<std::vector<Candidate>>> by_slice(st.size(), std::vector<std::vector<Candidate>>(ctx.stack.count));
-    for (size_t e = 0; e < ctx.edges.size(); ++e) {
+    // Nearest sample of each structure by a uniform grid of cell = the pruning distance: a
+    // sample within that distance lies in one of the 27 cells around the point's, so the
+    // nearest one within it is found exactly (points farther from every structure are dropped
+    // anyway). Ties between equidistant samples keep the lowest index, as a full scan does.
+    const double h = std::max(prm.prune_distance_mm, 1e-3);
+    struct Grid {
+      Eigen::Vector3i dims;
+      std::vector<int> start, index;
+    };
+    std::vector<Grid> grids(st.size());
+    for (size_t i = 0; i < st.size(); ++i) {
+      const FitState& f = st[i];
+      Grid& g = grids[i];
+      g.dims = ((f.hi - f.lo) / h).array().floor().cast<int>() + 1;
+      const size_t nc = static_cast<size_t>(g.dims.x()) * g.dims.y() * g.dims.z();
+      std::vector<int> cell(f.S.size());
+      g.start.assign(nc + 1, 0);
+      for (size_t q = 0; q < f.S.size(); ++q) {
+        const Eigen::Vector3i c = ((f.S[q] - f.lo) / h).array().floor().cast<int>().cwiseMax(0).cwiseMin(g.dims.array() - 1);
+        cell[q] = (c.z() * g.dims.y() + c.y()) * g.dims.x() + c.x();
+        ++g.start[cell[q] + 1];
+      }
+      for (size_t c = 0; c < nc; ++c) g.start[c + 1] += g.start[c];
+      g.index.resize(f.S.size());
+      std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+      for (size_t q = 0; q < f.S.size(); ++q) g.index[fill[cell[q]]++] = static_cast<int>(q);
+    }
+    std::vector<int> assigned(ctx.edges.size(), -1);
+    std::vector<Candidate> assigned_c(ctx.edges.size());
+#pragma omp parallel for schedule(dynamic, 1024)
+    for (long e = 0; e < static_cast<long>(ctx.edges.size()); ++e) {
       const Eigen::Vector3d& p = ctx.edges[e].p_world;
       double best_all = 1e300;
       int best_i = -1;
@@ -336,17 +365,29 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
       for (size_t i = 0; i < st.size(); ++i) {
         const FitState& f = st[i];
         if ((p.array() < f.lo.array()).any() || (p.array() > f.hi.array()).any()) continue;
+        const Grid& g = grids[i];
+        const Eigen::Vector3i c = ((p - f.lo) / h).array().floor().cast<int>();
         double best = 1e300;
-        size_t bi = 0;
-        for (size_t q = 0; q < f.S.size(); ++q) {
-          const double d = (f.S[q] - p).squaredNorm();
-          if (d < best) best = d, bi = q;
-        }
+        int bi = -1;
+        for (int z = std::max(0, c.z() - 1); z <= std::min(g.dims.z() - 1, c.z() + 1); ++z)
+          for (int y = std::max(0, c.y() - 1); y <= std::min(g.dims.y() - 1, c.y() + 1); ++y)
+            for (int x = std::max(0, c.x() - 1); x <= std::min(g.dims.x() - 1, c.x() + 1); ++x) {
+              const int cc = (z * g.dims.y() + y) * g.dims.x() + x;
+              for (int k = g.start[cc]; k < g.start[cc + 1]; ++k) {
+                const int q = g.index[k];
+                const double d = (f.S[q] - p).squaredNorm();
+                if (d < best || (d == best && q < bi)) best = d, bi = q;
+              }
+            }
+        if (bi < 0) continue;
         if (best < best_all) best_all = best, best_i = int(i), best_c = {int(e), std::sqrt(best), f.SUV[bi].x(), f.SUV[bi].y()};
       }
       if (best_i >= 0 && beyond_wall[e] && best_i < static_cast<int>(wall_model.size()) && wall_model[best_i]) continue;
-      if (best_i >= 0 && best_all < d2max && st[best_i].active) by_slice[best_i][ctx.edges[e].slice].push_back(best_c);
+      if (best_i >= 0 && best_all < d2max && st[best_i].active) assigned[e] = best_i, assigned_c[e] = best_c;
     }
+    std::vector<std::vector<std::vector<Candidate>>> by_slice(st.size(), std::vector<std::vector<Candidate>>(ctx.stack.count));
+    for (size_t e = 0; e < ctx.edges.size(); ++e)
+      if (assigned[e] >= 0) by_slice[assigned[e]][ctx.edges[e].slice].push_back(assigned_c[e]);
     for (size_t i = 0; i < st.size(); ++i) {
       FitState& f = st[i];
       if (!f.active) continue;
@@ -354,18 +395,28 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
       std::vector<Eigen::Vector2d> acc_uv;
       int n_slices = 0, n_rejected = 0;
       double kl_sum = 0;
+      // Slices are independent (each has its own seeded generator): selected in parallel,
+      // gathered in slice order.
+      std::vector<std::vector<size_t>> sel_of(ctx.stack.count);
+      std::vector<double> kl_of(ctx.stack.count, 1e300);
+#pragma omp parallel for schedule(dynamic, 1)
       for (int s = 0; s < ctx.stack.count; ++s) {
         const auto& cand = by_slice[i][s];
         if (cand.size() < 3) continue;
-        ++n_slices;
         // Random triplets are seeded by the slice's world position (not its index), so a
         // volume stored in the opposite slice order (DICOM vs NIfTI) gives the same result.
         const Eigen::Vector3d p0 = ctx.stack.world(*ctx.volume, 0, 0, s);
         uint64_t h = prm.seed * 1000003ull + 7919ull * i + 104729ull * it;
         for (int c = 0; c < 3; ++c) h = h * 1469598103934665603ull ^ static_cast<uint64_t>(std::llround(p0(c) * 100.0) + (1ll << 40));
         std::mt19937 rng(static_cast<uint32_t>(h ^ (h >> 32)));
-        double best_kl = 1e300;
-        const auto sel = selectInSlice(ctx, s, cand, priors.at(i), prm, rng, &best_kl);
+        sel_of[s] = selectInSlice(ctx, s, cand, priors.at(i), prm, rng, &kl_of[s]);
+      }
+      for (int s = 0; s < ctx.stack.count; ++s) {
+        const auto& cand = by_slice[i][s];
+        if (cand.size() < 3) continue;
+        ++n_slices;
+        const double best_kl = kl_of[s];
+        const auto& sel = sel_of[s];
         if (best_kl > prm.kl_threshold) ++n_rejected;
         if (best_kl < 1e300) kl_sum += best_kl;
         for (size_t q : sel) {
@@ -395,7 +446,8 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx, const std::
       const int N = f.surf.numControlPoints();
       Eigen::MatrixXd A(f.accepted.size(), N), C(f.accepted.size(), 3);
       const Eigen::MatrixXd P0 = controlMatrix(f.surf);
-      for (size_t r = 0; r < f.accepted.size(); ++r) {
+#pragma omp parallel for schedule(static)
+      for (long r = 0; r < static_cast<long>(f.accepted.size()); ++r) {
         const Eigen::Vector3d& c = ctx.edges[f.accepted[r]].p_world;
         const Eigen::Vector2d uv = f.surf.refineClosestParameters(c, f.accepted_uv[r].x(), f.accepted_uv[r].y());
         f.accepted_uv[r] = uv;

@@ -98,10 +98,15 @@ std::vector<Eigen::Vector3d> coarseGlobeCandidates(const Volume& v, EyeSide eye,
   }
   std::vector<std::pair<double, Eigen::Vector3d>> scored;
   const double step = 2.0;
-  for (double z = lo.z(); z <= hi.z(); z += step)
+  // z planes in parallel, gathered in z order (the serial scan's order)
+  std::vector<double> zs;
+  for (double z = lo.z(); z <= hi.z(); z += step) zs.push_back(z);
+  std::vector<std::vector<std::pair<double, Eigen::Vector3d>>> per_z(zs.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long iz = 0; iz < static_cast<long>(zs.size()); ++iz)
     for (double y = lo.y(); y <= hi.y(); y += step)
       for (double x = lo.x(); x <= hi.x(); x += step) {
-        const Eigen::Vector3d c(x, y, z);
+        const Eigen::Vector3d c(x, y, zs[iz]);
         double best = -1e300;
         for (double R : {11.0, 12.0, 13.0}) {
           int in_ball = 0, in_shell = 0;
@@ -112,8 +117,9 @@ std::vector<Eigen::Vector3d> coarseGlobeCandidates(const Volume& v, EyeSide eye,
           if (in_ball < 0.9 * 3 * 60 || in_shell < 0.7 * 3 * 60) continue;
           best = std::max(best, sh - ball);
         }
-        if (best > -1e300) scored.emplace_back(best, c);
+        if (best > -1e300) per_z[iz].emplace_back(best, c);
       }
+  for (auto& pz : per_z) scored.insert(scored.end(), pz.begin(), pz.end());
   if (scored.empty()) throw Error("globe search: no candidate globe position lies inside the image");
   std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   // best-scoring positions at least 10 mm apart (local maxima)

@@ -28,6 +28,113 @@ OrbitAnatomy perturbedAnatomy(const OrbitAnatomy& base, uint32_t seed) {
   return a;
 }
 
+OrbitAnatomy withRectusPulleyShift(const OrbitAnatomy& a, const std::string& muscle, const Eigen::Vector3d& shift_mm) {
+  OrbitAnatomy o = a;
+  StructureAnatomy& s = o.updStructure(muscle);
+  if (!isRectus(muscle) || s.path_mm.size() != 3) throw Error("phantom: " + muscle + " is not a rectus with a pulley");
+  s.path_mm[1] += shift_mm;
+  return o;
+}
+
+OrbitAnatomy withRectusAreas(const OrbitAnatomy& a, double factor) {
+  if (!(factor > 0)) throw Error("phantom: the area factor must be positive");
+  OrbitAnatomy o = a;
+  for (auto& s : o.structures)
+    if (isRectus(s.name)) {
+      s.area_posterior_globe_mm2 *= factor, s.area_7mm_behind_mm2 *= factor, s.area_origin_mm2 *= factor;
+      s.area_insertion_mm2 *= std::sqrt(factor);  // the tendon changes less (CHOSEN)
+    }
+  return o;
+}
+
+BSplineSurface phantomStructureSurface(const StructureAnatomy& s, double R) {
+  // centre line, smoothed over ±3 mm (a running mean of the ~0.5 mm samples, ends kept)
+  const std::vector<Eigen::Vector3d> raw = structureCentreline(s, R);
+  std::vector<double> arc0(raw.size(), 0.0);
+  for (size_t i = 1; i < raw.size(); ++i) arc0[i] = arc0[i - 1] + (raw[i] - raw[i - 1]).norm();
+  std::vector<Eigen::Vector3d> c(raw.size());
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const double h = std::min({3.0, arc0[i], arc0.back() - arc0[i]});
+    Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (size_t q = 0; q < raw.size(); ++q)
+      if (std::abs(arc0[q] - arc0[i]) <= h + 1e-9) acc += raw[q], ++n;
+    c[i] = acc / n;
+  }
+  std::vector<double> arc(c.size(), 0.0);
+  for (size_t i = 1; i < c.size(); ++i) arc[i] = arc[i - 1] + (c[i] - c[i - 1]).norm();
+  const double L = arc.back();
+  auto pointAt = [&](double sa, Eigen::Vector3d& tangent) {
+    size_t i = std::upper_bound(arc.begin(), arc.end(), sa) - arc.begin();
+    i = std::clamp<size_t>(i, 1, c.size() - 1);
+    const double t = (sa - arc[i - 1]) / std::max(1e-12, arc[i] - arc[i - 1]);
+    const size_t a = i >= 3 ? i - 3 : 0, b = std::min(c.size() - 1, i + 2);
+    tangent = (c[b] - c[a]).normalized();
+    return Eigen::Vector3d(c[i - 1] + t * (c[i] - c[i - 1]));
+  };
+  double s_turn = L + 1;  // the SO's reflected tendon beyond the trochlea
+  if (s.name == "SO" && s.path_mm.size() > 2) {
+    size_t best = 0;
+    for (size_t i = 0; i < c.size(); ++i)
+      if ((c[i] - s.path_mm[1]).norm() < (c[best] - s.path_mm[1]).norm()) best = i;
+    s_turn = arc[best];
+  }
+  // area against head y: smoothstep between the anatomy's keypoints
+  std::vector<std::pair<double, double>> key = {{s.path_mm.front().y(), s.area_origin_mm2},
+                                                {-R - 7.0, s.area_7mm_behind_mm2},
+                                                {-R, s.area_posterior_globe_mm2},
+                                                {s.path_mm.back().y(), s.area_insertion_mm2}};
+  std::vector<std::pair<double, double>> kk;
+  for (const auto& p : key)
+    if (kk.empty() || p.first > kk.back().first + 1e-9) kk.push_back(p);
+  auto areaAt = [&](double y, bool past_turn) {
+    if (past_turn) return s.area_insertion_mm2;
+    if (s.path_mm.back().y() < s.path_mm.front().y()) return s.area_origin_mm2;  // the IO
+    if (y <= kk.front().first) return kk.front().second;
+    for (size_t i = 1; i < kk.size(); ++i)
+      if (y <= kk[i].first) {
+        double t = (y - kk[i - 1].first) / (kk[i].first - kk[i - 1].first);
+        t = t * t * (3 - 2 * t);
+        return kk[i - 1].second + t * (kk[i].second - kk[i - 1].second);
+      }
+    return kk.back().second;
+  };
+  const bool rectus = isRectus(s.name);
+  const double aspect = rectus ? 2.2 : s.name == "ON" ? 1.0 : 1.6;
+  const double expo = s.name == "ON" ? 2.0 : 4.0;
+  // area of |x/a|^p + |y/b|^p = 1: 4ab Γ(1 + 1/p)² / Γ(1 + 2/p)
+  const double shape_area = 4.0 * std::pow(std::tgamma(1.0 + 1.0 / expo), 2) / std::tgamma(1.0 + 2.0 / expo);
+  const int nu = 16, nv = s.name == "SO" ? 18 : 15, m = nv - 3;
+  std::vector<Eigen::Vector3d> P(nu * nv);
+  for (int j = 0; j < nv; ++j) {
+    double g = 0;  // Greville abscissa (clamped uniform knots)
+    for (int k = 1; k <= 3; ++k) g += std::clamp(j + k - 3, 0, m);
+    g /= 3.0 * m;
+    const double sa = g * L;
+    Eigen::Vector3d t;
+    Eigen::Vector3d p = pointAt(sa, t);
+    const double area = areaAt(p.y(), sa > s_turn);
+    const double half_thick = std::sqrt(area / (shape_area * aspect)), half_width = aspect * half_thick;
+    Eigen::Vector3d radial = s.name == "IO"   ? p
+                             : s.name == "ON" ? Eigen::Vector3d(Eigen::Vector3d::UnitZ())
+                                              : Eigen::Vector3d(s.path_mm[1].x(), 0.0, s.path_mm[1].z());
+    radial -= radial.dot(t) * t;
+    if (radial.norm() < 1e-6) radial = Eigen::Vector3d::UnitZ() - t.z() * t;
+    radial.normalize();
+    double lift = half_thick;
+    if (s.name == "IO") lift += 3.0 * std::clamp((1.0 - g) / 0.25, 0.0, 1.0);
+    if (s.name != "ON" && p.norm() < R + lift) p = p.normalized() * (R + lift);
+    const Eigen::Vector3d e1 = radial, e2 = t.cross(radial);
+    for (int i = 0; i < nu; ++i) {
+      const double th = 2 * M_PI * i / nu, ct = std::cos(th), st = std::sin(th);
+      const double x = std::copysign(std::pow(std::abs(ct), 2.0 / expo), ct);
+      const double y = std::copysign(std::pow(std::abs(st), 2.0 / expo), st);
+      P[i + nu * j] = p + half_thick * x * e1 + half_width * y * e2;
+    }
+  }
+  return BSplineSurface(nu, nv, P);
+}
+
 namespace {
 
 enum Tissue : unsigned char { Fat, Muscle, Nerve, Vitreous, Sclera, Bone, Sinus, Lookalike, NumTissues };
@@ -61,6 +168,15 @@ Phantom makePhantom(const OrbitAnatomy& subject, const PhantomOptions& opt) {
   Phantom ph;
   ph.anatomy = subject;
   ph.truth = placeAnatomy(subject, opt.eye, opt.placement);
+  if (opt.independent_shapes) {
+    const OrbitAnatomy a = opt.eye == EyeSide::Right ? subject : mirrorAnatomy(subject);
+    for (size_t i = 0; i < ph.truth.names.size(); ++i) {
+      const BSplineSurface head = phantomStructureSurface(a.structure(ph.truth.names[i]), a.globe_radius_mm);
+      std::vector<Eigen::Vector3d> P = head.controlPoints();
+      for (auto& p : P) p = opt.placement.toWorld(p);
+      ph.truth.surfaces[i] = BSplineSurface(head.nu(), head.nv(), std::move(P));
+    }
+  }
   const double x_sign = opt.eye == EyeSide::Right ? 1.0 : -1.0;
   const double R = subject.globe_radius_mm;
   const double tilt = opt.slice_tilt_deg * M_PI / 180.0;
@@ -146,8 +262,38 @@ Phantom makePhantom(const OrbitAnatomy& subject, const PhantomOptions& opt) {
             x = mean[t] + sd[t] * N01(rng);
           val += f[t] * x;
         }
-        v.at(i, j, k) = static_cast<float>(val + c.noise_sd * N01(rng));
+        v.at(i, j, k) = static_cast<float>(val + (opt.blur_sigma_mm > 0 ? 0.0 : c.noise_sd * N01(rng)));
       }
+  }
+  if (opt.blur_sigma_mm > 0) {
+    // separable Gaussian along each voxel axis (σ in that axis's voxels), edges replicated,
+    // then the acquisition noise
+    const double step[3] = {opt.pixel_mm, opt.pixel_mm, opt.slice_mm};
+    const int dims[3] = {v.nx, v.ny, v.nz};
+    for (int ax = 0; ax < 3; ++ax) {
+      const double sig = opt.blur_sigma_mm / step[ax];
+      const int r = static_cast<int>(std::ceil(3 * sig));
+      if (r < 1) continue;
+      std::vector<double> w(2 * r + 1);
+      double ws = 0;
+      for (int q = -r; q <= r; ++q) ws += w[q + r] = std::exp(-0.5 * q * q / (sig * sig));
+      for (auto& x : w) x /= ws;
+      std::vector<float> out(v.data.size());
+      for (int k = 0; k < v.nz; ++k)
+        for (int j = 0; j < v.ny; ++j)
+          for (int i = 0; i < v.nx; ++i) {
+            int idx[3] = {i, j, k};
+            double acc = 0;
+            const int c0 = idx[ax];
+            for (int q = -r; q <= r; ++q) {
+              idx[ax] = std::clamp(c0 + q, 0, dims[ax] - 1);
+              acc += w[q + r] * v.at(idx[0], idx[1], idx[2]);
+            }
+            out[(static_cast<size_t>(k) * v.ny + j) * v.nx + i] = static_cast<float>(acc);
+          }
+      v.data.swap(out);
+    }
+    for (auto& x : v.data) x = static_cast<float>(x + c.noise_sd * N01(rng));
   }
   return ph;
 }

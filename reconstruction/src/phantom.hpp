@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <string>
 
 #include "anatomy.hpp"
 #include "orbit.hpp"
@@ -50,6 +51,15 @@ struct PhantomOptions {
   double wall_inset_mm = 0.0;
   double wall_thickness_mm = 1.5;
   bool wall_like_muscle = false;
+  /// Truth surfaces of a construction independent of the template's (phantomStructureSurface
+  /// instead of buildStructureSurface), so a fit is not rewarded for starting from the truth's
+  /// shape family. Off: the standard phantom (the template's construction on the subject's
+  /// anatomy).
+  bool independent_shapes = false;
+  /// Isotropic Gaussian blur (σ, mm) applied to the image after partial volume and before the
+  /// noise, in voxel units per axis: a model of an averaged scan such as Colin27 (27 registered
+  /// scans whose gaze and registration differ). 0: none.
+  double blur_sigma_mm = 0.0;
 };
 
 struct Phantom {
@@ -61,6 +71,21 @@ struct Phantom {
 /// A subject different from the template: globe radius 12.0 mm, each structure's path shifted
 /// by up to ~1 mm and its cross-sections scaled by 0.85–1.2 (seeded, deterministic).
 OrbitAnatomy perturbedAnatomy(const OrbitAnatomy& base, uint32_t seed);
+
+/// A structure's truth surface built differently from the template (buildStructureSurface):
+/// 16 control points per ring (template 8) on 15 rings (template 9; the SO 18, template 12); a
+/// superellipse section |x/a|⁴ + |y/b|⁴ = 1 (template: an ellipse) of width/thickness 2.2 for
+/// the recti (template 1.6), 1.6 for the SO and the IO; the centre line smoothed over ±3 mm (the
+/// pulley corner rounded); the cross-section interpolated between the anatomy's areas by a
+/// smoothstep in y (template: linear). CHOSEN shapes: plausible (rectus bellies are flat
+/// bands, Demer & Miller 1995 IOVS 36:1125) and different from the template's.
+BSplineSurface phantomStructureSurface(const StructureAnatomy& s, double globe_radius_mm);
+
+/// Pathologies for phantoms (right-eye anatomy, head frame): each returns a copy.
+/// A sagging LR (Rutar & Demer 2009, J AAPOS 13:36): its pulley `mm` inferior.
+OrbitAnatomy withRectusPulleyShift(const OrbitAnatomy& a, const std::string& muscle, const Eigen::Vector3d& shift_mm);
+/// Every rectus's cross-sections × factor (thyroid eye disease ×2, atrophy ×0.5).
+OrbitAnatomy withRectusAreas(const OrbitAnatomy& a, double factor);
 
 /// Builds the phantom volume of `subject` (right-eye numbers; mirrored for a left eye).
 Phantom makePhantom(const OrbitAnatomy& subject, const PhantomOptions& options);

@@ -111,18 +111,23 @@ Eigen::Matrix3d estimateOrbitRotation(const Volume& v, const ContrastSamples& cs
   pl.R_world_head = best_R;
   double best = templateContrast(v, cs, pl);
   auto search = [&](const Eigen::Matrix3d& R0, double step_deg, int half) {
+    // the grid's rotations scored in parallel, the best taken in grid order (as a serial scan)
+    const int n = 2 * half + 1, total = n * n * n;
+    std::vector<Eigen::Matrix3d> Rs(total);
+    std::vector<double> score(total);
+#pragma omp parallel for schedule(dynamic, 4)
+    for (int q = 0; q < total; ++q) {
+      const int a = q / (n * n) - half, b = (q / n) % n - half, c = q % n - half;
+      const double k = step_deg * M_PI / 180.0;
+      Rs[q] = R0 * (Eigen::AngleAxisd(a * k, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(b * k, Eigen::Vector3d::UnitY()) *
+                    Eigen::AngleAxisd(c * k, Eigen::Vector3d::UnitZ())).toRotationMatrix();
+      HeadPlacement p = pl;
+      p.R_world_head = Rs[q];
+      score[q] = templateContrast(v, cs, p);
+    }
     Eigen::Matrix3d bR = R0;
-    for (int a = -half; a <= half; ++a)
-      for (int b = -half; b <= half; ++b)
-        for (int c = -half; c <= half; ++c) {
-          const double k = step_deg * M_PI / 180.0;
-          const Eigen::Matrix3d R = R0 * (Eigen::AngleAxisd(a * k, Eigen::Vector3d::UnitX()) *
-                                          Eigen::AngleAxisd(b * k, Eigen::Vector3d::UnitY()) *
-                                          Eigen::AngleAxisd(c * k, Eigen::Vector3d::UnitZ())).toRotationMatrix();
-          pl.R_world_head = R;
-          const double sc = templateContrast(v, cs, pl);
-          if (sc > best) best = sc, bR = R;
-        }
+    for (int q = 0; q < total; ++q)
+      if (score[q] > best) best = score[q], bR = Rs[q];
     return bR;
   };
   best_R = search(best_R, 3.0, 3);
@@ -160,6 +165,92 @@ OrbitRegistration estimateOrbitRegistration(const Volume& v, const OrbitAnatomy&
   for (double s : {s0 - 0.025, s0 + 0.025})
     if (s >= 0.9 - 1e-9 && s <= 1.2 + 1e-9) tryScale(s);
   return best;
+}
+
+// Per-rectus registration (a displaced muscle: a sagging or heterotopic pulley moves a rectus
+// by up to 5–6 mm, Clark & Demer 2002 Arch Ophthalmol 120:1119; Krzizok & Schroeder 1999 IOVS
+// 40:2757): each rectus's pulley (its template path's via point) is moved across the path, in
+// the plane normal to the origin → pulley direction, within ±max_mm on a 1 mm grid and then
+// ±0.5 mm, to maximise that muscle's own fat/muscle contrast (the samples of contrastSamples,
+// for the one surface). CHOSEN: a shift is kept only if it raises the contrast by more than 3 %
+// of the contrast at no shift (image noise must not move a normal muscle) and if the shifted
+// muscle does not come nearer than 1 mm to another rectus's registered template centre line
+// (it must not take a neighbour's band).
+double structureContrast(const Volume& v, const StructureAnatomy& st, double R, EyeSide eye, const HeadPlacement& pl) {
+  OrbitAnatomy a;
+  a.globe_radius_mm = R;
+  a.structures = {st};
+  if (eye == EyeSide::Left) a = mirrorAnatomy(a);
+  const BSplineSurface s = buildStructureSurface(a.structures[0], R);
+  double in = 0, out = 0;
+  int ni = 0, no = 0, n = 0;
+  for (int j = 0; j <= 14; ++j) {
+    const double vv = 0.15 + 0.7 * j / 14.0;
+    Eigen::Vector3d ring[16], c = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 16; ++i) ring[i] = s.evaluate(i / 16.0, vv), c += ring[i];
+    c /= 16.0;
+    for (const auto& p : ring) {
+      const Eigen::Vector3d d = p - c;
+      const double r = d.norm();
+      if (r < 1e-6) continue;
+      ++n;
+      const double x = v.sampleWorld(pl.toWorld(c + 0.4 * d), std::nan(""));
+      if (!std::isnan(x)) in += x, ++ni;
+      const double y = v.sampleWorld(pl.toWorld(p + 1.5 * d / r), std::nan(""));
+      if (!std::isnan(y)) out += y, ++no;
+    }
+  }
+  if (ni < 0.8 * n || no < 0.8 * n) return -1e300;
+  return out / no - in / ni;
+}
+
+std::vector<Eigen::Vector3d> registerRectusPulleys(const Volume& v, OrbitAnatomy& anatomy, EyeSide eye,
+                                                    const HeadPlacement& pl, double max_mm) {
+  std::vector<Eigen::Vector3d> shifts;
+  const OrbitAnatomy base = anatomy;
+  for (auto& st : anatomy.structures) {
+    if (!isRectus(st.name) || st.path_mm.size() != 3) {
+      shifts.push_back(Eigen::Vector3d::Zero());
+      continue;
+    }
+    const Eigen::Vector3d O = st.path_mm[0], P0 = st.path_mm[1];
+    const Eigen::Vector3d t = (P0 - O).normalized();
+    Eigen::Vector3d e_r(P0.x(), 0.0, P0.z());  // away from the orbit's axis
+    e_r -= e_r.dot(t) * t;
+    e_r.normalize();
+    const Eigen::Vector3d e_w = t.cross(e_r).normalized();  // along the orbital wall
+    auto contrastAt = [&](double a, double b) {
+      StructureAnatomy trial = st;
+      trial.path_mm[1] = P0 + a * e_r + b * e_w;
+      // keep clear of the other recti's template pulleys
+      for (const auto& o : base.structures)
+        if (o.name != st.name && isRectus(o.name) && (o.path_mm[1] - trial.path_mm[1]).norm() < 1.0) return -1e300;
+      return structureContrast(v, trial, anatomy.globe_radius_mm, eye, pl);
+    };
+    const double c0 = contrastAt(0, 0);
+    double best = c0, ba = 0, bb = 0;
+    const int n = static_cast<int>(std::floor(max_mm));
+    for (int a = -n; a <= n; ++a)
+      for (int b = -n; b <= n; ++b) {
+        if (std::hypot(a, b) > max_mm + 1e-9) continue;
+        const double c = contrastAt(a, b);
+        if (c > best) best = c, ba = a, bb = b;
+      }
+    const double a1 = ba, b1 = bb;
+    for (double da : {-0.5, 0.0, 0.5})
+      for (double db : {-0.5, 0.0, 0.5}) {
+        if (std::hypot(a1 + da, b1 + db) > max_mm + 1e-9) continue;
+        const double c = contrastAt(a1 + da, b1 + db);
+        if (c > best) best = c, ba = a1 + da, bb = b1 + db;
+      }
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    if (c0 > -1e300 && best > c0 + 0.03 * std::abs(c0)) d = ba * e_r + bb * e_w;
+    logInfo("reconstruct: " + st.name + " pulley registration: shift " + std::to_string(d.norm()) + " mm (contrast " +
+            std::to_string(c0) + " -> " + std::to_string(best) + ")");
+    st.path_mm[1] += d;
+    shifts.push_back(d);
+  }
+  return shifts;
 }
 
 }  // namespace
@@ -201,6 +292,12 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
     const Eigen::AngleAxisd aa(place.R_world_head);
     logInfo("reconstruct: orbit orientation " + std::to_string(aa.angle() * 180 / M_PI) +
             " deg from the world axes, orbit scale " + std::to_string(reg.scale));
+  }
+  rec.registered_template = placeAnatomy(anatomy, opt.eye, place);
+  if (opt.register_muscles_mm > 0) {
+    const std::vector<Eigen::Vector3d> sh = registerRectusPulleys(volume, anatomy, opt.eye, place, opt.register_muscles_mm);
+    const double xs = opt.eye == EyeSide::Right ? 1.0 : -1.0;  // right-eye numbers; mirror for the left
+    for (const auto& d : sh) rec.pulley_shift_head_mm.push_back(place.scale * Eigen::Vector3d(xs * d.x(), d.y(), d.z()));
   }
   rec.initial = placeAnatomy(anatomy, opt.eye, place);
   // Texture prior from the registered recti; fat intensity from the shell around the globe.
@@ -422,6 +519,49 @@ void writeReconstruction(const std::string& dir, const Volume& volume, const Rec
                      {"count", rec.strand_options.count},
                      {"structures", names}};
   }
+  // Displacement from the template, per slice: the centroid of the fitted section minus that of
+  // the template registered as a whole (globe, rotation, orbit scale; before the per-rectus
+  // shifts) on the same image slice, in the head frame (mm); the largest section of each
+  // surface when a plane cuts it twice.
+  if (rec.registered_template.surfaces.size() == o.surfaces.size()) {
+    const Eigen::Vector3d n = rec.stack.normal(volume);
+    auto centroid = [&](const SurfaceSamples& ss, const Eigen::Vector3d& p0, Eigen::Vector3d& c) {
+      double best = 0;
+      for (const auto& ctr : sectionContours(ss, p0, n)) {
+        const double a = polygonArea(ctr);
+        if (a <= best) continue;
+        // area-weighted centroid of the planar polygon (fan from its first vertex)
+        Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+        double w = 0;
+        for (size_t q = 1; q + 1 < ctr.size(); ++q) {
+          const double t = 0.5 * (ctr[q] - ctr[0]).cross(ctr[q + 1] - ctr[0]).dot(n);
+          acc += t * (ctr[0] + ctr[q] + ctr[q + 1]) / 3.0, w += t;
+        }
+        if (std::abs(w) < 1e-9) continue;
+        best = a, c = acc / w;
+      }
+      return best > 0;
+    };
+    for (size_t i = 0; i < o.names.size(); ++i) {
+      const SurfaceSamples a = sampleSurface(rec.registered_template.surfaces[i], 64, 240), b = sampleSurface(o.surfaces[i], 64, 240);
+      Json per = Json::array();
+      double worst = 0;
+      for (int k = 0; k < rec.stack.count; ++k) {
+        const Eigen::Vector3d p0 = rec.stack.world(volume, 0, 0, k);
+        Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+        if (!centroid(a, p0, ca) || !centroid(b, p0, cb)) continue;
+        const Eigen::Vector3d d = Rt * (cb - ca);
+        worst = std::max(worst, d.norm());
+        per.push_back({{"slice", k},
+                       {"y_mm", roundTo((Rt * (cb - rec.globe.center_mm)).y(), 3)},
+                       {"offset_mm", vec(d)},
+                       {"distance_mm", roundTo(d.norm(), 4)}});
+      }
+      st[o.names[i]]["displacement_from_template_mm"] = per;
+      st[o.names[i]]["max_displacement_from_template_mm"] = roundTo(worst, 4);
+      if (i < rec.pulley_shift_head_mm.size()) st[o.names[i]]["pulley_registration_shift_mm"] = vec(rec.pulley_shift_head_mm[i]);
+    }
+  }
   j["structures"] = st;
   if (!strands_index.is_null()) j["strands"] = strands_index;
   // Overlays: fitted sections (colour per structure) and the globe circle on every slice a
@@ -431,6 +571,7 @@ void writeReconstruction(const std::string& dir, const Volume& volume, const Rec
   const Eigen::Vector3d n = rec.stack.normal(volume);
   std::vector<SurfaceSamples> samples;
   for (const auto& s : o.surfaces) samples.push_back(sampleSurface(s, 64, 240));
+  std::vector<std::string> overlay_files;
   for (int k = 0; k < rec.stack.count; ++k) {
     const Eigen::Vector3d p0 = rec.stack.world(volume, 0, 0, k);
     std::vector<OverlayCurve> curves;
@@ -439,6 +580,7 @@ void writeReconstruction(const std::string& dir, const Volume& volume, const Rec
         OverlayCurve oc;
         oc.points_world = std::move(c);
         oc.r = colours[i % 7][0], oc.g = colours[i % 7][1], oc.b = colours[i % 7][2];
+        oc.label = o.names[i];
         curves.push_back(std::move(oc));
       }
     if (curves.empty()) continue;
@@ -453,6 +595,7 @@ void writeReconstruction(const std::string& dir, const Volume& volume, const Rec
       OverlayCurve g;
       for (int q = 0; q < 90; ++q) g.points_world.push_back(c + rr * (std::cos(q * M_PI / 45) * a + std::sin(q * M_PI / 45) * b));
       g.r = 255, g.g = 255, g.b = 255;
+      g.label = "globe";
       curves.push_back(std::move(g));
     }
     char name[64];
@@ -460,9 +603,81 @@ void writeReconstruction(const std::string& dir, const Volume& volume, const Rec
     // 35 mm around the globe centre, ~8 screen pixels per mm
     const double px_mm = volume.spacing_mm()(rec.stack.axis_x);
     const int zoom = std::max(1, static_cast<int>(std::lround(8.0 * px_mm)));
-    writeOverlayPng((fs::path(dir) / name).string(), volume, rec.stack, k, curves, zoom, rec.globe.center_mm, 35.0);
+    OverlayAnnotation ann;
+    ann.enabled = true;
+    ann.eye = o.eye;
+    // the slice's position: its plane's signed distance from the globe centre along the head's
+    // anterior axis (where the plane crosses the head frame's y axis)
+    const Eigen::Vector3d yh = o.placement.R_world_head.col(1);
+    const double den = yh.dot(n);
+    const double y_mm = std::abs(den) > 1e-6 ? (p0 - rec.globe.center_mm).dot(n) / den : 0.0;
+    char pos[128];
+    std::snprintf(pos, sizeof pos, "%s eye, slice %d: %.1f mm %s the globe centre", eyeSideName(o.eye), k,
+                  std::abs(y_mm), y_mm < 0 ? "behind" : "in front of");
+    ann.position = pos;
+    writeOverlayPng((fs::path(dir) / name).string(), volume, rec.stack, k, curves, zoom, rec.globe.center_mm, 35.0, ann);
+    overlay_files.push_back((fs::path(dir) / name).string());
   }
+  if (!overlay_files.empty()) writeOverlayMosaic((fs::path(dir) / "overlay_mosaic.png").string(), overlay_files);
   writeJsonAtomic((fs::path(dir) / "orbit.json").string(), j);
+}
+
+Reconstruction readReconstruction(const std::string& dir) {
+  const std::string path = (std::filesystem::path(dir) / "orbit.json").string();
+  if (!std::filesystem::exists(path)) throw Error(path + ": no such file (expected the orbit.json written by `strabo reconstruct`)");
+  const Json j = readJsonFile(path);
+  auto fail = [&](const std::string& key, const std::string& why) -> void { throw Error(path + ": " + key + ": " + why); };
+  auto at = [&](const Json& o, const std::string& key, const std::string& where) -> const Json& {
+    if (!o.is_object() || !o.contains(key)) fail(where.empty() ? key : where + "." + key, "missing");
+    return o.at(key);
+  };
+  auto vec3 = [&](const Json& a, const std::string& key) {
+    if (!a.is_array() || a.size() != 3 || !a[0].is_number() || !a[1].is_number() || !a[2].is_number())
+      fail(key, "expected [x, y, z]");
+    return Eigen::Vector3d(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+  };
+  Reconstruction rec;
+  const Json& eye = at(j, "eye", "");
+  if (!eye.is_string()) fail("eye", "expected \"right\" or \"left\"");
+  const EyeSide side = parseEyeSide(eye.get<std::string>());
+  const Json& g = at(j, "globe", "");
+  rec.globe.center_mm = vec3(at(g, "center_mm", "globe"), "globe.center_mm");
+  const Json& r = at(g, "radius_mm", "globe");
+  if (!r.is_number() || !(r.get<double>() > 0)) fail("globe.radius_mm", "expected a positive number");
+  rec.globe.radius_mm = r.get<double>();
+  const Json& hf = at(j, "head_frame", "");
+  HeadPlacement place;
+  place.globe_center_mm = rec.globe.center_mm;
+  place.R_world_head.col(0) = vec3(at(hf, "x_axis", "head_frame"), "head_frame.x_axis");
+  place.R_world_head.col(1) = vec3(at(hf, "y_axis", "head_frame"), "head_frame.y_axis");
+  place.R_world_head.col(2) = vec3(at(hf, "z_axis", "head_frame"), "head_frame.z_axis");
+  // the axes are rounded to 1e-4 in the file: re-orthonormalise
+  place.R_world_head = Eigen::Quaterniond(place.R_world_head).normalized().toRotationMatrix();
+  const Json& sc = at(hf, "orbit_scale", "head_frame");
+  if (!sc.is_number() || !(sc.get<double>() > 0)) fail("head_frame.orbit_scale", "expected a positive number");
+  rec.orbit_scale = sc.get<double>();
+  const OrbitAnatomy anatomy = scaledOrbit(defaultOrbitAnatomy(), rec.orbit_scale);
+  place.scale = rec.globe.radius_mm / anatomy.globe_radius_mm;
+  rec.orbit = placeAnatomy(anatomy, side, place);
+  rec.orbit.globe_radius_mm = rec.globe.radius_mm;
+  const Json& st = at(j, "structures", "");
+  for (size_t i = 0; i < rec.orbit.names.size(); ++i) {
+    const std::string& name = rec.orbit.names[i];
+    const std::string where = "structures." + name;
+    const Json& e = at(st, name, "structures");
+    const Json& cps = at(e, "control_points", where);
+    BSplineSurface& s = rec.orbit.surfaces[i];
+    if (!cps.is_array() || static_cast<int>(cps.size()) != s.numControlPoints())
+      fail(where + ".control_points", "expected " + std::to_string(s.numControlPoints()) + " points");
+    std::vector<Eigen::Vector3d> P;
+    for (const auto& c : cps) P.push_back(vec3(c, where + ".control_points"));
+    s.setControlPoints(std::move(P));
+    const Json& fitted = at(e, "fitted", where);
+    if (!fitted.is_boolean()) fail(where + ".fitted", "expected true or false");
+    const double rms = e.contains("rms_fit_mm") && e.at("rms_fit_mm").is_number() ? e.at("rms_fit_mm").get<double>() : 0.0;
+    rec.fits.push_back(StructureFitResult{s, {}, rms, 0, fitted.get<bool>()});
+  }
+  return rec;
 }
 
 }  // namespace strabo::recon

@@ -26,6 +26,10 @@ struct ReconstructOptions {
   /// With estimate_rotation, also estimate the orbit's size relative to the template (its
   /// paths scaled about the globe centre, 0.9–1.2×; scaledOrbit) by the same contrast.
   bool estimate_orbit_scale = true;
+  /// Per-rectus registration after the orbit's: each rectus's pulley moved across its path by
+  /// up to this much (mm, head frame before the globe scale) where that raises the muscle's own
+  /// fat/muscle contrast by more than 3 % (a sagging or heterotopic pulley); 0: off.
+  double register_muscles_mm = 6.0;
   FitParams fit;
 };
 
@@ -52,7 +56,12 @@ struct StrandOptions {
 
 struct Reconstruction {
   OrbitSurfaces orbit;                       ///< fitted, world mm
-  OrbitSurfaces initial;                     ///< registered template, world mm
+  OrbitSurfaces initial;                     ///< registered template with the per-rectus pulley
+                                             ///< shifts: Algorithm 1's start, world mm
+  OrbitSurfaces registered_template;         ///< the template registered as a whole (globe, rotation,
+                                             ///< orbit scale), before the per-rectus shifts: the
+                                             ///< reference of displacement_from_template_mm
+  std::vector<Eigen::Vector3d> pulley_shift_head_mm;  ///< per structure (names order), head frame mm
   GlobeFit globe;
   double orbit_scale = 1.0;                  ///< template paths' scale about the globe (scaledOrbit)
   std::vector<StructureFitResult> fits;      ///< orbit.names order
@@ -85,6 +94,14 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& optio
 /// `structures.<NAME>.strands`). Creates `dir`, `dir/meshes` (and `dir/strands`) if needed.
 /// Every file is written atomically, orbit.json last. @throws Error on a write failure.
 void writeReconstruction(const std::string& dir, const Volume& volume, const Reconstruction& rec);
+
+/// Reads DIR/orbit.json (as writeReconstruction writes it) back into a Reconstruction: eye,
+/// globe, head frame and orbit scale, each structure's fitted surface (its control points on
+/// the template's knot structure) with `fitted` and `rms_fit_mm`. Not stored, so left empty:
+/// `initial`, the fit's edge points, the slice stack, the fat envelope and strands. The
+/// control points are rounded to 0.1 µm in the file. Used by the tests that share one
+/// reconstruction written by a CTest fixture. @throws Error naming the file and the key.
+Reconstruction readReconstruction(const std::string& dir);
 
 /// Largest area (mm²) of the ring curves S(·, v), v ∈ [0, 1] (41 rings, 64 points each).
 double maxCrossSection_mm2(const BSplineSurface& s);

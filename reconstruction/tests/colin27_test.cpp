@@ -4,6 +4,7 @@
 // (PubMed 19643971, 80 adults: MR 25.5 / 19.1, LR 17.3 / 32.3, IR 26.9 / 29.5 mm², SR + levator
 // 28.2 / 24.1 mm²). Skipped when the package is not installed.
 #include <Eigen/Geometry>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -26,16 +27,25 @@ struct Published {
 // PubMed 19643971; the SR row is the superior muscle group (SR + levator).
 const Published kPublished[] = {{"MR", 25.5, 19.1}, {"LR", 17.3, 32.3}, {"SR", 28.2, 24.1}, {"IR", 26.9, 29.5}};
 
+// One reconstruction per eye for the whole suite: the CTest fixture
+// (reconstruction_colin27_setup_<eye>, `strabo reconstruct` through the CLI) writes
+// $STRABO_COLIN27_DIR/<eye>/orbit.json and every test reads it back (readReconstruction, the
+// control points rounded to 0.1 µm). Run outside CTest (no STRABO_COLIN27_DIR), the suite
+// reconstructs in-process, once per process.
 const Reconstruction& run(EyeSide eye) {
-  static const strabo::Volume v = strabo::readNifti(kColin);
   static Reconstruction right, left;
   static bool done[2] = {false, false};
   Reconstruction& r = eye == EyeSide::Right ? right : left;
   bool& d = done[eye == EyeSide::Right ? 0 : 1];
   if (!d) {
-    ReconstructOptions o;
-    o.eye = eye;
-    r = reconstruct(v, o);
+    if (const char* dir = std::getenv("STRABO_COLIN27_DIR")) {
+      r = readReconstruction(std::string(dir) + "/" + eyeSideName(eye));
+    } else {
+      static const strabo::Volume v = strabo::readNifti(kColin);
+      ReconstructOptions o;
+      o.eye = eye;
+      r = reconstruct(v, o);
+    }
     d = true;
   }
   return r;

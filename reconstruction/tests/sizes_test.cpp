@@ -1,0 +1,55 @@
+// Cross-section sizes at Colin27's resolution: the phantom (independent shapes) rendered at
+// 1 mm isotropic voxels, without and with a Gaussian blur (σ 0.7 mm, CHOSEN: a model of an
+// average of 27 registered scans), reconstructed like Colin27. Oracle: the phantom's truth
+// areas at the planes of the published measurements (posterior globe and 7 mm behind it).
+// It measures how much of Colin27's excess over the published means (1.0–2.24×) the
+// resolution and the blur alone explain.
+#include <Eigen/Geometry>
+#include <iostream>
+
+#include "phantom.hpp"
+#include "reconstruct.hpp"
+#include "strabo_test.hpp"
+
+using namespace strabo::recon;
+
+namespace {
+
+struct Ratios {
+  double lo = 1e300, hi = 0;
+};
+
+Ratios measure(double blur_mm) {
+  PhantomOptions o;
+  o.placement.globe_center_mm = Eigen::Vector3d(31.0, 42.0, -28.0);
+  o.pixel_mm = 1.0, o.slice_mm = 1.0, o.slice_tilt_deg = 0.0;
+  o.supersample_in_plane = 5, o.supersample_through = 5;
+  o.independent_shapes = true;
+  o.blur_sigma_mm = blur_mm;
+  o.seed = 4;
+  const Phantom ph = makePhantom(perturbedAnatomy(defaultOrbitAnatomy(), 4), o);
+  const Reconstruction rec = reconstruct(ph.volume, ReconstructOptions{});
+  Ratios r;
+  for (const char* n : {"MR", "LR", "SR", "IR"})
+    for (double depth : {0.0, 7.0}) {
+      const double fit = coronalSectionArea_mm2(rec.orbit.surface(n), rec.orbit.placement, rec.globe.radius_mm, depth);
+      const double truth = coronalSectionArea_mm2(ph.truth.surface(n), ph.truth.placement, ph.anatomy.globe_radius_mm, depth);
+      std::cout << "blur " << blur_mm << " mm: " << n << " at " << depth << " mm: fitted " << fit << " truth " << truth
+                << " mm2, ratio " << fit / truth << "\n";
+      r.lo = std::min(r.lo, fit / truth), r.hi = std::max(r.hi, fit / truth);
+    }
+  return r;
+}
+
+}  // namespace
+
+TEST(ReconSizes, OneMillimetreVoxelsWithAndWithoutBlur) {
+  const Ratios sharp = measure(0.0), blurred = measure(0.7);
+  std::cout << "1 mm: area ratio " << sharp.lo << "-" << sharp.hi << "; with blur 0.7 mm: " << blurred.lo << "-" << blurred.hi << "\n";
+  // CHOSEN tolerance (measured ranges in the reconstruction README): sizes at 1 mm within
+  // 0.7–1.4× of the truth, blurred within 0.7–1.6×.
+  EXPECT_GT(sharp.lo, 0.7);
+  EXPECT_LT(sharp.hi, 1.4);
+  EXPECT_GT(blurred.lo, 0.7);
+  EXPECT_LT(blurred.hi, 1.6);
+}
