@@ -28,6 +28,11 @@ int runReconstruct(int argc, char** argv) {
   app.add_option("--eye", eye, "right|left: which orbit to reconstruct")->required();
   app.add_option("--globe-center", globe, "X,Y,Z: approximate globe centre in world mm (RAS), a hint for the search");
   app.add_option("--out", out, "output directory (created if needed)")->required();
+  double register_muscles = 0.0;
+  app.add_option("--register-muscles", register_muscles,
+                 "MM: also register each rectus's pulley on its own, up to MM across its path (a sagging or "
+                 "heterotopic rectus; 6 tracks displacements up to 6 mm); 0: off")
+      ->check(CLI::Range(0.0, 10.0));
   auto* strands_opt = app.add_option("--strands", strands,
                  "N: also model each of the six muscles as N strands (dissertation 3.4.4); writes "
                  "DIR/strands/<NAME>.csv and lists the curves in orbit.json")
@@ -47,6 +52,7 @@ int runReconstruct(int argc, char** argv) {
       "Example:\n"
       "  strabo reconstruct /usr/share/mricron/templates/ch2.nii.gz --eye right --out colin_right\n"
       "  strabo reconstruct dicom_series/ --eye left --globe-center -31,52,-38 --out subject_left\n"
+      "  strabo reconstruct patient.nii.gz --eye right --register-muscles 6 --out patient_right\n"
       "  strabo reconstruct ch2.nii.gz --eye right --strands 4 --strand-method two --out colin_right\n"
       "Strands (--strands N): DIR/strands/<NAME>.csv has columns strand,t,x_mm,y_mm,z_mm (each curve\n"
       "sampled at t = 0, 0.02, ..., 1 from the origin end to the insertion end, world mm);\n"
@@ -59,6 +65,7 @@ int runReconstruct(int argc, char** argv) {
     setLogLevel(parseLogLevel(level));
     recon::ReconstructOptions opt;
     opt.eye = parseEyeSide(eye);
+    opt.register_muscles_mm = register_muscles;
     if (!globe.empty()) {
       const auto g = parseTriple(globe, "--globe-center");
       opt.globe_center_hint_mm = Eigen::Vector3d(g[0], g[1], g[2]);

@@ -28,8 +28,11 @@ struct ReconstructOptions {
   bool estimate_orbit_scale = true;
   /// Per-rectus registration after the orbit's: each rectus's pulley moved across its path by
   /// up to this much (mm, head frame before the globe scale) where that raises the muscle's own
-  /// fat/muscle contrast by more than 3 % (a sagging or heterotopic pulley); 0: off.
-  double register_muscles_mm = 6.0;
+  /// fat/muscle contrast by more than 3 % (a sagging or heterotopic pulley); 0: off. CHOSEN
+  /// off by default: on Colin27 it moves every rectus 2–5.6 mm and brings the areas nearer the
+  /// published means, but the left IR's section grows to 61 mm² against the right's 34 (the two
+  /// orbits then fail the mirror test); `strabo reconstruct --register-muscles 6` turns it on.
+  double register_muscles_mm = 0.0;
   FitParams fit;
 };
 

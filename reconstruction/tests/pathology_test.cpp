@@ -47,7 +47,10 @@ void check(const std::string& label, const OrbitAnatomy& subject, const char* sh
   for (EyeSide eye : {EyeSide::Right, EyeSide::Left}) {
     const Phantom ph = makePhantom(subject, options(eye));
     const long warnings_before = strabo::warningCount();
-    const Reconstruction rec = reconstruct(ph.volume, ReconstructOptions{});
+    ReconstructOptions ro;
+    ro.eye = eye;
+    ro.register_muscles_mm = 6.0;
+    const Reconstruction rec = reconstruct(ph.volume, ro);
     EXPECT_EQ(strabo::warningCount(), warnings_before) << label << " " << strabo::eyeSideName(eye);
     const ValidationReport rep = validateAgainstTruth(ph.volume, rec.stack, rec.orbit, ph.truth, region());
     const ValidationReport tmpl = validateAgainstTruth(ph.volume, rec.stack, rec.registered_template, ph.truth, region());
