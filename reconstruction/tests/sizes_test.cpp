@@ -46,8 +46,8 @@ Ratios measure(double blur_mm) {
 TEST(ReconSizes, OneMillimetreVoxelsWithAndWithoutBlur) {
   const Ratios sharp = measure(0.0), blurred = measure(0.7);
   std::cout << "1 mm: area ratio " << sharp.lo << "-" << sharp.hi << "; with blur 0.7 mm: " << blurred.lo << "-" << blurred.hi << "\n";
-  // CHOSEN tolerance (measured ranges in the reconstruction README): sizes at 1 mm within
-  // 0.7–1.4× of the truth, blurred within 0.7–1.6×.
+  // CHOSEN tolerance about the measured ranges (1 mm: 0.87–1.14; blurred: 0.83–1.32): sizes at
+  // 1 mm within 0.7–1.4× of the truth, blurred within 0.7–1.6×.
   EXPECT_GT(sharp.lo, 0.7);
   EXPECT_LT(sharp.hi, 1.4);
   EXPECT_GT(blurred.lo, 0.7);
