@@ -27,7 +27,7 @@ add_library(strabo::reconstruction ALIAS strabo_reconstruction)
 target_include_directories(strabo_reconstruction PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_include_directories(strabo_reconstruction SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(strabo_reconstruction PUBLIC strabo_core strabo_volume strabo_model strabo_plant
-                      PRIVATE strabo_control opencv_core opencv_imgproc opencv_imgcodecs PkgConfig::IPOPT)
+                      PRIVATE strabo_control strabo_optim opencv_core opencv_imgproc opencv_imgcodecs)
 # Threads (OpenMP, GCC's libgomp) for the per-edge and per-slice loops of the fit and the
 # registration searches; every parallel loop writes per-item results gathered in a fixed order,
 # so the result does not depend on the thread count (OMP_NUM_THREADS).

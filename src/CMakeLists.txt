@@ -10,33 +10,41 @@ add_executable(strabo cli/main.cpp cli/common.cpp)
 target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp)
 set_target_properties(strabo PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
+target_compile_definitions(strabo PRIVATE STRABO_VERSION="${PROJECT_VERSION}")
 
 # model: the orbit as plain data; URDF façade (urdfdom + TinyXML for the extension).
-add_library(strabo_model STATIC model/model.cpp model/urdf.cpp)
+add_library(strabo_model STATIC model/model.cpp model/urdf.cpp model/mjcf.cpp)
 add_library(strabo::model ALIAS strabo_model)
 target_link_libraries(strabo_model PUBLIC strabo_core PRIVATE urdfdom::urdfdom_model PkgConfig::TINYXML)
 
 # plant: mechanics kernel (Eigen) + the Simbody system (Simbody stays in plant.cpp).
-add_library(strabo_plant STATIC plant/muscle_law.cpp plant/sphere_wrap.cpp plant/mechanics.cpp
+add_library(strabo_plant STATIC plant/muscle_law.cpp plant/sphere_wrap.cpp plant/mechanics.cpp plant/elements.cpp plant/pulley_balance.cpp
   plant/equilibrium.cpp plant/plant.cpp)
 add_library(strabo::plant ALIAS strabo_plant)
 target_link_libraries(strabo_plant PUBLIC strabo_model PRIVATE ${Simbody_LIBRARIES})
 target_include_directories(strabo_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 
+# optim: the one Ipopt set-up shared by control, strain and reconstruction, and the exact
+# active-set QP solver (Eigen).
+add_library(strabo_optim STATIC optim/ipopt_app.cpp optim/active_set_qp.cpp)
+add_library(strabo::optim ALIAS strabo_optim)
+target_link_libraries(strabo_optim PUBLIC strabo_core PkgConfig::IPOPT)
+
 # control: inverse problems (Ipopt).
 add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp control/trajectory.cpp
   control/dynamic.cpp control/saccade.cpp control/physiological.cpp)
 add_library(strabo::control ALIAS strabo_control)
-target_link_libraries(strabo_control PUBLIC strabo_plant PRIVATE PkgConfig::IPOPT)
+target_link_libraries(strabo_control PUBLIC strabo_plant strabo_optim)
 
 # clinic: pathologies and surgeries (Model -> Model), binocular alignment and Hess charts.
 add_library(strabo_clinic STATIC clinic/clinic.cpp)
 add_library(strabo::clinic ALIAS strabo_clinic)
 target_link_libraries(strabo_clinic PUBLIC strabo_control)
 
-# results: one writer per result block (JSON/CSV field names and units live here).
-add_library(strabo_results STATIC results/results.cpp)
-target_link_libraries(strabo_results PUBLIC strabo_plant)
+# results: the computations the commands report (analysis.hpp) and one writer per result block
+# (JSON/CSV field names and units live here); above control.
+add_library(strabo_results STATIC results/results.cpp results/analysis.cpp)
+target_link_libraries(strabo_results PUBLIC strabo_control)
 
 # volume: NIfTI / DICOM volumes (nifticlib, GDCM), for reconstruction/ and strain/.
 if(STRABO_WITH_RECONSTRUCTION)

@@ -25,9 +25,9 @@ int runReconstruct(int argc, char** argv) {
   std::string image, eye = "right", globe, out, level, strand_method = "one";
   int strands = 0, strand_control = 0;
   app.add_option("image", image, "NIfTI file or DICOM series directory")->required();
-  app.add_option("--eye", eye, "right|left: which orbit to reconstruct")->required();
+  app.add_option("--eye", eye, "right|left: which orbit to reconstruct")->required()->check(oneOf({"right", "left"}));
   app.add_option("--globe-center", globe, "X,Y,Z: approximate globe centre in world mm (RAS), a hint for the search");
-  app.add_option("--out", out, "output directory (created if needed)")->required();
+  addOutputOption(app, "--out", out, "output directory (created if needed)", {}, true)->required();
   double register_muscles = 0.0;
   app.add_option("--register-muscles", register_muscles,
                  "MM: also register each rectus's pulley on its own, up to MM across its path (a sagging or "

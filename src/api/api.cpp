@@ -118,24 +118,11 @@ Json fixationJson(const OrbitMechanics& mech, const FixationResult& r) {
 }
 
 Json saccadeSummaryJson(const Model& model, const SaccadeRun& run) {
-  const auto& m = run.metrics;
-  Json j;
-  j["amplitude_deg"] = roundTo(m.amplitude_deg, 4);
-  j["desired_duration_s"] = roundTo(run.desired_duration_s, 5);
-  j["desired_peak_velocity_dps"] = roundTo(MainSequence::peakVelocityDps(m.amplitude_deg), 3);
-  j["peak_velocity_dps"] = roundTo(m.peak_velocity_dps, 3);
-  j["duration_s"] = roundTo(m.duration_s, 5);
-  j["end_error_deg"] = roundTo(m.end_error_deg, 5);
-  j["end_listing_torsion_deg"] = roundTo(m.end_listing_torsion_deg, 5);
-  j["max_tracking_error_deg"] = roundTo(m.max_tracking_error_deg, 5);
-  j["settled_tracking_error_deg"] = roundTo(m.settled_tracking_error_deg, 5);
-  j["achieved"] = orientationJson(run.samples.back().q_HG, model.eye);
-  j["qp"] = {{"solves", run.controller.solves}, {"failures", run.controller.failures}};
-  return j;
+  return saccadeMetricsJson(model, run);  // results/results.hpp: the CLI's writer
 }
 
 PursuitRun runPursuit(const Plant& plant, double amplitude, double period, double cycles,
-                      const std::string& axis, const std::function<void(double, double)>& progress) {
+                      const std::string& axis, const std::function<void(double, double)>& progress, QpMethod qp) {
   const Model& model = plant.mechanics().model();
   if (axis != "horizontal" && axis != "vertical") throw Error("--axis must be horizontal or vertical");
   if (!(period > 0) || !(cycles > 0)) throw Error("--period and --cycles must be positive");
@@ -146,6 +133,7 @@ PursuitRun runPursuit(const Plant& plant, double amplitude, double period, doubl
   s0.rates.w_HG_H = traj.at(0).w;  // already moving with the target
   s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
   DynamicOptions opt;
+  opt.qp.method = qp;
   InnervationController ctl(plant.mechanics(), traj, opt);
   SimulationOptions so;
   if (progress) so.progress = progress;

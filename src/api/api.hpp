@@ -45,7 +45,8 @@ struct PursuitRun {
 };
 PursuitRun runPursuit(const Plant& plant, double amplitude_deg, double period_s, double cycles,
                       const std::string& axis,
-                      const std::function<void(double, double)>& progress = nullptr);
+                      const std::function<void(double, double)>& progress = nullptr,
+                      QpMethod qp = QpMethod::Ipopt);
 
 /// `strabo simulate`'s input: t_s plus a_<strand> or a_<muscle> columns (missing strands stay
 /// tonic). `source` names the table in messages. @throws Error naming the bad column.

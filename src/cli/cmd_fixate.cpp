@@ -1,18 +1,15 @@
 // strabo fixate: static inverse problem for one gaze.
-#include "api/api.hpp"
+#include <sstream>
+
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
+#include "control/qp.hpp"
 #include "control/fixation.hpp"
 #include "core/json.hpp"
+#include "results/results.hpp"
 
 namespace strabo::cli {
-
-FixationTarget parseFixationTarget(const std::string& gaze, const std::string& torsion) {
-  const auto g = parsePair(gaze, "--gaze");
-  return api::fixationTarget(g[0], g[1], torsion);
-}
-
 namespace {
 
 int runFixate(int argc, char** argv) {
@@ -27,21 +24,32 @@ int runFixate(int argc, char** argv) {
   addClinicalArgs(app, margs);
   app.add_option("--gaze", gaze, "H,V eye-relative Fick degrees (H + = abduction, V + = elevation)")->required();
   app.add_option("--torsion", torsion, "listing (default) | free | Fick torsion in degrees");
-  app.add_option("--p-max", pmax, "off-direction position (deg) where the tonic floor reaches 0")->default_val(30);
-  app.add_option("--out", out, "result JSON")->required();
+  app.add_option("--p-max", pmax, "off-direction position (deg) where the tonic floor reaches 0")
+      ->default_val(30)->check(finiteIn(0, 90, true));
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
+  std::string qp = "ipopt";
+  app.add_option("--qp", qp, "QP solver: ipopt (interior point) | active-set (exact, Eigen)")
+      ->default_val("ipopt")->check(oneOf({"ipopt", "active-set"}));
   app.footer("Example:\n  strabo fixate models/normal_idealized.urdf --gaze -20,10 --torsion listing --out fix.json");
   return runApp(app, argc, argv, [&] {
+    const FixationTarget target = parseFixationTarget(gaze, torsion);
     const Model model = loadModel(margs);
     const OrbitMechanics mech(model);
     FixationOptions opt;
     opt.p_max_deg = pmax;
-    const FixationResult r = solveFixation(mech, parseFixationTarget(gaze, torsion), opt);
+    opt.qp.method = parseQpMethod(qp);
+    const FixationResult r = solveFixation(mech, target, opt);
     Json j;
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
-    Json body = api::fixationJson(mech, r);
-    for (auto it = body.begin(); it != body.end(); ++it) j[it.key()] = it.value();
-    writeJsonAtomic(out, j);
+    j.update(fixationJson(mech, r));
+    writeOrPrint(out, j.dump(2) + "\n");
+    const Json& a = j["achieved"];
+    std::ostringstream s;
+    s << "achieved " << a["horizontal_deg"] << ", " << a["vertical_deg"] << " deg (torsion "
+      << a["torsion_deg"] << "), " << j["error_deg"] << " deg from the target"
+      << (r.converged ? "" : ", NOT converged");
+    summary(s.str());
     return 0;
   });
 }

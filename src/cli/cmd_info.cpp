@@ -1,11 +1,16 @@
 // strabo info: what a model contains, in primary position.
 #include <iostream>
 
-#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
+#include "control/fixation.hpp"
+#include "core/io.hpp"
 #include "core/json.hpp"
+#include "core/units.hpp"
+#include "model/urdf.hpp"
+#include "plant/equilibrium.hpp"
+#include "results/results.hpp"
 
 namespace strabo::cli {
 namespace {
@@ -17,12 +22,22 @@ int runInfo(int argc, char** argv) {
   ModelArgs margs;
   std::string out;
   addModelArgs(app, margs);
-  app.add_option("--out", out, "write the JSON here instead of standard output");
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
   app.footer("Example:\n  strabo info models/normal_idealized.urdf --eye left --out info.json");
   return runApp(app, argc, argv, [&] {
     const Model model = loadModel(margs);
-    const Json j = api::infoJson(model, margs.path);
+    const OrbitMechanics mech(model);
+    Json j;
+    j["model"] = model.name;
+    j["file"] = margs.path;
+    j["eye"] = eyeSideName(model.eye);
+    j["format_version"] = model.format_version;
+    j.update(modelInfoJson(mech));
     writeOrPrint(out, j.dump(2) + "\n");
+    summary("model '" + model.name + "', " + eyeSideName(model.eye) + " eye, " + std::to_string(model.muscles.size()) +
+            " muscles, " + std::to_string(model.strandNames().size()) + " strands, " +
+            std::to_string(model.pulleys.size()) + " pulleys, " + std::to_string(model.elastics.size()) +
+            " elastic elements");
     return 0;
   });
 }

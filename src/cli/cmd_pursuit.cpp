@@ -1,11 +1,14 @@
 // strabo pursuit: sinusoidal smooth pursuit under per-step inverse control.
 #include <iostream>
+#include <sstream>
 
-#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
 #include "cli/motion_plot.hpp"
+#include "control/qp.hpp"
+#include "control/dynamic.hpp"
+#include "control/fixation.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
 #include "core/log.hpp"
@@ -19,35 +22,74 @@ int runPursuit(int argc, char** argv) {
                "V(t) = amplitude·sin(2πt/period), tracked by the per-step inverse (Wei Eq 5.1).",
                "strabo pursuit");
   ModelArgs margs;
-  std::string axis = "horizontal", out, plot, summary;
+  std::string axis = "horizontal", out, plot, summary_path;
   double amplitude = 20, period = 2, cycles = 1;
   addModelArgs(app, margs);
-  app.add_option("--amplitude", amplitude, "deg")->default_val(20);
-  app.add_option("--period", period, "s")->default_val(2);
-  app.add_option("--cycles", cycles, "number of periods simulated")->default_val(1);
-  app.add_option("--axis", axis, "horizontal | vertical")->default_val("horizontal");
-  app.add_option("--out", out, "time series CSV")->required();
-  app.add_option("--plot", plot, "PNG or SVG figure");
-  app.add_option("--summary", summary, "JSON summary (default: stdout)");
+  RunLimits limits;
+  app.add_option("--amplitude", amplitude, "deg, in (0, 45]")->default_val(20)->check(finiteIn(0, 45, true));
+  // CHOSEN: 0.1 s (10 Hz) is beyond human pursuit (gain falls off above ~1 Hz) yet leaves 100
+  // control steps of 1 ms per cycle.
+  app.add_option("--period", period, "s, in [0.1, 100]")->default_val(2)->check(finiteIn(0.1, 100));
+  app.add_option("--cycles", cycles, "number of periods simulated, in (0, 1000]")
+      ->default_val(1)->check(finiteIn(0, 1000, true));
+  app.add_option("--axis", axis, "horizontal | vertical")->default_val("horizontal")->check(oneOf({"horizontal", "vertical"}));
+  addOutputOption(app, "--out", out, "time series CSV (default: standard output)", {"csv"});
+  addOutputOption(app, "--plot", plot, "PNG or SVG figure", {"png", "svg"});
+  addOutputOption(app, "--summary", summary_path, "JSON summary (default: standard output when --out is given)", {"json"});
+  addRunLimits(app, limits);
+  std::string qp = "ipopt";
+  app.add_option("--qp", qp, "per-step QP solver: ipopt (interior point) | active-set (exact, Eigen)")
+      ->default_val("ipopt")->check(oneOf({"ipopt", "active-set"}));
   app.footer("Example:\n  strabo pursuit models/normal_idealized_segmented.urdf --amplitude 20 --period 2 --out pursuit.csv --plot pursuit.png\n"
              "Adds LR_/MR_{posterior,middle,anterior}_stretch columns (segment length over its primary-position\n"
              "length; with models/normal_idealized.urdf, whose strands are uniform, the three thirds stretch alike).");
   return runApp(app, argc, argv, [&] {
+    const double T = cycles * period;
+    checkRunSize(limits, T, DynamicOptions{}.control_interval_s, "the pursuit (--cycles x --period)");
     const Model model = loadModel(margs);
     const Plant plant(model);
+    const PursuitTrajectory traj(amplitude, period, axis == "horizontal", model.eye);
+    const FixationResult start = solveFixation(plant.mechanics(), FixationTarget{});
+    PlantState s0;
+    s0.pose = start.achieved.pose;
+    s0.rates.w_HG_H = traj.at(0).w;  // already moving with the target
+    s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
+    DynamicOptions opt;
+    opt.qp.method = parseQpMethod(qp);
+    InnervationController ctl(plant.mechanics(), traj, opt);
+    SimulationOptions so;
     Progress progress("pursuit", 1000);
-    const api::PursuitRun run = api::runPursuit(plant, amplitude, period, cycles, axis, [&](double t, double T) {
-      progress.update(static_cast<long>(1000 * t / T));
-    });
+    so.progress = [&](double t, double T) { progress.update(static_cast<long>(1000 * t / T)); };
+    const auto r = plant.simulateControlled([&](const PlantState& st, std::vector<double>& a) { ctl(st, a); },
+                                            s0, T, opt.control_interval_s, so);
     progress.finish();
-    const CsvTable& table = run.table;
+    if (r.samples.size() < 3)
+      throw Error("the pursuit produced " + std::to_string(r.samples.size()) + " samples (nothing simulated)");
+    std::vector<Eigen::Quaterniond> desired;
+    double worst = 0;
+    for (const auto& smp : r.samples) {
+      desired.push_back(traj.orientation(smp.t_s));
+      worst = std::max(worst, angleBetweenDeg(smp.q_HG, desired.back()));
+    }
+    CsvTable table = motionTable(model, r.samples, &desired);
+    appendThirdsStretch(plant.mechanics(), r.samples, {"LR", "MR"}, table);
     Json j;
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
-    for (auto it = run.summary.begin(); it != run.summary.end(); ++it) j[it.key()] = it.value();
-    writeCsvAtomic(out, table);
+    j["amplitude_deg"] = amplitude;
+    j["period_s"] = period;
+    j["axis"] = axis;
+    j["max_tracking_error_deg"] = roundTo(worst, 5);
+    j["qp"] = {{"solves", ctl.stats().solves}, {"failures", ctl.stats().failures}};
+    // Stretch ratios of the thirds (Wei Fig 5.9; compare Piccirelli et al. 2007).
+    j["stretch_ratios"] = stretchRangesJson(model, table, {"LR", "MR"});
+    writeOrPrint(out, csvText(table));
     if (!plot.empty()) plotMotion(plot, table, "pursuit " + axis);
-    writeOrPrint(summary, j.dump(2) + "\n");
+    if (!out.empty() || !summary_path.empty()) writeOrPrint(summary_path, j.dump(2) + "\n");
+    std::ostringstream sm;
+    sm << axis << " pursuit ±" << amplitude << " deg, period " << period << " s, " << cycles << " cycle(s): "
+       << r.samples.size() << " samples, largest tracking error " << j["max_tracking_error_deg"] << " deg";
+    summary(sm.str());
     return 0;
   });
 }

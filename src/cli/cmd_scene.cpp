@@ -39,7 +39,8 @@ int runScene(int argc, char** argv) {
       ->excludes(g)->excludes(in);
   app.add_option("--max-frames", max_frames, "with --trajectory: at most this many frames, evenly spaced")
       ->default_val(100000)->check(CLI::Range(2, 10000000));
-  app.add_option("--out", out, "SCENE.obj, SCENE.vtp or (with --trajectory) SCENE.pvd")->required();
+  addOutputOption(app, "--out", out, "SCENE.obj, SCENE.vtp or (with --trajectory) SCENE.pvd", {"obj", "vtp", "pvd"})
+      ->required();
   app.footer("Examples:\n  strabo scene models/normal_idealized.urdf --gaze 25,-10 --out scene.vtp\n"
              "  strabo saccade models/normal_idealized.urdf --to 20,0 --out sac.csv\n"
              "  strabo scene models/normal_idealized.urdf --trajectory sac.csv --out sac.pvd   # + sac_files/frame_*.vtp");
