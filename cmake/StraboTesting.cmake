@@ -1,5 +1,5 @@
 # strabo_add_test(NAME <name> SOURCES <files...> LIBS <targets...> [TIMEOUT s]
-#                 [LABELS fast|slow|mri ...] [QP_CROSSCHECK] [PROPERTIES <prop value>...])
+#                 [LABELS fast|slow|mri ...] [QP_CROSSCHECK] [ONE_PROCESS] [PROPERTIES <prop value>...])
 # One helper for every GoogleTest suite: links gtest_main and the shared test support,
 # registers each TEST with CTest, and runs it from the source tree's tests/ directory so
 # data files resolve. STRABO_SOURCE_DIR is defined for tests that need paths.
@@ -7,7 +7,9 @@
 # LABELS (default slow: a suite joins the fast set once its time is measured): fast - the
 # developer's loop, `ctest -L fast` (the whole fast set in under a minute on 2 cores); slow -
 # long simulations and sweeps; mri - needs or reconstructs MRI volumes. PROPERTIES are added
-# to every discovered test (e.g. FIXTURES_REQUIRED, ENVIRONMENT). QP_CROSSCHECK (with -DSTRABO_QP_CROSSCHECK_TESTS=ON) registers the suite a second time (prefix
+# to every discovered test (e.g. FIXTURES_REQUIRED, ENVIRONMENT). ONE_PROCESS registers the
+# whole executable as one CTest test (named <name>), so an expensive result its tests share (a
+# function-local static) is computed once per suite instead of once per test. QP_CROSSCHECK (with -DSTRABO_QP_CROSSCHECK_TESTS=ON) registers the suite a second time (prefix
 # "qp_crosscheck:", label slow) with STRABO_QP_CROSSCHECK=1e-8: every QP the tests pose is
 # solved by both Ipopt and the exact active set, and an objective difference above 1e-8 fails the test.
 include(GoogleTest)
@@ -16,7 +18,7 @@ function(strabo_add_test)
   if(NOT BUILD_TESTING)
     return()
   endif()
-  cmake_parse_arguments(T "QP_CROSSCHECK" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
+  cmake_parse_arguments(T "QP_CROSSCHECK;ONE_PROCESS" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
   find_package(GTest REQUIRED)
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} strabo_test_support GTest::gtest_main)
@@ -28,6 +30,11 @@ function(strabo_add_test)
   endif()
   if(NOT T_LABELS)
     set(T_LABELS slow)
+  endif()
+  if(T_ONE_PROCESS)
+    add_test(NAME ${T_NAME} COMMAND ${T_NAME} WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+    set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}" ${T_PROPERTIES})
+    return()
   endif()
   gtest_discover_tests(${T_NAME}
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
