@@ -165,7 +165,7 @@ TEST(Saccade, AbducensExperimentAt20DegElevation) {
   o.drive = SaccadeDrive::Abducens;
   o.abducens_rk_from_plant = true;
   // KNOWN MISS, not asserted: the 10° saccade peaks at 476 °/s (+58 %) and overshoots to
-  // ~18° before the solver brings it back (README, "Status").
+  // ~18° before the solver brings it back (docs/validation.md, "Status").
   for (double A : {10.0, 20.0, 30.0}) {
     SCOPED_TRACE(A);
     const SaccadeRun r = runSaccade(plant(), 0, 20, A, 20, o);
