@@ -339,7 +339,7 @@ Json summaryJson(const clinic::ChartField& f, EyeSide affected, std::string& lin
 
 }  // namespace
 
-std::string hessTable(const clinic::clinic::ChartField& f, EyeSide affected, const std::string& summary) {
+std::string hessTable(const clinic::ChartField& f, EyeSide affected, const std::string& summary) {
   const EyeSide ne = otherEye(f.fixing);
   std::ostringstream os;
   os << eyeSideName(f.fixing) << " eye fixing (deviation of the " << eyeSideName(ne) << " eye):\n";
