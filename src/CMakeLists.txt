@@ -52,6 +52,11 @@ target_link_libraries(strabo_plot PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT)
 add_library(strabo_api STATIC api/api.cpp)
 target_link_libraries(strabo_api PUBLIC strabo_pulleys strabo_clinic strabo_results)
 
+# fit: patient fitting to measured charts; the dispatcher (local worker processes) for its
+# independent evaluations.
+add_library(strabo_fit STATIC fit/chart.cpp fit/fit.cpp fit/dispatcher.cpp)
+target_link_libraries(strabo_fit PUBLIC strabo_api)
+
 # scene: the orbit's drawable parts at a pose (meshes for OBJ/VTP/PVD, frames for the viewer).
 add_library(strabo_scene STATIC scene/scene.cpp)
 target_link_libraries(strabo_scene PUBLIC strabo_plant strabo_results)
@@ -80,4 +85,4 @@ target_link_libraries(strabo PRIVATE strabo_scene)
 
 file(GLOB STRABO_CLI_COMMANDS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp")
 target_sources(strabo PRIVATE ${STRABO_CLI_COMMANDS})
-target_link_libraries(strabo PRIVATE strabo_control strabo_pulleys strabo_clinic strabo_results strabo_plot strabo_api strabo_scene)
+target_link_libraries(strabo PRIVATE strabo_control strabo_pulleys strabo_clinic strabo_results strabo_plot strabo_api strabo_fit strabo_scene)

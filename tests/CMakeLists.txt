@@ -16,3 +16,6 @@ strabo_add_test(NAME test_pulleys SOURCES test_pulleys.cpp LIBS strabo_pulleys s
 strabo_add_test(NAME test_segments SOURCES test_segments.cpp LIBS strabo_control strabo_results)
 strabo_add_test(NAME test_hess_cli SOURCES test_hess_cli.cpp LIBS strabo_core)
 add_dependencies(test_hess_cli strabo)
+# Patient fitting: chart input, the dispatcher, parameter recovery, strabo fit's exit codes.
+strabo_add_test(NAME test_fit SOURCES test_fit.cpp LIBS strabo_fit)
+add_dependencies(test_fit strabo)
