@@ -120,7 +120,7 @@ int runFit(int argc, char** argv) {
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
     if (!model_out.empty()) {
       const Model eye = modelForEye(p.base, affected);
-      writeModel(model_out, fit::applyParameters(applyClinical(eye, margs, affected), p.free, r.value));
+      writeModel(model_out, fit::applyParameters(applyClinical(eye, margs, affected), p.free, r.value, affected));
       j["model_out"] = model_out;
     }
     writeJsonAtomic(out, j);

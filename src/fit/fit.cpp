@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -201,11 +202,89 @@ const char* kindName(Kind k) {
     case Kind::Palsy: return "palsy";
     case Kind::Stiff: return "stiff";
     case Kind::Weak: return "weak";
+    case Kind::Surgery: return "surgery";
   }
   return "?";
 }
 
-std::string FreeParameter::name() const { return kind == Kind::Palsy ? muscle : muscle + ":" + kindName(kind); }
+namespace {
+const char* surgeryEyeName(clinic::SurgeryEye e) {
+  switch (e) {
+    case clinic::SurgeryEye::Affected: return "affected";
+    case clinic::SurgeryEye::Fellow: return "fellow";
+    case clinic::SurgeryEye::Right: return "right";
+    case clinic::SurgeryEye::Left: return "left";
+  }
+  return "?";
+}
+}  // namespace
+
+std::string FreeParameter::name() const {
+  if (kind == Kind::Surgery)
+    return std::string(surgeryEyeName(surgery.eye)) + ":" + muscle + ":" + clinic::operationName(surgery.operation) +
+           (surgery.towards.empty() ? "" : ":" + surgery.towards);
+  return kind == Kind::Palsy ? muscle : muscle + ":" + kindName(kind);
+}
+
+std::vector<FreeParameter> parseOperations(const std::string& spec) {
+  std::vector<FreeParameter> out;
+  std::stringstream ss(spec);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::vector<std::string> f;
+    std::stringstream is(item);
+    std::string part;
+    while (std::getline(is, part, ':')) f.push_back(part);
+    if (f.size() != 4 && f.size() != 5)
+      throw Error("--operations: '" + item + "' must be EYE:MUSCLE:OPERATION:LO-HI (transpose: EYE:MUSCLE:transpose:TOWARDS:LO-HI)");
+    FreeParameter p;
+    p.kind = Kind::Surgery;
+    const std::string& eye = f[0];
+    if (eye == "affected") p.surgery.eye = clinic::SurgeryEye::Affected;
+    else if (eye == "fellow") p.surgery.eye = clinic::SurgeryEye::Fellow;
+    else if (eye == "right") p.surgery.eye = clinic::SurgeryEye::Right;
+    else if (eye == "left") p.surgery.eye = clinic::SurgeryEye::Left;
+    else throw Error("--operations: '" + item + "': the eye must be affected, fellow, right or left");
+    p.muscle = p.surgery.muscle = upper(f[1]);
+    static const std::vector<std::string> muscles{"LR", "MR", "SR", "IR", "SO", "IO"};
+    if (std::find(muscles.begin(), muscles.end(), p.muscle) == muscles.end())
+      throw Error("--operations: '" + item + "': '" + f[1] + "' is not a muscle (LR MR SR IR SO IO)");
+    try {
+      p.surgery.operation = clinic::parseOperation(f[2]);
+    } catch (const Error& e) {
+      throw Error("--operations: '" + item + "': " + e.what());
+    }
+    const bool tr = p.surgery.operation == clinic::Operation::Transpose;
+    if (tr != (f.size() == 5)) throw Error("--operations: '" + item + "': only a transposition names a muscle to move towards");
+    if (tr) p.surgery.towards = upper(f[3]);
+    const std::string& range = f.back();
+    const auto dash = range.find('-', 1);
+    char *e1 = nullptr, *e2 = nullptr;
+    const std::string a = dash == std::string::npos ? "" : range.substr(0, dash), b = dash == std::string::npos ? "" : range.substr(dash + 1);
+    p.lo = std::strtod(a.c_str(), &e1);
+    p.hi = std::strtod(b.c_str(), &e2);
+    if (a.empty() || b.empty() || *e1 || *e2 || !std::isfinite(p.lo) || !std::isfinite(p.hi) || p.lo < 0 || !(p.hi > p.lo))
+      throw Error("--operations: '" + item + "': the dose range must be LO-HI millimetres with 0 <= LO < HI");
+    for (const auto& g : out)
+      if (g.name() == p.name()) throw Error("--operations: '" + p.name() + "' appears twice");
+    out.push_back(p);
+  }
+  if (out.empty()) throw Error("--operations: no operations");
+  return out;
+}
+
+std::string surgeryString(const std::vector<FreeParameter>& free, const std::vector<double>& x) {
+  std::ostringstream os;
+  bool first = true;
+  for (std::size_t i = 0; i < free.size(); ++i) {
+    if (free[i].kind != Kind::Surgery) continue;
+    const auto& s = free[i].surgery;
+    os << (first ? "" : ",") << surgeryEyeName(s.eye) << ":" << s.muscle << ":" << clinic::operationName(s.operation)
+       << ":" << (s.towards.empty() ? "" : s.towards + ":") << std::round(x[i] * 100) / 100;
+    first = false;
+  }
+  return os.str();
+}
 
 std::vector<FreeParameter> parseFree(const std::string& spec) {
   std::vector<FreeParameter> out;
@@ -232,14 +311,25 @@ std::vector<FreeParameter> parseFree(const std::string& spec) {
   return out;
 }
 
-Model applyParameters(const Model& m0, const std::vector<FreeParameter>& free, const std::vector<double>& x) {
+Model applyParameters(const Model& m0, const std::vector<FreeParameter>& free, const std::vector<double>& x,
+                      EyeSide affected) {
   Model m = m0;
   for (std::size_t i = 0; i < free.size(); ++i) {
     const FreeParameter& f = free[i];
+    if (f.kind == Kind::Surgery) {
+      if (clinic::surgerySide(f.surgery.eye, affected) == m.eye) {
+        clinic::Surgery s = f.surgery;
+        s.mm = x[i];
+        m = clinic::applySurgery(m, s);
+      }
+      continue;
+    }
+    if (m.eye != affected) continue;
     switch (f.kind) {
       case Kind::Palsy: m = clinic::applyPalsy(m, clinic::Palsy{f.muscle, x[i]}); break;
       case Kind::Stiff: m = clinic::applyStiffness(m, clinic::Stiffness{f.muscle, x[i]}); break;
       case Kind::Weak: m = clinic::applyWeakness(m, clinic::Weakness{f.muscle, x[i]}); break;
+      case Kind::Surgery: break;
     }
   }
   return m;
@@ -251,7 +341,7 @@ std::vector<FittedPoint> evaluateChart(const FitProblem& p, const std::vector<do
   o.range_deg = 20;
   const api::HessSetup hs = api::hessSetup(p.base, p.fellow_base, o, [&](const Model& m, EyeSide affected) {
     const Model k = p.known ? p.known(m, affected) : m;
-    return m.eye == affected ? applyParameters(k, p.free, x) : k;
+    return applyParameters(k, p.free, x, affected);
   });
   const auto& pts = p.chart.points;
   std::vector<std::size_t> order(pts.size());

@@ -15,7 +15,7 @@
 
 namespace strabo::fit {
 
-enum class Kind { Palsy, Stiff, Weak };
+enum class Kind { Palsy, Stiff, Weak, Surgery };
 const char* kindName(Kind k);
 
 /// One free parameter: a pathology item on a muscle or nerve of the affected eye.
@@ -26,13 +26,23 @@ struct FreeParameter {
   std::string muscle;  ///< LR MR SR IR SO IO or CN3 CN4 CN6
   Kind kind = Kind::Palsy;
   double lo = 0, hi = 1;
-  std::string name() const;  ///< "SO" (palsy) or "SO:stiff", "SO:weak"
+  /// Kind::Surgery: the operation (eye, muscle, operation, towards); its mm is the parameter.
+  clinic::Surgery surgery;
+  std::string name() const;  ///< "SO" (palsy) or "SO:stiff", "SO:weak"; "right:SO:tuck" for a surgery
 };
 /// "SO,IO:stiff,LR:weak" (default kind palsy). @throws Error naming the item.
 std::vector<FreeParameter> parseFree(const std::string& spec);
 
-/// The affected eye's model with the parameters applied.
-Model applyParameters(const Model& eye_model, const std::vector<FreeParameter>& free, const std::vector<double>& x);
+/// "right:SO:tuck:0-10,left:IR:recess:0-6" (eye affected|fellow|right|left, muscle, operation,
+/// dose range in mm; a transposition adds :towards before the range). @throws Error.
+std::vector<FreeParameter> parseOperations(const std::string& spec);
+
+/// The parameters that act on `model`'s eye (pathologies on the affected eye, surgeries on
+/// their side), applied to it.
+Model applyParameters(const Model& model, const std::vector<FreeParameter>& free, const std::vector<double>& x,
+                      EyeSide affected);
+/// The `--surgery` string of surgery parameters at doses x ("right:SO:tuck:4.25,...", 0.01 mm).
+std::string surgeryString(const std::vector<FreeParameter>& free, const std::vector<double>& x);
 
 struct FitProblem {
   Model base, fellow_base;   ///< as for api::hessSetup
