@@ -231,6 +231,38 @@ TEST(FitChart, IdenticalResultsForOneAndTwoWorkers) {
   EXPECT_EQ(fitChart(p, o, *d1).value, fitChart(p, o, *d2).value);
 }
 
+TEST(Plan, SuperiorObliqueTuckBringsPrimaryVerticalWithinOneAndAHalfPrismDioptres) {
+  // A complete right SO palsy (about 5 Δ RHT in primary in this model). The classic
+  // operation, an SO tuck, is searched over 0–10 mm; the target: the predicted primary
+  // vertical deviation within 1.5 Δ (a clinically successful outcome, within the 1–2 Δ a
+  // patient fuses). The oracle for "the plan helped" is the unoperated deviation.
+  const Model base = readModel(kIdeal);
+  FitProblem p;
+  p.base = base;
+  p.fellow_base = base;
+  p.options.affected = EyeSide::Right;
+  p.options.fixing = "left";
+  p.known = [](const Model& m, EyeSide aff) { return m.eye == aff ? clinic::applyPalsy(m, clinic::Palsy{"SO", 0}) : m; };
+  p.chart = planObjective(3, 20, false);
+  p.free = parseOperations("right:SO:tuck:0-10");
+  EXPECT_EQ(p.free[0].name(), "right:SO:tuck");
+  FitOptions o;
+  o.starts = 1;
+  auto d = makeLocalDispatcher(1);
+  const auto pre = evaluateChart(p, {0.0});
+  const FitResult r = fitChart(p, o, *d);
+  const FittedPoint& primary = r.chart[4];
+  ASSERT_EQ(primary.measured.right_deg, 0);
+  ASSERT_EQ(primary.measured.up_deg, 0);
+  std::cerr << "plan: " << surgeryString(p.free, r.value) << ": primary vertical " << pre[4].vertical_pd << " -> "
+            << primary.vertical_pd << " Δ, horizontal " << primary.horizontal_pd << " Δ\n";
+  EXPECT_GT(std::abs(pre[4].vertical_pd), 3.0);  // the palsy's deviation, so the test can fail
+  EXPECT_LE(std::abs(primary.vertical_pd), 1.5);
+  EXPECT_LE(std::abs(primary.horizontal_pd), 1.5);
+  EXPECT_TRUE(has(errorOf([] { parseOperations("right:SO:tuck:5"); }), "LO-HI"));
+  EXPECT_TRUE(has(errorOf([] { parseOperations("right:XY:tuck:0-5"); }), "not a muscle"));
+}
+
 struct CliRun {
   int code;
   std::string err;

@@ -18,9 +18,9 @@
 namespace strabo::cli {
 namespace {
 
-/// CHOSEN objective weights, the order surgeons rank the gazes in: primary position 10,
-/// reading position (straight down by the grid's range) 5, every other gaze of the field 1.
-constexpr double kPrimaryWeight = 10, kReadingWeight = 5, kFieldWeight = 1;
+using fit::kFieldWeight;
+using fit::kPrimaryWeight;
+using fit::kReadingWeight;
 
 int runPlan(int argc, char** argv) {
   CLI::App app("Search operation doses (continuous ranges) that minimise the predicted deviation of the --eye eye "
@@ -68,21 +68,9 @@ int runPlan(int argc, char** argv) {
     base.options = in.options;
     const ModelArgs margs = h.margs;
     base.known = [margs](const Model& m, EyeSide aff) { return applyClinical(m, margs, aff); };
-    base.chart.source = "objective";
     const int n = in.options.n;
     const double range = in.options.range_deg;
-    for (int r = 0; r < n; ++r)
-      for (int c = 0; c < n; ++c) {
-        fit::MeasuredPoint p;
-        p.right_deg = -range + 2 * range * c / (n - 1);
-        p.up_deg = range - 2 * range * r / (n - 1);
-        p.horizontal_pd = 0;
-        p.vertical_pd = 0;
-        if (torsion_weight > 0) p.torsion_deg = 0;
-        p.weight = (p.right_deg == 0 && p.up_deg == 0) ? kPrimaryWeight
-                   : (p.right_deg == 0 && p.up_deg == -range) ? kReadingWeight : kFieldWeight;
-        base.chart.points.push_back(p);
-      }
+    base.chart = fit::planObjective(n, range, torsion_weight > 0);
     // Candidate plans: every non-empty subset of at most max_ops operations, in a fixed order.
     std::vector<std::vector<std::size_t>> subsets;
     const std::size_t k = all.size();

@@ -492,6 +492,25 @@ FitResult fitChart(const FitProblem& p, const FitOptions& o, Dispatcher& d) {
   return res;
 }
 
+MeasuredChart planObjective(int n, double range, bool with_torsion) {
+  if (n < 3 || n % 2 == 0) throw Error("plan: the grid must be NxN with N odd and at least 3");
+  MeasuredChart c;
+  c.source = "objective";
+  for (int r = 0; r < n; ++r)
+    for (int col = 0; col < n; ++col) {
+      MeasuredPoint p;
+      p.right_deg = -range + 2 * range * col / (n - 1);
+      p.up_deg = range - 2 * range * r / (n - 1);
+      p.horizontal_pd = 0;
+      p.vertical_pd = 0;
+      if (with_torsion) p.torsion_deg = 0;
+      p.weight = (p.right_deg == 0 && p.up_deg == 0) ? kPrimaryWeight
+                 : (p.right_deg == 0 && p.up_deg == -range) ? kReadingWeight : kFieldWeight;
+      c.points.push_back(p);
+    }
+  return c;
+}
+
 Json fitJson(const FitProblem& p, const FitResult& r) {
   auto num = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
   Json j;

@@ -99,6 +99,13 @@ std::vector<FittedPoint> evaluateChart(const FitProblem& problem, const std::vec
 /// no start could evaluate its initial chart.
 FitResult fitChart(const FitProblem& problem, const FitOptions& options, Dispatcher& dispatcher);
 
+/// Surgical planning's objective as a chart to fit: an n×n grid over ±range_deg (rows from the
+/// top, each from the left) of zero deviations, weighted as surgeons rank the gazes (CHOSEN:
+/// primary position 10, reading position — straight down by range_deg — 5, the rest 1);
+/// torsion 0 is included when `with_torsion`.
+constexpr double kPrimaryWeight = 10, kReadingWeight = 5, kFieldWeight = 1;
+MeasuredChart planObjective(int n, double range_deg, bool with_torsion);
+
 /// The result as JSON: parameters.<name>.{value, uncertainty, lower, upper, kind, muscle},
 /// correlation, residual_pd_rms, residual_torsion_deg_rms, chart[], warnings[], starts.
 Json fitJson(const FitProblem& problem, const FitResult& result);
