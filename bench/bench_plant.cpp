@@ -28,6 +28,98 @@ std::vector<double> abduction20() {
 }
 }  // namespace
 
+namespace {
+/// Per-step QP solver configurations: 0 Ipopt as before (fresh problem, cold start, stock
+/// options), 1 + re-used problem, 2 + warm start, 3 + tuned options (the default), 4 active set.
+QpSolverOptions qpConfig(int k) {
+  QpSolverOptions o;
+  o.method = k == 4 ? QpMethod::ActiveSet : QpMethod::Ipopt;
+  o.reuse_problem = k >= 1;
+  o.warm_start = k >= 2;
+  o.tuned_options = k >= 3;
+  return o;
+}
+const char* qpConfigName(int k) {
+  static const char* names[] = {"ipopt_fresh", "ipopt_reuse", "ipopt_reuse_warm", "ipopt_default", "active_set"};
+  return names[k];
+}
+}  // namespace
+
+namespace {
+/// A mid-saccade state for the evaluation benchmarks: 12° abduction, moving at 300°/s.
+struct MovingState {
+  OrbitPose pose;
+  OrbitRates rates;
+  std::vector<double> a;
+};
+MovingState movingState(const OrbitMechanics& mech) {
+  MovingState s;
+  s.a = mech.model().tonicInnervation();
+  s.pose = mech.staticPose(listingQuaternion(12, 0, mech.model().eye), s.a);
+  s.rates.w_HG_H = Eigen::Vector3d(0, 0, 5.2);
+  s.rates.pulley_v_mm_s.assign(mech.model().pulleys.size(), 0.0);
+  return s;
+}
+const Model& physiologicalModel();
+}  // namespace
+
+/// One evaluation of every force element (the dynamics' inner loop), a fresh result each call.
+static void BM_Evaluate(benchmark::State& state) {
+  const OrbitMechanics mech(state.range(0) ? physiologicalModel() : model());
+  const MovingState s = movingState(mech);
+  for (auto _ : state) benchmark::DoNotOptimize(mech.evaluate(s.pose, s.rates, s.a));
+}
+BENCHMARK(BM_Evaluate)->Arg(0)->Arg(1)->ArgName("physiological")->Unit(benchmark::kMicrosecond);
+
+/// The same into one reused OrbitEvaluation (the workspace): no allocation after the first call.
+static void BM_EvaluateReused(benchmark::State& state) {
+  const OrbitMechanics mech(state.range(0) ? physiologicalModel() : model());
+  const MovingState s = movingState(mech);
+  OrbitEvaluation ev;
+  for (auto _ : state) {
+    mech.evaluate(s.pose, s.rates, s.a, EvaluationOptions{}, ev);
+    benchmark::DoNotOptimize(ev.globe_torque_H_mNmm.data());
+  }
+}
+BENCHMARK(BM_EvaluateReused)->Arg(0)->Arg(1)->ArgName("physiological")->Unit(benchmark::kMicrosecond);
+
+/// Forward dynamics as BM_ForwardDynamicsStep20deg, in one PlantData reused across runs.
+static void BM_ForwardDynamicsStep20degReusedData(benchmark::State& state) {
+  const Plant plant(model());
+  PlantData data(plant);
+  const ConstantInnervation src(abduction20());
+  PlantState s0;
+  s0.pose.pulley_s_mm = plant.mechanics().equilibratePulleys(s0.pose.q_HG);
+  s0.rates.pulley_v_mm_s.assign(4, 0.0);
+  SimulationOptions opt;
+  opt.sample_interval_s = 1e-3;
+  const double T = 0.5;
+  for (auto _ : state) benchmark::DoNotOptimize(plant.simulate(src, s0, T, opt, data));
+  state.counters["sim_s_per_wall_s"] = benchmark::Counter(T * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ForwardDynamicsStep20degReusedData)->Unit(benchmark::kMillisecond);
+
+/// The torque map of the per-step controller at a moving state.
+static void BM_TorqueAffine(benchmark::State& state) {
+  const OrbitMechanics mech(state.range(0) ? physiologicalModel() : model());
+  const MovingState s = movingState(mech);
+  Eigen::MatrixXd A;
+  Eigen::Vector3d b;
+  for (auto _ : state) {
+    mech.torqueAffine(s.pose, s.rates, EvaluationOptions{}, A, b, &s.a);
+    benchmark::DoNotOptimize(A.data());
+  }
+}
+BENCHMARK(BM_TorqueAffine)->Arg(0)->Arg(1)->ArgName("physiological")->Unit(benchmark::kMicrosecond);
+
+/// The rings' geometric balance at a gaze (the static solvers call it at every pose).
+static void BM_EquilibratePulleys(benchmark::State& state) {
+  const OrbitMechanics mech(model());
+  const auto q = listingQuaternion(15, -10, EyeSide::Right);
+  for (auto _ : state) benchmark::DoNotOptimize(mech.equilibratePulleys(q));
+}
+BENCHMARK(BM_EquilibratePulleys)->Unit(benchmark::kMicrosecond);
+
 static void BM_ForwardEquilibrium(benchmark::State& state) {
   const OrbitMechanics mech(model());
   const auto a = abduction20();
@@ -80,7 +172,10 @@ BENCHMARK(BM_ForwardDynamicsStep20deg)->Unit(benchmark::kMillisecond);
 static void BM_DynamicQpStep(benchmark::State& state) {
   const OrbitMechanics mech(model());
   const SaccadeTrajectory traj(Eigen::Quaterniond::Identity(), listingQuaternion(20, 0, EyeSide::Right), 0.0, 0.08);
-  InnervationController ctl(mech, traj);
+  DynamicOptions dopt;
+  dopt.qp = qpConfig(static_cast<int>(state.range(0)));
+  InnervationController ctl(mech, traj, dopt);
+  state.SetLabel(qpConfigName(static_cast<int>(state.range(0))));
   PlantState s;
   s.t_s = 0.04;
   s.pose.q_HG = traj.orientation(0.04);
@@ -90,15 +185,24 @@ static void BM_DynamicQpStep(benchmark::State& state) {
   std::vector<double> a;
   for (auto _ : state) ctl(s, a);
 }
-BENCHMARK(BM_DynamicQpStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DynamicQpStep)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 /// A 20° saccade, inverse control + forward dynamics (0.02 s fixation, 0.08 s movement,
-/// 0.25 s settling = 346 control steps).
+/// 0.25 s settling = 346 control steps). Arg: the QP configuration (qpConfig).
+/// Counter: simulated seconds per wall second (>= 1: faster than real time).
 static void BM_Saccade20deg(benchmark::State& state) {
   const Plant plant(model());
-  for (auto _ : state) benchmark::DoNotOptimize(runSaccade(plant, 0, 0, 20, 0));
+  SaccadeOptions opt;
+  opt.control.qp = qpConfig(static_cast<int>(state.range(0)));
+  double T = 0;
+  for (auto _ : state) {
+    const SaccadeRun r = runSaccade(plant, 0, 0, 20, 0, opt);
+    T = r.samples.back().t_s - r.samples.front().t_s;
+  }
+  state.SetLabel(qpConfigName(static_cast<int>(state.range(0))));
+  state.counters["x_real_time"] = benchmark::Counter(T * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Saccade20deg)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Saccade20deg)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 /// A 9-gaze Hess chart (right SO palsy, left eye fixing), one core.
 static void BM_Hess3x3(benchmark::State& state) {
@@ -114,10 +218,11 @@ static void BM_Hess3x3(benchmark::State& state) {
 BENCHMARK(BM_Hess3x3)->Unit(benchmark::kMillisecond);
 
 namespace {
-const Model& physiological() {
+const Model& physiologicalModel() {
   static const Model m = readModel(std::string(STRABO_SOURCE_DIR) + "/models/normal_physiological.urdf");
   return m;
 }
+const Model& physiological() { return physiologicalModel(); }
 }  // namespace
 
 /// Physiological pulleys: static fixation at (20°, 10°) with 10 strand unknowns, Eq 5.5 and
@@ -131,11 +236,32 @@ static void BM_PhysiologicalFixation(benchmark::State& state) {
 }
 BENCHMARK(BM_PhysiologicalFixation)->Unit(benchmark::kMillisecond);
 
-/// A 20° saccade with physiological (quasi-static) pulleys.
+/// A 20° saccade with physiological (quasi-static) pulleys. Arg: the QP configuration.
 static void BM_PhysiologicalSaccade20deg(benchmark::State& state) {
   const Plant plant(physiological());
-  for (auto _ : state) benchmark::DoNotOptimize(runSaccade(plant, 0, 0, 20, 0));
+  SaccadeOptions opt;
+  opt.control.qp = qpConfig(static_cast<int>(state.range(0)));
+  double T = 0;
+  for (auto _ : state) {
+    const SaccadeRun r = runSaccade(plant, 0, 0, 20, 0, opt);
+    T = r.samples.back().t_s - r.samples.front().t_s;
+  }
+  state.SetLabel(qpConfigName(static_cast<int>(state.range(0))));
+  state.counters["x_real_time"] = benchmark::Counter(T * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_PhysiologicalSaccade20deg)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PhysiologicalSaccade20deg)->Arg(0)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
+
+/// The 9-gaze SO-palsy Hess chart with physiological pulleys.
+static void BM_PhysiologicalHess3x3(benchmark::State& state) {
+  clinic::BinocularSetup s;
+  s.right_normal = modelForEye(physiological(), EyeSide::Right);
+  s.left_normal = modelForEye(physiological(), EyeSide::Left);
+  s.right = clinic::applyPalsy(s.right_normal, "SO=0");
+  s.left = s.left_normal;
+  for (auto _ : state)
+    for (double r : {-20.0, 0.0, 20.0})
+      for (double u : {-20.0, 0.0, 20.0}) benchmark::DoNotOptimize(clinic::deviationAt(s, EyeSide::Left, r, u));
+}
+BENCHMARK(BM_PhysiologicalHess3x3)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -7,6 +7,7 @@
 #include "clinic/readout.hpp"
 #include "control/dynamic.hpp"
 #include "core/error.hpp"
+#include "core/input_text.hpp"
 #include "core/units.hpp"
 #include "model/urdf.hpp"
 #include "plant/equilibrium.hpp"
@@ -138,7 +139,7 @@ Json saccadeSummaryJson(const Model& model, const SaccadeRun& run) {
 }
 
 PursuitRun runPursuit(const Plant& plant, double amplitude, double period, double cycles,
-                      const std::string& axis, const std::function<void(double, double)>& progress) {
+                      const std::string& axis, const std::function<void(double, double)>& progress, QpMethod qp) {
   const Model& model = plant.mechanics().model();
   if (axis != "horizontal" && axis != "vertical") throw Error("--axis must be horizontal or vertical");
   if (!(period > 0) || !(cycles > 0)) throw Error("--period and --cycles must be positive");
@@ -149,6 +150,7 @@ PursuitRun runPursuit(const Plant& plant, double amplitude, double period, doubl
   s0.rates.w_HG_H = traj.at(0).w;  // already moving with the target
   s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
   DynamicOptions opt;
+  opt.qp.method = qp;
   InnervationController ctl(plant.mechanics(), traj, opt);
   SimulationOptions so;
   if (progress) so.progress = progress;
@@ -197,21 +199,8 @@ PiecewiseLinearInnervation innervationSeries(const Model& model, const CsvTable&
   }();
   const auto strands = model.strandNames();
   const auto tonic = model.tonicInnervation();
-  std::vector<int> colOf(strands.size(), -1);
-  for (std::size_t c = 0; c < t.columns.size(); ++c) {
-    if (c == tcol) continue;
-    const std::string& name = t.columns[c];
-    if (name.rfind("a_", 0) != 0)
-      throw Error("'" + path + "': column '" + name + "' is neither t_s nor a_<strand|muscle>");
-    const std::string key = name.substr(2);
-    bool matched = false;
-    for (std::size_t i = 0; i < strands.size(); ++i)
-      if (strands[i] == key || strands[i].rfind(key + "_", 0) == 0) {
-        colOf[i] = static_cast<int>(c);
-        matched = true;
-      }
-    if (!matched) throw Error("'" + path + "': column '" + name + "' names no strand or muscle of the model");
-  }
+  // Two columns for one strand ("a_LR" and "a_LR_GL") are an error naming both.
+  const std::vector<int> colOf = strandColumns(t, strands, "a_", {"t_s"}, path);
   std::vector<double> times;
   std::vector<std::vector<double>> values;
   for (const auto& row : t.rows) {
