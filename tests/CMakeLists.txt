@@ -41,3 +41,6 @@ strabo_add_test(NAME test_results SOURCES test_results.cpp LIBS strabo_results L
 strabo_add_test(NAME test_listing SOURCES test_listing.cpp LIBS strabo_control LABELS fast)
 strabo_add_test(NAME test_hess_cli SOURCES test_hess_cli.cpp LIBS strabo_core LABELS slow)
 add_dependencies(test_hess_cli strabo)
+# Patient fitting: chart input, the dispatcher, parameter recovery, strabo fit's exit codes.
+strabo_add_test(NAME test_fit SOURCES test_fit.cpp LIBS strabo_fit LABELS slow)
+add_dependencies(test_fit strabo)

@@ -61,7 +61,9 @@ TEST(Clinic, RightSuperiorObliquePalsyPattern) {
       const Deviation d = deviationAt(s, EyeSide::Left, r, u);
       EXPECT_GT(d.vertical_deg, 0.3) << r << "," << u;
       if (d.vertical_deg > worst) { worst = d.vertical_deg; wr = r; wu = u; }
-      if (u <= 0) EXPECT_GT(d.torsion_deg, 1.0) << r << "," << u;  // excyclo
+      if (u <= 0) {
+        EXPECT_GT(d.torsion_deg, 1.0) << r << "," << u;  // excyclo
+      }
     }
   EXPECT_EQ(wr, -20.0);
   EXPECT_EQ(wu, -20.0);

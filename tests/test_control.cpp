@@ -172,9 +172,10 @@ TEST(Saccade, AbducensExperimentAt20DegElevation) {
     EXPECT_LT(r.metrics.max_vertical_error_deg, 2.0);
     EXPECT_LT(r.metrics.max_listing_torsion_deg, 2.0);
     EXPECT_LT(r.metrics.end_error_deg, 1.5);
-    if (A > 10)
+    if (A > 10) {
       EXPECT_TRUE(near(r.metrics.peak_velocity_dps, MainSequence::peakVelocityDps(r.metrics.amplitude_deg),
                        0.3 * MainSequence::peakVelocityDps(r.metrics.amplitude_deg)));
+    }
     EXPECT_LE(r.metrics.antagonist_max_fast, 0.01);
     EXPECT_EQ(r.controller.failures, 0);
   }
