@@ -256,7 +256,7 @@ static void BM_PhysiologicalHess3x3(benchmark::State& state) {
   clinic::BinocularSetup s;
   s.right_normal = modelForEye(physiological(), EyeSide::Right);
   s.left_normal = modelForEye(physiological(), EyeSide::Left);
-  s.right = clinic::applyPalsy(s.right_normal, "SO=0");
+  s.right = clinic::applyPalsy(s.right_normal, clinic::Palsy{"SO", 0.0});
   s.left = s.left_normal;
   for (auto _ : state)
     for (double r : {-20.0, 0.0, 20.0})

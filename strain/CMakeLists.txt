@@ -15,8 +15,8 @@ add_library(strabo_strain STATIC
 add_library(strabo::strain ALIAS strabo_strain)
 target_include_directories(strabo_strain PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(strabo_strain PUBLIC strabo_core PRIVATE strabo_plot strabo_optim)
-# NIfTI masks through strabo_volume, which reconstruction/CMakeLists.txt defines after this
-# folder is processed: generator expressions resolve it at generate time, and without it
+# NIfTI masks through strabo_volume (src/volume/CMakeLists.txt, built with the reconstruction
+# option): generator expressions resolve it at generate time, and without it
 # (STRABO_WITH_RECONSTRUCTION=OFF) mask input reports a clear error.
 target_link_libraries(strabo_strain PRIVATE $<TARGET_NAME_IF_EXISTS:strabo_volume>)
 target_compile_definitions(strabo_strain PRIVATE $<$<TARGET_EXISTS:strabo_volume>:STRAIN_HAVE_VOLUME>)
