@@ -141,7 +141,7 @@ TEST(HessCli, SurgeryBeyondTheAnatomyIsRefused) {
   fs::remove(out);
   for (const std::string s : {"MR:recess:78.0991", "MR:recess:1e15", "LR:advance:30"}) {
     const CliRun r = run("hess " + kIdeal + " --eye right --surgery " + s + " --out " + out.string());
-    EXPECT_EQ(r.code, 1) << s;
+    EXPECT_EQ(r.code, 2) << s;  // an option value outside its bound: a usage error
     EXPECT_NE(r.err.find("--surgery"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
   }

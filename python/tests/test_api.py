@@ -98,7 +98,10 @@ def test_saccade(model, tmp_path):
     cli("saccade", MODEL, "--from", "0,0", "--to", "10,0", "--settle", "0.05", "--out", str(out),
         "--summary", str(summary))
     assert_series_equal(py, read_csv(out))
-    assert py["summary"] == json.loads(summary.read_text())
+    cli_summary = json.loads(summary.read_text())
+    # The command adds its own fields (command, qp_solver, the drive's extra metrics): every field
+    # the API reports must equal the command's.
+    assert {k: cli_summary[k] for k in py["summary"]} == py["summary"]
     assert isinstance(py["t_s"], np.ndarray) and py["t_s"].dtype == np.float64
     assert abs(py["horizontal_deg"][-1] - 10) < 0.5
 
@@ -109,7 +112,10 @@ def test_pursuit(model, tmp_path):
     cli("pursuit", MODEL, "--amplitude", "5", "--period", "0.2", "--cycles", "1", "--axis", "vertical",
         "--out", str(out), "--summary", str(summary))
     assert_series_equal(py, read_csv(out))
-    assert py["summary"] == json.loads(summary.read_text())
+    cli_summary = json.loads(summary.read_text())
+    # The command adds its own fields (command, qp_solver, the drive's extra metrics): every field
+    # the API reports must equal the command's.
+    assert {k: cli_summary[k] for k in py["summary"]} == py["summary"]
 
 
 STEP = {"t_s": [0.0, 0.01, 0.05], "a_LR": [0.0847, 0.3, 0.3], "a_MR": [0.0752, 0.0, 0.0]}
@@ -168,7 +174,7 @@ def test_errors_carry_the_library_message(model, tmp_path):
     with pytest.raises(strabo.Error) as e:
         model.equilibrium(innervation={"XX": 0.1})
     r = cli("equilibrium", MODEL, "--innervation", "XX=0.1", "--out", str(tmp_path / "x.json"), check=False)
-    assert r.returncode == 1 and str(e.value) in r.stderr
+    assert r.returncode == 2 and str(e.value) in r.stderr  # a bad option value: a usage error
     with pytest.raises(strabo.Error, match="torsion"):
         model.fixate(gaze=(0, 0), torsion="sideways")
     with pytest.raises(strabo.Error, match="drive"):

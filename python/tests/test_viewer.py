@@ -251,4 +251,4 @@ def test_scene_obj_groups(tmp_path):
     groups = [l.split()[1] for l in obj.read_text().splitlines() if l.startswith("g ")]
     assert groups[:2] == ["globe", "limbus"] and "pulley_LR" in groups and "trochlea" in groups
     r = cli("scene", MODEL, "--trajectory", "x.csv", "--out", str(tmp_path / "s.vtp"), check=False)
-    assert r.returncode == 1 and ".pvd" in r.stderr
+    assert r.returncode == 2 and ".pvd" in r.stderr  # a wrong extension: a usage error

@@ -192,7 +192,7 @@ void writeOverlayMosaic(const std::string& path, const std::vector<std::string>&
   std::vector<cv::Mat> tiles;
   int tile_h = 0;
   for (const auto& p : pngs) {
-    const cv::Mat im = cv::imread(p, cv::IMREAD_COLOR);
+    const cv::Mat im = cv::imread(readablePath(p), cv::IMREAD_COLOR);
     if (im.empty()) throw Error("overlay mosaic: cannot read '" + p + "'");
     cv::Mat t;
     cv::resize(im, t, cv::Size(tile_px, std::max(1, static_cast<int>(std::lround(double(im.rows) * tile_px / im.cols)))), 0, 0,

@@ -372,7 +372,7 @@ TEST(BuildModel, BadInputNamesTheFile) {
 
 TEST(BuildModel, Cli) {
   EXPECT_EQ(runCli("--help"), 0);
-  EXPECT_EQ(runCli("somedir"), 2);  // --out missing
+  EXPECT_EQ(runCli("somedir"), 1);  // no somedir/orbit.json (--out is optional: standard output)
   const fs::path d = tempDir("cli");
   const std::string tmpl = " --template " + test::sourcePath("models/normal_idealized.urdf");
   EXPECT_EQ(runCli(d.string() + " --out " + (d / "x.urdf").string() + tmpl), 1);  // no orbit.json

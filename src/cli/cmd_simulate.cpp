@@ -8,6 +8,7 @@
 #include "cli/motion_plot.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "core/input_text.hpp"
 #include "core/log.hpp"
 #include "plant/equilibrium.hpp"
 #include "plant/plant.hpp"
@@ -37,21 +38,8 @@ PiecewiseLinearInnervation readInnervationCsv(const Model& model, const std::str
   }();
   const auto strands = model.strandNames();
   const auto tonic = model.tonicInnervation();
-  std::vector<int> colOf(strands.size(), -1);
-  for (std::size_t c = 0; c < t.columns.size(); ++c) {
-    if (c == tcol) continue;
-    const std::string& name = t.columns[c];
-    if (name.rfind("a_", 0) != 0)
-      throw Error("'" + path + "': column '" + name + "' is neither t_s nor a_<strand|muscle>");
-    const std::string key = name.substr(2);
-    bool matched = false;
-    for (std::size_t i = 0; i < strands.size(); ++i)
-      if (strands[i] == key || strands[i].rfind(key + "_", 0) == 0) {
-        colOf[i] = static_cast<int>(c);
-        matched = true;
-      }
-    if (!matched) throw Error("'" + path + "': column '" + name + "' names no strand or muscle of the model");
-  }
+  // Two columns for one strand ("a_LR" and "a_LR_GL") are an error naming both.
+  const std::vector<int> colOf = strandColumns(t, strands, "a_", {"t_s"}, path);
   std::vector<double> times;
   std::vector<std::vector<double>> values;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {

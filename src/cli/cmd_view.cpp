@@ -88,7 +88,7 @@ std::string scriptJson(const Json& j) {
 
 double num(const Json& j, const std::string& where, const std::string& path) {
   if (!j.is_number() || !std::isfinite(j.get<double>()))
-    throw Error("--hess: '" + path + "' is not a strabo hess result: " + where + " is missing or not a number");
+    throw Error("'" + path + "' (--hess) is not a strabo hess result: " + where + " is missing or not a number");
   return j.get<double>();
 }
 
@@ -96,7 +96,7 @@ double num(const Json& j, const std::string& where, const std::string& path) {
 Json readHess(const std::string& path) {
   const Json h = readJsonFile(path);
   auto bad = [&](const std::string& what) {
-    return Error("--hess: '" + path + "' is not a strabo hess result: " + what);
+    return Error("'" + path + "' (--hess) is not a strabo hess result: " + what);
   };
   if (!h.is_object()) throw bad("the top level is not an object");
   if (!h.contains("points") || !h["points"].is_array() || h["points"].empty()) throw bad("it has no 'points' array");

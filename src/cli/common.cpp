@@ -113,6 +113,9 @@ void checkOutputs(const CLI::App& app) {
       throw Error("cannot write '" + p + "' (" + o.flag + "): it is a directory");
     fs::path dir = fs::path(p).parent_path();
     if (dir.empty()) dir = ".";
+    // An output directory is created with its parents: check the nearest existing ancestor.
+    if (o.directory)
+      while (!fs::exists(dir, ec) && dir.has_parent_path() && dir.parent_path() != dir) dir = dir.parent_path();
     if (!fs::is_directory(dir, ec))
       throw Error("cannot write '" + p + "' (" + o.flag + "): directory '" + dir.string() + "' does not exist");
     if (::access(dir.c_str(), W_OK) != 0)

@@ -122,6 +122,13 @@ void OutputTransaction::stage(const std::string& temp, const std::string& path) 
   staged_.emplace_back(temp, path);
 }
 
+std::string readablePath(const std::string& path) {
+  for (const OutputTransaction* t = g_transaction; t; t = t->previous_)
+    for (auto it = t->staged_.rbegin(); it != t->staged_.rend(); ++it)
+      if (it->second == path) return it->first;
+  return path;
+}
+
 std::vector<std::string> OutputTransaction::staged() const {
   std::vector<std::string> out;
   for (const auto& s : staged_) out.push_back(s.second);

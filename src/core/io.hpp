@@ -58,10 +58,16 @@ class OutputTransaction {
 
  private:
   friend class AtomicOutput;
+  friend std::string readablePath(const std::string& path);
   void stage(const std::string& temp, const std::string& path);
   std::vector<std::pair<std::string, std::string>> staged_;  ///< (temporary, final path)
   OutputTransaction* previous_ = nullptr;
 };
+
+/// Where the content of `path` is now: the temporary of an output staged in the open
+/// OutputTransaction (written, not yet renamed), else `path` itself. For code that reads back
+/// an output the same command wrote (e.g. a mosaic of the overlays).
+std::string readablePath(const std::string& path);
 
 /// SIGINT and SIGTERM remove every live temporary of this process, then end it as the
 /// signal would. Idempotent.

@@ -330,7 +330,9 @@ void validateModel(const Model& m) {
     requirePositive(m, el, "rest_length_mm", e.rest_length_mm);
     requireRange(m, el, "rest_length_mm", e.rest_length_mm, kElasticRest);
     requireNonNegative(m, el, "scale", e.scale_mN);
-    requireRange(m, el, "scale_gf", units::milliNewtonToGf(e.scale_mN), kElasticScaleGf);
+    // A linear strand's scale is its force per unit stretch; an exponential curve's scale trades
+    // off against its exponent (a soft exponent needs a large scale), so only the linear one is bounded.
+    if (e.exponent == 0) requireRange(m, el, "scale_gf", units::milliNewtonToGf(e.scale_mN), kElasticScaleGf);
     requireNonNegative(m, el, "exponent", e.exponent);
     requireRange(m, el, "exponent", e.exponent, kElasticExponent);
     for (const ElasticEnd* end : {&e.a, &e.b}) {

@@ -93,7 +93,7 @@ TEST(StrainCli, BadInputsFailCleanly) {
   EXPECT_FALSE(fs::exists(out));
   // Usage errors.
   EXPECT_EQ(run("strain " + kRef + " " + kDef + " --segments 0 --out " + out), 2);
-  EXPECT_EQ(run("strain " + kRef + " " + kDef), 2);
+  EXPECT_EQ(run("strain " + kRef), 2);  // the deformed mesh is missing
   // Malformed markers.
   writeFileAtomic(tmp() + "/m.csv", "id,x,y,z\nb1,1,2\n");
   EXPECT_EQ(run("strain " + kRef + " " + kDef + " --markers " + tmp() + "/m.csv --out " + out, &err), 1);
