@@ -204,19 +204,27 @@ static void BM_Saccade20deg(benchmark::State& state) {
 }
 BENCHMARK(BM_Saccade20deg)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
-/// A 9-gaze Hess chart (right SO palsy, left eye fixing), one core.
+/// A 9-gaze Hess chart (right SO palsy, left eye fixing), one core: 9 independent gazes.
+/// Arg: the fixations' QP solver, 0 Ipopt, 1 the exact active set (the clinic's default).
 static void BM_Hess3x3(benchmark::State& state) {
   clinic::BinocularSetup s;
   s.right_normal = modelForEye(model(), EyeSide::Right);
   s.left_normal = modelForEye(model(), EyeSide::Left);
   s.right = clinic::applyPalsy(s.right_normal, clinic::Palsy{"SO", 0.0});
   s.left = s.left_normal;
+  clinic::DeviationOptions o;
+  o.qp.method = state.range(0) ? QpMethod::ActiveSet : QpMethod::Ipopt;
+  state.SetLabel(qpMethodName(o.qp.method));
   for (auto _ : state)
     for (double r : {-20.0, 0.0, 20.0})
-      for (double u : {-20.0, 0.0, 20.0}) benchmark::DoNotOptimize(clinic::deviationAt(s, EyeSide::Left, r, u));
+      for (double u : {-20.0, 0.0, 20.0}) benchmark::DoNotOptimize(clinic::deviationAt(s, EyeSide::Left, r, u, o));
 }
-BENCHMARK(BM_Hess3x3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Hess3x3)->Arg(0)->Arg(1)->ArgName("active_set")->Unit(benchmark::kMillisecond);
 
+/// The whole 3×3 chart as `strabo hess` computes it: both fields (18 gazes), each point
+/// warm-started from its solved neighbour (clinic::hessField). Arg as BM_Hess3x3; second arg 1:
+/// physiological pulleys.
+static void BM_HessChartBothFields(benchmark::State& state);
 namespace {
 const Model& physiologicalModel() {
   static const Model m = readModel(std::string(STRABO_SOURCE_DIR) + "/models/normal_physiological.urdf");
@@ -251,17 +259,39 @@ static void BM_PhysiologicalSaccade20deg(benchmark::State& state) {
 }
 BENCHMARK(BM_PhysiologicalSaccade20deg)->Arg(0)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
 
-/// The 9-gaze SO-palsy Hess chart with physiological pulleys.
+/// The 9-gaze SO-palsy Hess chart with physiological pulleys. Arg as BM_Hess3x3.
 static void BM_PhysiologicalHess3x3(benchmark::State& state) {
   clinic::BinocularSetup s;
   s.right_normal = modelForEye(physiological(), EyeSide::Right);
   s.left_normal = modelForEye(physiological(), EyeSide::Left);
   s.right = clinic::applyPalsy(s.right_normal, clinic::Palsy{"SO", 0.0});
   s.left = s.left_normal;
+  clinic::DeviationOptions o;
+  o.qp.method = state.range(0) ? QpMethod::ActiveSet : QpMethod::Ipopt;
+  state.SetLabel(qpMethodName(o.qp.method));
   for (auto _ : state)
     for (double r : {-20.0, 0.0, 20.0})
-      for (double u : {-20.0, 0.0, 20.0}) benchmark::DoNotOptimize(clinic::deviationAt(s, EyeSide::Left, r, u));
+      for (double u : {-20.0, 0.0, 20.0}) benchmark::DoNotOptimize(clinic::deviationAt(s, EyeSide::Left, r, u, o));
 }
-BENCHMARK(BM_PhysiologicalHess3x3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PhysiologicalHess3x3)->Arg(0)->Arg(1)->ArgName("active_set")->Unit(benchmark::kMillisecond);
+
+static void BM_HessChartBothFields(benchmark::State& state) {
+  const Model& base = state.range(1) ? physiological() : model();
+  clinic::BinocularSetup s;
+  s.right_normal = modelForEye(base, EyeSide::Right);
+  s.left_normal = modelForEye(base, EyeSide::Left);
+  s.right = clinic::applyPalsy(s.right_normal, clinic::Palsy{"SO", 0.0});
+  s.left = s.left_normal;
+  clinic::DeviationOptions o;
+  o.qp.method = state.range(0) ? QpMethod::ActiveSet : QpMethod::Ipopt;
+  state.SetLabel(std::string(qpMethodName(o.qp.method)) + (state.range(1) ? ", physiological" : ", idealized"));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(clinic::hessField(s, EyeSide::Left, 3, 20, o));
+    benchmark::DoNotOptimize(clinic::hessField(s, EyeSide::Right, 3, 20, o));
+  }
+}
+BENCHMARK(BM_HessChartBothFields)
+    ->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})
+    ->ArgNames({"active_set", "physiological"})->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

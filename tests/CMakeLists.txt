@@ -44,3 +44,5 @@ add_dependencies(test_hess_cli strabo)
 # Patient fitting: chart input, the dispatcher, parameter recovery, strabo fit's exit codes.
 strabo_add_test(NAME test_fit SOURCES test_fit.cpp LIBS strabo_fit LABELS slow)
 add_dependencies(test_fit strabo)
+# The clinic's fixations by the exact active set (its default) against Ipopt: the same charts.
+strabo_add_test(NAME test_clinic_qp SOURCES test_clinic_qp.cpp LIBS strabo_clinic LABELS fast)

@@ -383,6 +383,7 @@ HessRun runHess(const Model& base, const Model& fellow_base, const HessOptions& 
   const EyeSide affected = o.affected, fix = hs.fixing;
   clinic::DeviationOptions dopt;
   dopt.head_tilt_deg = o.head_tilt_deg;
+  dopt.qp.method = o.qp;
   long done = 0;
   auto tick = [&] {
     if (progress) progress(++done);

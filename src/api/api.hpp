@@ -69,6 +69,7 @@ struct HessOptions {
   std::string hering = "command";  ///< command | literal
   std::string pulleys;             ///< pulley hypothesis on both eyes ("" = the models')
   double head_tilt_deg = 0;        ///< + = towards the right shoulder (ocular counter-roll)
+  QpMethod qp = QpMethod::ActiveSet;  ///< the fixations' QP solver (clinic::DeviationOptions::qp)
   /// Hering's normal reference (mirrored to each side): `reference` if set, else the fellow's
   /// model if `fellow_is_reference`, else the unmodified `base`.
   std::shared_ptr<const Model> reference;

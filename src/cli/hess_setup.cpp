@@ -16,6 +16,8 @@ void addHessArgs(CLI::App& app, HessArgs& h, bool chart) {
   app.add_option("--fixing", h.fixing, "right | left | healthy | affected")->default_val("healthy");
   app.add_option("--hering", h.hering, "command | literal")->default_val("command");
   if (!chart) return;
+  app.add_option("--qp", h.qp, "the fixations' QP solver: active-set (exact, Eigen) | ipopt (interior point); "
+                 "the same charts (the active set is exact, Ipopt within its tolerance)")->default_val("active-set");
   app.add_option("--grid", h.grid, "NxN gazes, N odd, 3 to 9 (3x3, 5x5, 7x7, 9x9)")->default_val("3x3");
   app.add_option("--range", h.range, "degrees to each side of primary")->default_val(20);
   app.add_option("--head-tilt", h.head_tilt_deg, "head tilt in degrees, + = towards the right shoulder (both "
@@ -35,6 +37,7 @@ HessInputs readHessInputs(const HessArgs& h) {
   o.pulleys = margs.pulleys;
   o.range_deg = h.range;
   o.head_tilt_deg = h.head_tilt_deg;
+  o.qp = parseQpMethod(h.qp);
   o.n = 0;
   if (h.grid.size() == 3 && h.grid[1] == 'x' && h.grid[0] == h.grid[2] && h.grid[0] >= '3' && h.grid[0] <= '9' &&
       (h.grid[0] - '0') % 2 == 1)

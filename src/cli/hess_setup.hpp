@@ -16,6 +16,7 @@ struct HessArgs {
   std::string fellow, reference, fixing = "healthy", grid = "3x3", hering = "command";
   double range = 20;
   double head_tilt_deg = 0;
+  std::string qp = "active-set";
 };
 
 /// Adds MODEL, --eye, the pulley and clinical flags, --fellow, --reference, --fixing,

@@ -294,14 +294,14 @@ double eyeRelativeHorizontal(double right_deg, EyeSide eye) {
 
 namespace {
 
-FixationResult holdOrientation(const OrbitMechanics& mech, const Eigen::Quaterniond& q) {
+FixationResult holdOrientation(const OrbitMechanics& mech, const Eigen::Quaterniond& q, const FixationOptions& fo) {
   const FickAngles f = quaternionToFick(q, mech.model().eye);
   FixationTarget t;
   t.horizontal_deg = f.horizontal_deg;
   t.vertical_deg = f.vertical_deg;
   t.torsion = TorsionMode::Fixed;
   t.torsion_deg = f.torsion_deg;
-  return solveFixation(mech, t);
+  return solveFixation(mech, t, fo);
 }
 
 }  // namespace
@@ -327,10 +327,12 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
   }
   // The fixing eye fixates the line of sight with Listing's torsion; a paretic eye that cannot
   // hold that torsion fixates with the torsion least effort gives (torsion is not fixated).
+  FixationOptions fo;
+  fo.qp = o.qp;
   FixationResult fix;
   bool torsion_free = false;
   try {
-    fix = holdOrientation(F, q_target);
+    fix = holdOrientation(F, q_target, fo);
   } catch (const Error&) {
     torsion_free = true;
     FixationTarget t;
@@ -338,7 +340,7 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
     t.vertical_deg = up_deg;
     t.torsion = TorsionMode::Free;
     try {
-      fix = solveFixation(F, t);
+      fix = solveFixation(F, t, fo);
     } catch (const Error& e) {
       throw Error(std::string("the fixing eye: ") + e.what());
     }
@@ -351,7 +353,7 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
     eo.initial = o.warm_start ? o.warm_start->command_q : q_target;
     try {
       q_cmd = solveEquilibrium(F0, fix.strand_innervation, eo).pose.q_HG;
-      a_nonfixing = holdOrientation(N0, q_cmd).strand_innervation;
+      a_nonfixing = holdOrientation(N0, q_cmd, fo).strand_innervation;
     } catch (const Error& e) {
       throw Error(std::string("Hering's command (the version the fixing eye's innervation encodes, held by the "
                               "normal counterpart of the other eye): ") + e.what());

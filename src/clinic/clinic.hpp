@@ -151,6 +151,10 @@ struct DeviationOptions {
   /// Continuation: a solved neighbouring gaze whose orientations warm-start the forward
   /// equilibria (nullptr: start from the target).
   const Deviation* warm_start = nullptr;
+  /// The fixations' QP solver. Each fixation is a strictly convex QP (least effort under the
+  /// torque balance and the innervation bounds), which the exact active-set method solves to
+  /// rounding in microseconds; Ipopt (interior point) solves the same QP to its tolerance.
+  QpSolverOptions qp = QpSolverOptions{QpMethod::ActiveSet};
 };
 
 /// Fick torsion (+ = extorsion) of `eye` for the ocular counter-roll of a head tilt.

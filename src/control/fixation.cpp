@@ -258,7 +258,8 @@ FixationResult solveFixation(const OrbitMechanics& mech, const FixationTarget& t
   if (!r.converged) {
     std::ostringstream os;
     os << "gaze " << gazeText(target) << " is unreachable: no innervation within bounds "
-       << "[a0·c_p, 1] balances the globe there (Ipopt: " << sol.qp.status << ")";
+       << "[a0·c_p, 1] balances the globe there (" << (opt.qp.method == QpMethod::Ipopt ? "Ipopt" : "active set")
+       << ": " << sol.qp.status << ")";
     throw Error(os.str());
   }
   const Eigen::VectorXd a = (sol.x_to_strands * sol.qp.x).cwiseMax(0.0).cwiseMin(1.0);
