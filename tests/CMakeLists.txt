@@ -46,3 +46,5 @@ strabo_add_test(NAME test_fit SOURCES test_fit.cpp LIBS strabo_fit LABELS slow)
 add_dependencies(test_fit strabo)
 # The clinic's fixations by the exact active set (its default) against Ipopt: the same charts.
 strabo_add_test(NAME test_clinic_qp SOURCES test_clinic_qp.cpp LIBS strabo_clinic LABELS fast)
+# Closed-form torque derivatives (innervation, angular velocity) against finite differences.
+strabo_add_test(NAME test_derivatives SOURCES test_derivatives.cpp LIBS strabo_plant strabo_model LABELS fast)

@@ -1,5 +1,6 @@
 #include "cli/hess_setup.hpp"
 
+#include "cli/common.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "model/urdf.hpp"
@@ -17,7 +18,8 @@ void addHessArgs(CLI::App& app, HessArgs& h, bool chart) {
   app.add_option("--hering", h.hering, "command | literal")->default_val("command");
   if (!chart) return;
   app.add_option("--qp", h.qp, "the fixations' QP solver: active-set (exact, Eigen) | ipopt (interior point); "
-                 "the same charts (the active set is exact, Ipopt within its tolerance)")->default_val("active-set");
+                 "the same charts (the active set is exact, Ipopt within its tolerance)")
+      ->default_val("active-set")->check(oneOf({"active-set", "ipopt"}));
   app.add_option("--grid", h.grid, "NxN gazes, N odd, 3 to 9 (3x3, 5x5, 7x7, 9x9)")->default_val("3x3");
   app.add_option("--range", h.range, "degrees to each side of primary")->default_val(20);
   app.add_option("--head-tilt", h.head_tilt_deg, "head tilt in degrees, + = towards the right shoulder (both "

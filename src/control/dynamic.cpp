@@ -80,18 +80,11 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
     Eigen::MatrixXd A;
     Eigen::Vector3d b;
     I.affine(state.pose, rt, a_lin, A, b);
-    // Damping matrix D = ∂torque/∂ω at the linearisation point.
-    Eigen::Matrix3d D;
-    const double dw = 1e-3;  // rad/s
-    const Eigen::Vector3d t0 = A * a_lin + b;
-    for (int j = 0; j < 3; ++j) {
-      OrbitRates rj = rt;
-      rj.w_HG_H[j] += dw;
-      Eigen::MatrixXd Aj;
-      Eigen::Vector3d bj;
-      I.affine(state.pose, rj, a_lin, Aj, bj);
-      D.col(j) = (Aj * a_lin + bj - t0) / dw;
-    }
+    // Damping matrix D = ∂torque/∂ω at the linearisation point, in closed form (the muscles'
+    // force–velocity slopes along their moment arms and the restraint's damping).
+    const Eigen::VectorXd a_lin_strands = I.u.M * a_lin;
+    const Eigen::Matrix3d D = I.mech.torqueRateJacobian(
+        state.pose, rt, EvaluationOptions{}, std::vector<double>(a_lin_strands.data(), a_lin_strands.data() + a_lin_strands.size()));
     const Eigen::Matrix3d Dinv = D.inverse();
     // Physiological pulleys settle within milliseconds: an innervation change moves them, and
     // with them the torque (the OL acts on the globe only so). Add that quasi-static response,

@@ -9,7 +9,8 @@
 // predicted from the torque balance linearised about the target velocity,
 //   torque(a, ω) = A a + b + D (ω − ω_t) = I·α_d   ⇒   ω(a) = ω_t − D⁻¹(A a + b − I α_d),
 // with A, b the torque's affine dependence on a at ω_t (force–velocity included) and
-// D = ∂torque/∂ω (the plant's damping, by finite differences): H_x = −D⁻¹A (an "effective
+// D = ∂torque/∂ω (the plant's damping, in closed form: OrbitMechanics::torqueRateJacobian):
+// H_x = −D⁻¹A (an "effective
 // inverse damping", the overdamped counterpart of Wei's effective inverse inertia).
 // The target velocity v_x is the desired velocity plus position feedback,
 // ω_t = ω_d + rotvec(q_d q⁻¹)/τ_fb.

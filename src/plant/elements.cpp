@@ -115,6 +115,38 @@ bool Strand::calcTensionAffine(const ElementInput& in, double a_ref, double& slo
   return true;
 }
 
+double Strand::calcGlobeTensionSlope(const ElementInput& in, double a_ref) const {
+  if (insertion_pulley_.isValid()) return 0.0;
+  const auto& path = in.paths[muscle_.k()];
+  if (own_length_) {  // as calcForce: its own relaxed length, the whole path's rate
+    const double e = path.muscle_length_mm / L0_mm_ - 1.0;
+    return gain_ * Fmax_mN_ * muscle_law::activeForceLength(law_, e) * forceVelocityFactor(in, path.path_rate_mm_s, L0_mm_);
+  }
+  double slope = 0, offset = 0;
+  calcTensionAffine(in, a_ref, slope, offset);
+  return slope;
+}
+
+double Strand::calcGlobeTensionRateSlope(const ElementInput& in, double a) const {
+  if (insertion_pulley_.isValid() || !in.options.force_velocity) return 0.0;
+  const auto& path = in.paths[muscle_.k()];
+  const double L0 = own_length_ ? L0_mm_ : muscle_L0_mm_;
+  const double scale = 1.0 / (L0 * vmax_L0_per_s_);  // v_norm per mm/s
+  const double dfv = muscle_law::forceVelocitySlope(law_, path.path_rate_mm_s * scale) * scale;
+  if (dfv == 0.0) return 0.0;
+  const double ai = gain_ * a;
+  if (own_length_) {
+    const double e = path.muscle_length_mm / L0_mm_ - 1.0;
+    return Fmax_mN_ * ai * muscle_law::activeForceLength(law_, e) * dfv;
+  }
+  if (!segment_area_.empty()) {
+    const double fv = forceVelocityFactor(in, path.path_rate_mm_s, muscle_L0_mm_);
+    const auto ser = muscle_law::solveSerial(law_, segment_area_, ai, fv, passive_factor_, path.strain);
+    return Fmax_mN_ * ser.dtension_dfv * dfv;
+  }
+  return Fmax_mN_ * ai * muscle_law::activeForceLength(law_, path.strain) * dfv;
+}
+
 // ---- ElasticLink ------------------------------------------------------------------------
 
 ElasticLink::ElasticLink(const Model& model, ElasticIndex index) : index_(index) {

@@ -99,6 +99,15 @@ class Strand final : public ForceElement {
   /// exact for uniform strands; for serial segments the linearisation at a_ref. Strands that
   /// insert on a pulley or have their own relaxed length return false (use evaluate).
   bool calcTensionAffine(const ElementInput& in, double a_ref, double& slope, double& offset) const;
+  /// ∂(tension along the path to the globe)/∂a at fixed geometry and rate (closed form; for
+  /// serial segments at innervation a_ref): 0 for an orbital layer, which ends on its pulley.
+  double calcGlobeTensionSlope(const ElementInput& in, double a_ref) const;
+  /// ∂(tension along the path to the globe)/∂(path rate, mm/s) at innervation a (closed form,
+  /// through the force–velocity slope): 0 for an orbital layer, or with force–velocity off.
+  double calcGlobeTensionRateSlope(const ElementInput& in, double a) const;
+  /// True if the strand's tension acts along the path to the globe (not an orbital layer).
+  bool actsOnGlobe() const { return !insertion_pulley_.isValid(); }
+  bool hasSegments() const { return !segment_area_.empty(); }
 
  private:
   double forceVelocityFactor(const ElementInput& in, double rate_mm_s, double L0) const;

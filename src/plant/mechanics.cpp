@@ -265,21 +265,40 @@ void OrbitMechanics::torqueAffine(const OrbitPose& pose, const OrbitRates& rates
                                   Eigen::Vector3d& b, const std::vector<double>* a_ref) const {
   EvaluationOptions opt = opt_in;
   opt.potential_energy = false;
-  bool layered = false;
-  for (const Strand* s : strands_) layered = layered || s->hasOwnLength();
+  bool layered = false, segmented = false;
+  for (const Strand* s : strands_) {
+    layered = layered || s->hasOwnLength();
+    segmented = segmented || s->hasSegments();
+  }
   if (!phys_.empty() || !model_.elastics.empty() || layered) {
     // Layers with their own lengths, couplings, bands: at a fixed pose the torque is still
-    // affine in a (uniform strands); take it from the evaluation itself.
+    // affine in a (uniform strands). b, the innervation-free torque (passive strands,
+    // couplings, bands, restraint), is one evaluation at a = 0; each strand's column is its
+    // active tension slope along its path to the globe times the path's moment arm (0 for an
+    // orbital layer, which pulls its pulley only) — in closed form, what the difference of
+    // two evaluations gives to rounding (tests/test_derivatives.cpp).
     std::vector<double> a(static_cast<std::size_t>(strand_count_), 0.0);
     OrbitEvaluation ev;
     evaluate(pose, rates, a, opt, ev);
     b = ev.globe_torque_H_mNmm;
     A.setZero(3, strand_count_);
-    for (int j = 0; j < strand_count_; ++j) {
-      a.assign(a.size(), 0.0);
-      a[static_cast<std::size_t>(j)] = 1.0;
-      evaluate(pose, rates, a, opt, ev);
-      A.col(j) = ev.globe_torque_H_mNmm - b;
+    if (segmented) {  // serial segments with layers: by evaluations (secant from a = 0)
+      for (int j = 0; j < strand_count_; ++j) {
+        a.assign(a.size(), 0.0);
+        a[static_cast<std::size_t>(j)] = 1.0;
+        evaluate(pose, rates, a, opt, ev);
+        A.col(j) = ev.globe_torque_H_mNmm - b;
+      }
+      return;
+    }
+    const Eigen::Matrix3d R_HG = pose.q_HG.normalized().toRotationMatrix();
+    const ElementInput in{pose, rates, a, opt, R_HG, ev.pulley_position_H_mm, ev.muscles};
+    for (const Strand* s : strands_) {
+      if (!s->actsOnGlobe()) continue;
+      const auto& st = ev.muscles[s->muscle().k()];
+      const auto j = s->strand().k();
+      const double aref = a_ref && j < a_ref->size() ? (*a_ref)[j] : 0.0;
+      A.col(static_cast<Eigen::Index>(j)) = s->calcGlobeTensionSlope(in, aref) * st.wrap.tangent_point.cross(st.wrap.pull_direction);
     }
     return;
   }
@@ -306,6 +325,28 @@ void OrbitMechanics::torqueAffine(const OrbitPose& pose, const OrbitRates& rates
   const auto& rs = model_.globe.restraint;
   b += -rs.stiffness_mNmm_per_rad * quaternionToRotationVector(pose.q_HG);
   if (opt.restraint_damping) b -= rs.damping_mNmms_per_rad * rates.w_HG_H;
+}
+
+Eigen::Matrix3d OrbitMechanics::torqueRateJacobian(const OrbitPose& pose, const OrbitRates& rates,
+                                                   const EvaluationOptions& opt, const std::vector<double>& a) const {
+  if (static_cast<int>(a.size()) != strand_count_)
+    throw Error("internal: innervation has " + std::to_string(a.size()) + " values for " +
+                std::to_string(strand_count_) + " strands");
+  std::vector<MusclePathState> st;
+  paths(pose, &rates, st);
+  const Eigen::Matrix3d R_HG = pose.q_HG.normalized().toRotationMatrix();
+  static const std::vector<Eigen::Vector3d> kNoPulleys;
+  const ElementInput in{pose, rates, a, opt, R_HG, kNoPulleys, st};
+  Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+  for (const Strand* s : strands_) {
+    const double k = s->calcGlobeTensionRateSlope(in, a[s->strand().k()]);
+    if (k == 0.0) continue;
+    const auto& p = st[s->muscle().k()];
+    const Eigen::Vector3d arm = p.wrap.tangent_point.cross(p.wrap.pull_direction);
+    D.noalias() -= k * arm * arm.transpose();  // δrate = −arm·δω; δτ = arm·δT
+  }
+  if (opt.restraint_damping) D -= model_.globe.restraint.damping_mNmms_per_rad * Eigen::Matrix3d::Identity();
+  return D;
 }
 
 }  // namespace strabo

@@ -161,6 +161,13 @@ class OrbitMechanics {
   /// and the restraint's damping included (as switched in `options`).
   void torqueAffine(const OrbitPose& pose, const OrbitRates& rates, const EvaluationOptions& options,
                     Eigen::MatrixXd& A, Eigen::Vector3d& b, const std::vector<double>* a_ref = nullptr) const;
+  /// ∂torque/∂ω (3×3, mN·mm·s/rad) at a fixed pose, pulley rates and strand innervation `a`,
+  /// in closed form: each strand on a path to the globe changes its path rate by −arm·δω
+  /// (arm = tangent point × pull direction), so it contributes −(∂T/∂rate)·arm·armᵀ (the
+  /// force–velocity slope), and the orbital restraint −b·I (if its damping is switched on).
+  /// Nothing else in the orbit depends on the globe's angular velocity.
+  Eigen::Matrix3d torqueRateJacobian(const OrbitPose& pose, const OrbitRates& rates, const EvaluationOptions& options,
+                                     const std::vector<double>& a) const;
   /// True if any muscle has serial segments (its torque is then only locally affine in a).
   bool hasSegments() const;
   /// True if the static torque is only locally affine in a (segments or physiological pulleys).

@@ -53,6 +53,19 @@ double forceVelocity(const MuscleLawSpec& L, double v) {
   return E - (E - 1.0) * std::exp(-c * v);
 }
 
+double forceVelocitySlope(const MuscleLawSpec& L, double v) {
+  const double a = L.hill_a;
+  if (v <= -1.0) return 0.0;
+  if (v <= 0.0) {
+    const double d = 1.0 - v / a;
+    return (1.0 + 1.0 / a) / (d * d);
+  }
+  const double E = L.eccentric_max;
+  if (E <= 1.0) return 0.0;
+  const double c = (1.0 + 1.0 / a) / (E - 1.0);
+  return (E - 1.0) * c * std::exp(-c * v);
+}
+
 namespace {
 double passiveSlope(const MuscleLawSpec& L, double e) {
   const double x = e - L.passive_slack_strain;
@@ -162,16 +175,20 @@ SerialSolution solveSerial(const MuscleLawSpec& L, const std::vector<double>& ar
     return s;
   }
   s.tension = t;
-  double num = 0, den = 0;
+  // Implicit differentiation of the balance (equal tension T in every segment, fixed total
+  // length): dT = c_k (fv f_l(e_k) da + a f_l(e_k) dfv) + F_k'(e_k) de_k with Σ de_k = 0.
+  double num = 0, den = 0, num_fv = 0;
   for (std::size_t k = 0; k < K; ++k) {
     segmentForce(L, area[k], a, fv, pf, s.strain[k], F, dF);
     const double slope = std::max(dF, 1e-12);
     num += fv * activeForceLength(L, s.strain[k]) * area[k] / slope;
+    num_fv += a * activeForceLength(L, s.strain[k]) * area[k] / slope;
     den += 1.0 / slope;
     s.energy += area[k] * (a * activeForceLengthIntegral(L, s.strain[k]) + pf * passiveForceLengthIntegral(L, s.strain[k])) /
                 static_cast<double>(K);
   }
   s.dtension_da = num / den;
+  s.dtension_dfv = num_fv / den;
   s.active = area[0] * a * fv * activeForceLength(L, s.strain[0]);
   return s;
 }

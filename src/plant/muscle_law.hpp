@@ -19,6 +19,8 @@ double passiveForceLengthIntegral(const MuscleLawSpec& law, double strain);
 /// Force-velocity factor; v_norm < 0 shortening (f_v -> 0 at v_norm = -1), > 0 lengthening
 /// (f_v -> eccentric_max). f_v(0) = 1 and the curve is C1 at 0.
 double forceVelocity(const MuscleLawSpec& law, double v_norm);
+/// d f_v / d v_norm (closed form; 0 where f_v is flat, v_norm <= -1).
+double forceVelocitySlope(const MuscleLawSpec& law, double v_norm);
 
 /// A strand of K serial segments of equal relaxed length L0/K and relative cross-sections c_k
 /// (posterior → anterior), with massless internal nodes in force balance: every segment carries
@@ -27,6 +29,7 @@ struct SerialSolution {
   double tension = 0;   ///< T / Fmax
   double active = 0;    ///< active part of T / Fmax (as seen in the first segment)
   double dtension_da = 0;  ///< ∂(T/Fmax)/∂a at fixed length
+  double dtension_dfv = 0;  ///< ∂(T/Fmax)/∂fv at fixed length (T depends on a·fv)
   double energy = 0;    ///< W / (Fmax·L0) with f_v = 1 (series springs: dW/dl = T)
   std::vector<double> strain;  ///< per segment
 };
