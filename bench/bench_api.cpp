@@ -5,6 +5,7 @@
 
 #include "api/api.hpp"
 #include "model/urdf.hpp"
+#include "results/results.hpp"
 
 using namespace strabo;
 
@@ -12,7 +13,7 @@ static void BM_FixateJson(benchmark::State& state) {
   const Model model = readModel(std::string(STRABO_SOURCE_DIR) + "/models/normal_idealized.urdf");
   const OrbitMechanics mech(model);
   const FixationTarget t = api::fixationTarget(15, -10, "listing");
-  for (auto _ : state) benchmark::DoNotOptimize(api::fixationJson(mech, solveFixation(mech, t)));
+  for (auto _ : state) benchmark::DoNotOptimize(fixationJson(mech, solveFixation(mech, t)));
 }
 BENCHMARK(BM_FixateJson)->Unit(benchmark::kMillisecond);
 

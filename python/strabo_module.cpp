@@ -183,7 +183,7 @@ PYBIND11_MODULE(_strabo, m) {
           py::gil_scoped_release nogil;
           FixationOptions opt;
           opt.p_max_deg = p_max_deg;
-          j = merged(p.header(), api::fixationJson(*p.mech, solveFixation(*p.mech, t, opt)));
+          j = merged(p.header(), strabo::fixationJson(*p.mech, solveFixation(*p.mech, t, opt)));
         }
         return toPython(j);
       }, py::arg("gaze"), py::arg("torsion") = "listing", py::arg("p_max_deg") = 30.0,

@@ -13,6 +13,7 @@
 #include "core/units.hpp"
 #include "fit/fit.hpp"
 #include "model/urdf.hpp"
+#include "cli_run.hpp"
 #include "strabo_test.hpp"
 
 namespace fs = std::filesystem;
@@ -263,19 +264,8 @@ TEST(Plan, SuperiorObliqueTuckBringsPrimaryVerticalWithinOneAndAHalfPrismDioptre
   EXPECT_TRUE(has(errorOf([] { parseOperations("right:XY:tuck:0-5"); }), "not a muscle"));
 }
 
-struct CliRun {
-  int code;
-  std::string err;
-};
-CliRun run(const std::string& args) {
-  const fs::path errfile = tmp("cli.err");
-  const std::string cmd = cliPath() + " " + args + " > /dev/null 2> " + errfile.string();
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(errfile);
-  std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  fs::remove(errfile);
-  return {WEXITSTATUS(status), err};
-}
+using strabo::test::CliRun;
+CliRun run(const std::string& args) { return strabo::test::runCli(args, "fit"); }
 
 TEST(FitCli, BadValuesExitTwoAndBadFilesExitOneWithoutOutput) {
   const std::string good = writeFile("good.csv", "gaze_right_deg,gaze_up_deg,vertical_pd\n0,0,3\n");

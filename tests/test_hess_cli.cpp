@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/json.hpp"
+#include "cli_run.hpp"
 #include "strabo_test.hpp"
 
 namespace fs = std::filesystem;
@@ -13,19 +14,8 @@ using strabo::test::cliPath;
 using strabo::test::sourcePath;
 
 namespace {
-struct CliRun {
-  int code;
-  std::string err;
-};
-CliRun run(const std::string& args) {
-  const fs::path errfile = fs::temp_directory_path() / ("strabo_hess_" + std::to_string(::getpid()) + ".err");
-  const std::string cmd = cliPath() + " " + args + " > /dev/null 2> " + errfile.string();
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(errfile);
-  std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  fs::remove(errfile);
-  return {WEXITSTATUS(status), err};
-}
+using strabo::test::CliRun;
+CliRun run(const std::string& args) { return strabo::test::runCli(args, "hess"); }
 fs::path tmp(const std::string& name) {
   return fs::temp_directory_path() / ("strabo_hess_" + std::to_string(::getpid()) + "_" + name);
 }

@@ -14,6 +14,7 @@
 #include "core/input_text.hpp"
 #include "core/error.hpp"
 #include "fail_on_warning.hpp"
+#include "cli_run.hpp"
 #include "strabo_test.hpp"
 #include "volume/volume.hpp"
 
@@ -48,18 +49,8 @@ strabo::Volume cube(int n) {
   v.voxel_to_world.diagonal().head<3>().setConstant(0.5);
   return v;
 }
-struct CliRun {
-  int code;
-  std::string err;
-};
-CliRun run(const std::string& args) {
-  const fs::path errfile = tmp("cli.err");
-  const int status = std::system((cliPath() + " " + args + " > /dev/null 2> " + errfile.string()).c_str());
-  std::ifstream in(errfile);
-  std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  fs::remove(errfile);
-  return {WEXITSTATUS(status), err};
-}
+using strabo::test::CliRun;
+CliRun run(const std::string& args) { return strabo::test::runCli(args, "inputs"); }
 const char* kColin = "/usr/share/mricron/templates/ch2.nii.gz";
 }  // namespace
 

@@ -18,66 +18,12 @@ namespace strabo::api {
 
 Json infoJson(const Model& model, const std::string& file) {
   const OrbitMechanics mech(model);
-  OrbitPose pose;
-  pose.pulley_s_mm = mech.equilibratePulleys(Eigen::Quaterniond::Identity());
-  const auto tonic = model.tonicInnervation();
-  const OrbitEvaluation ev = staticEvaluation(mech, pose, tonic);
-  const auto on = muscleOnDirections(mech);
   Json j;
   j["model"] = model.name;
   j["file"] = file;
   j["eye"] = eyeSideName(model.eye);
   j["format_version"] = model.format_version;
-  Json g;
-  g["radius_mm"] = model.globe.radius_mm;
-  g["mass_g"] = model.globe.mass_kg * 1e3;
-  g["restraint_stiffness_gf_per_deg"] =
-      roundTo(restraintGfPerDeg(model.globe.restraint.stiffness_mNmm_per_rad, model.globe.radius_mm), 6);
-  g["restraint_time_constant_s"] = roundTo(
-      model.globe.restraint.damping_mNmms_per_rad / model.globe.restraint.stiffness_mNmm_per_rad, 6);
-  j["globe"] = g;
-  Json ms = Json::object();
-  for (std::size_t m = 0; m < model.muscles.size(); ++m) {
-    const auto& mu = model.muscles[m];
-    const auto& st = ev.muscles[m];
-    Json e;
-    Json strands = Json::array();
-    for (const auto& s : mu.strands) {
-      Json sj;
-      sj["name"] = s.name.empty() ? mu.name : mu.name + "_" + s.name;
-      sj["area_fraction"] = s.area_fraction;
-      sj["radius_mm"] = roundTo(std::sqrt(s.area_fraction * mu.cross_section_mm2 / M_PI), 4);
-      sj["tonic_innervation"] = s.tonic_innervation;
-      strands.push_back(sj);
-    }
-    e["strands"] = strands;
-    e["relaxed_length_mm"] = mu.relaxed_length_mm;
-    e["tendon_length_mm"] = mu.tendon_length_mm;
-    e["cross_section_mm2"] = mu.cross_section_mm2;
-    e["max_force_gf"] = roundTo(units::milliNewtonToGf(mu.max_force_mN), 4);
-    e["primary_path_length_mm"] = roundTo(st.path_length_mm, 4);
-    e["primary_muscle_length_mm"] = roundTo(st.muscle_length_mm, 4);
-    e["primary_strain"] = roundTo(st.strain, 5);
-    e["primary_force_gf"] = roundTo(units::milliNewtonToGf(st.tension_mN), 4);
-    const Eigen::Vector3d arm = st.wrap.tangent_point.cross(st.wrap.pull_direction);
-    e["moment_arm_mm"] = vec3Json(arm);
-    e["moment_arm_magnitude_mm"] = roundTo(arm.norm(), 4);
-    e["contact_arc_mm"] = roundTo(st.wrap.arc_angle_rad * model.globe.radius_mm, 4);
-    e["on_direction"] = {{"horizontal", roundTo(on[m].x(), 4)}, {"vertical", roundTo(on[m].y(), 4)}};
-    ms[mu.name] = e;
-  }
-  j["muscles"] = ms;
-  Json ps = Json::object();
-  for (const auto& p : model.pulleys) {
-    Json e;
-    e["kind"] = p.kind == PulleyKind::Idealized ? "idealized" : "fixed";
-    e["position_mm"] = vec3Json(p.position_mm);
-    e["axis"] = vec3Json(p.axis, 6);
-    ps[p.name] = e;
-  }
-  j["pulleys"] = ps;
-  const Eigen::Vector3d tau = staticGlobeTorque(mech, Eigen::Quaterniond::Identity(), tonic);
-  j["tonic_primary_residual_torque_mNmm"] = roundTo(tau.norm(), 6);
+  j.update(modelInfoJson(mech));
   return j;
 }
 
@@ -104,23 +50,6 @@ FixationTarget fixationTarget(double h, double v, const std::string& torsion, co
   return t;
 }
 
-Json fixationJson(const OrbitMechanics& mech, const FixationResult& r) {
-  const auto& model = mech.model();
-  Json j;
-  j["target"] = orientationJson(r.target_q, model.eye);
-  j["target_quaternion"] = quaternionJson(r.target_q);
-  Json st = stateJson(mech, r.achieved.pose, r.strand_innervation);
-  for (auto it = st.begin(); it != st.end(); ++it) j[it.key()] = it.value();
-  j["error_deg"] = roundTo(r.error_deg, 6);
-  j["converged"] = r.converged;
-  Json lb = Json::object();
-  for (std::size_t m = 0; m < model.muscles.size(); ++m) lb[model.muscles[m].name] = roundTo(r.lower_bound[m], 6);
-  j["innervation_lower_bound"] = lb;
-  j["solver"] = {{"qp_iterations", r.iterations},
-                 {"equilibrium_residual_torque_mNmm", r.achieved.residual_torque_mNmm}};
-  return j;
-}
-
 Json saccadeSummaryJson(const Model& model, const SaccadeRun& run) {
   return saccadeMetricsJson(model, run);  // results/results.hpp: the CLI's writer
 }
@@ -144,6 +73,8 @@ PursuitRun runPursuit(const Plant& plant, double amplitude, double period, doubl
   const double T = cycles * period;
   const auto r = plant.simulateControlled([&](const PlantState& st, std::vector<double>& a) { ctl(st, a); },
                                           s0, T, opt.control_interval_s, so);
+  if (r.samples.size() < 3)
+    throw Error("the pursuit produced " + std::to_string(r.samples.size()) + " samples (nothing simulated)");
   std::vector<Eigen::Quaterniond> desired;
   double worst = 0;
   for (const auto& smp : r.samples) {
@@ -160,19 +91,7 @@ PursuitRun runPursuit(const Plant& plant, double amplitude, double period, doubl
   j["max_tracking_error_deg"] = roundTo(worst, 5);
   j["qp"] = {{"solves", ctl.stats().solves}, {"failures", ctl.stats().failures}};
   // Stretch ratios of the thirds (Wei Fig 5.9; compare Piccirelli et al. 2007).
-  Json thirds = Json::object();
-  for (const std::string m : {"LR", "MR"}) {
-    Json mj = Json::object();
-    for (const std::string part : {"posterior", "middle", "anterior"}) {
-      const std::size_t c = out.table.column(m + "_" + part + "_stretch");
-      double lo = 1e9, hi = -1e9;
-      for (const auto& row : out.table.rows) { lo = std::min(lo, row[c]); hi = std::max(hi, row[c]); }
-      mj[part] = {{"min", roundTo(lo, 5)}, {"max", roundTo(hi, 5)}};
-    }
-    mj["segmented"] = model.muscle(m).segment_area.size() == 3;
-    thirds[m] = mj;
-  }
-  j["stretch_ratios"] = thirds;
+  j["stretch_ratios"] = stretchRangesJson(model, out.table, {"LR", "MR"});
   return out;
 }
 
@@ -190,8 +109,21 @@ PiecewiseLinearInnervation innervationSeries(const Model& model, const CsvTable&
   const std::vector<int> colOf = strandColumns(t, strands, "a_", {"t_s"}, path);
   std::vector<double> times;
   std::vector<std::vector<double>> values;
-  for (const auto& row : t.rows) {
-    times.push_back(row[tcol]);
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const auto& row = t.rows[r];
+    double time = row[tcol];
+    if (!std::isfinite(time))
+      throw Error("'" + path + "' row " + std::to_string(r + 2) + ": t_s is not a finite number");
+    if (!times.empty() && time == t.rows[r - 1][tcol]) {
+      if (r + 1 < t.rows.size() && t.rows[r + 1][tcol] == time)
+        throw Error("'" + path + "' row " + std::to_string(r + 2) + ": t_s = " + std::to_string(time) +
+                    " appears three times or more (a jump is two rows with the same time)");
+      time = times.back() + kInnervationJumpS;
+      if (r + 1 < t.rows.size() && !(t.rows[r + 1][tcol] > time))
+        throw Error("'" + path + "' row " + std::to_string(r + 3) +
+                    ": the row after a jump must come more than 1 µs later");
+    }
+    times.push_back(time);
     std::vector<double> a = tonic;
     for (std::size_t i = 0; i < strands.size(); ++i)
       if (colOf[i] >= 0) a[i] = row[static_cast<std::size_t>(colOf[i])];

@@ -31,9 +31,6 @@ Json equilibriumJson(const OrbitMechanics& mech, const std::vector<double>& stra
 FixationTarget fixationTarget(double horizontal_deg, double vertical_deg, const std::string& torsion,
                               const std::string& option = "--torsion");
 
-/// `strabo fixate` without "model"/"eye": target, state block, error, bounds, solver.
-Json fixationJson(const OrbitMechanics& mech, const FixationResult& r);
-
 /// `strabo saccade --summary` without "model"/"eye"/"drive": main-sequence metrics, end
 /// orientation, QP counts.
 Json saccadeSummaryJson(const Model& model, const SaccadeRun& run);
@@ -49,8 +46,15 @@ PursuitRun runPursuit(const Plant& plant, double amplitude_deg, double period_s,
                       const std::function<void(double, double)>& progress = nullptr,
                       QpMethod qp = QpMethod::Ipopt);
 
+/// A repeated time row in an innervation table is a jump: the second row takes effect this long
+/// after the first (the integrator stops at both, so the step is resolved exactly). CHOSEN 1 µs,
+/// three orders of magnitude below the plant's fastest time constant (the ~1 ms of the orbital
+/// restraint and of the muscle force-velocity damping).
+constexpr double kInnervationJumpS = 1e-6;
+
 /// `strabo simulate`'s input: t_s plus a_<strand> or a_<muscle> columns (missing strands stay
-/// tonic). `source` names the table in messages. @throws Error naming the bad column.
+/// tonic; two rows with one time are a jump, see kInnervationJumpS). `source` names the table in
+/// messages. @throws Error naming the bad column or row.
 PiecewiseLinearInnervation innervationSeries(const Model& model, const CsvTable& table,
                                              const std::string& source);
 /// Forward dynamics from the forward equilibrium of the series' first row, for `duration_s`

@@ -2,6 +2,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
@@ -48,47 +49,22 @@ int runPursuit(int argc, char** argv) {
     checkRunSize(limits, T, DynamicOptions{}.control_interval_s, "the pursuit (--cycles x --period)");
     const Model model = loadModel(margs);
     const Plant plant(model);
-    const PursuitTrajectory traj(amplitude, period, axis == "horizontal", model.eye);
-    const FixationResult start = solveFixation(plant.mechanics(), FixationTarget{});
-    PlantState s0;
-    s0.pose = start.achieved.pose;
-    s0.rates.w_HG_H = traj.at(0).w;  // already moving with the target
-    s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
-    DynamicOptions opt;
-    opt.qp.method = parseQpMethod(qp);
-    InnervationController ctl(plant.mechanics(), traj, opt);
-    SimulationOptions so;
     Progress progress("pursuit", 1000);
-    so.progress = [&](double t, double T) { progress.update(static_cast<long>(1000 * t / T)); };
-    const auto r = plant.simulateControlled([&](const PlantState& st, std::vector<double>& a) { ctl(st, a); },
-                                            s0, T, opt.control_interval_s, so);
+    const api::PursuitRun run = api::runPursuit(
+        plant, amplitude, period, cycles, axis,
+        [&](double t, double T) { progress.update(static_cast<long>(1000 * t / T)); }, parseQpMethod(qp));
     progress.finish();
-    if (r.samples.size() < 3)
-      throw Error("the pursuit produced " + std::to_string(r.samples.size()) + " samples (nothing simulated)");
-    std::vector<Eigen::Quaterniond> desired;
-    double worst = 0;
-    for (const auto& smp : r.samples) {
-      desired.push_back(traj.orientation(smp.t_s));
-      worst = std::max(worst, angleBetweenDeg(smp.q_HG, desired.back()));
-    }
-    CsvTable table = motionTable(model, r.samples, &desired);
-    appendThirdsStretch(plant.mechanics(), r.samples, {"LR", "MR"}, table);
+    const CsvTable& table = run.table;
     Json j;
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
-    j["amplitude_deg"] = amplitude;
-    j["period_s"] = period;
-    j["axis"] = axis;
-    j["max_tracking_error_deg"] = roundTo(worst, 5);
-    j["qp"] = {{"solves", ctl.stats().solves}, {"failures", ctl.stats().failures}};
-    // Stretch ratios of the thirds (Wei Fig 5.9; compare Piccirelli et al. 2007).
-    j["stretch_ratios"] = stretchRangesJson(model, table, {"LR", "MR"});
+    j.update(run.summary);
     writeOrPrint(out, csvText(table));
     if (!plot.empty()) plotMotion(plot, table, "pursuit " + axis);
     if (!out.empty() || !summary_path.empty()) writeOrPrint(summary_path, j.dump(2) + "\n");
     std::ostringstream sm;
     sm << axis << " pursuit ±" << amplitude << " deg, period " << period << " s, " << cycles << " cycle(s): "
-       << r.samples.size() << " samples, largest tracking error " << j["max_tracking_error_deg"] << " deg";
+       << table.rows.size() << " samples, largest tracking error " << j["max_tracking_error_deg"] << " deg";
     summary(sm.str());
     return 0;
   });

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/model_args.hpp"
@@ -10,63 +11,19 @@
 #include "core/error.hpp"
 #include "core/input_text.hpp"
 #include "core/log.hpp"
-#include "plant/equilibrium.hpp"
 #include "plant/plant.hpp"
 #include "results/results.hpp"
 
 namespace strabo::cli {
 namespace {
 
-/// A repeated time row is a jump: the second row takes effect kJumpS after the first (the
-/// integrator stops at both, so the step is resolved exactly; CHOSEN 1 µs, three orders of
-/// magnitude below the plant's fastest time constant, the ~1 ms of the orbital restraint and
-/// muscle force-velocity damping).
-constexpr double kJumpS = 1e-6;
-
-/// Reads t_s plus a_<strand> or a_<muscle> columns; missing strands stay tonic.
+/// Reads t_s plus a_<strand> or a_<muscle> columns (api::innervationSeries), after the row cap.
 PiecewiseLinearInnervation readInnervationCsv(const Model& model, const std::string& path, double max_rows) {
   const CsvTable t = readCsv(path);
   if (static_cast<double>(t.rows.size()) > max_rows)
     throw UsageError("--max-rows: '" + path + "' has " + std::to_string(t.rows.size()) +
                      " rows, over the cap (raise it with --max-rows)");
-  const std::size_t tcol = [&] {
-    try {
-      return t.column("t_s");
-    } catch (const Error&) {
-      throw Error("'" + path + "' has no t_s column (time in seconds)");
-    }
-  }();
-  const auto strands = model.strandNames();
-  const auto tonic = model.tonicInnervation();
-  // Two columns for one strand ("a_LR" and "a_LR_GL") are an error naming both.
-  const std::vector<int> colOf = strandColumns(t, strands, "a_", {"t_s"}, path);
-  std::vector<double> times;
-  std::vector<std::vector<double>> values;
-  for (std::size_t r = 0; r < t.rows.size(); ++r) {
-    const auto& row = t.rows[r];
-    double time = row[tcol];
-    if (!std::isfinite(time))
-      throw Error("'" + path + "' row " + std::to_string(r + 2) + ": t_s is not a finite number");
-    if (!times.empty() && time == t.rows[r - 1][tcol]) {
-      if (r + 1 < t.rows.size() && t.rows[r + 1][tcol] == time)
-        throw Error("'" + path + "' row " + std::to_string(r + 2) + ": t_s = " + std::to_string(time) +
-                    " appears three times or more (a jump is two rows with the same time)");
-      time = times.back() + kJumpS;
-      if (r + 1 < t.rows.size() && !(t.rows[r + 1][tcol] > time))
-        throw Error("'" + path + "' row " + std::to_string(r + 3) + ": the row after a jump must come more than 1 µs later");
-    }
-    times.push_back(time);
-    std::vector<double> a = tonic;
-    for (std::size_t i = 0; i < strands.size(); ++i)
-      if (colOf[i] >= 0) a[i] = row[static_cast<std::size_t>(colOf[i])];
-    values.push_back(std::move(a));
-  }
-  if (times.empty()) throw Error("'" + path + "' has no data rows");
-  try {
-    return PiecewiseLinearInnervation(times, values);
-  } catch (const Error& e) {
-    throw Error("'" + path + "': " + e.what());
-  }
+  return api::innervationSeries(model, t, path);
 }
 
 int runSimulate(int argc, char** argv) {
@@ -105,20 +62,10 @@ int runSimulate(int argc, char** argv) {
     if (!(duration > 0)) throw UsageError("--duration must be given: the CSV spans no time");
     checkRunSize(limits, duration, dt, "the simulation");
     const Plant plant(model);
-    std::vector<double> a0;
-    source.innervationAt(t0, a0);
-    const EquilibriumResult eq = solveEquilibrium(plant.mechanics(), a0);
-    PlantState init;
-    init.t_s = t0;
-    init.pose = eq.pose;
-    init.rates.pulley_v_mm_s.assign(eq.pose.pulley_s_mm.size(), 0.0);
-    SimulationOptions opt;
-    opt.accuracy = accuracy;
-    opt.sample_interval_s = dt;
-    if (integrator == "cpodes") opt.integrator = IntegratorKind::CPodes;
     Progress progress("simulate", 1000);
-    opt.progress = [&](double t, double T) { progress.update(static_cast<long>(1000 * t / T)); };
-    const SimulationResult r = plant.simulate(source, init, duration, opt);
+    const SimulationResult r = api::simulateSeries(
+        plant, source, duration, accuracy, dt, integrator,
+        [&](double t, double T) { progress.update(static_cast<long>(1000 * t / T)); });
     progress.finish();
     if (r.samples.size() < 2)
       throw Error("the simulation produced " + std::to_string(r.samples.size()) + " samples");
