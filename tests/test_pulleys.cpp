@@ -315,19 +315,40 @@ TEST(PhysiologicalPulleys, SuperiorObliquePalsyPattern) {
   EXPECT_GT(add_down.vertical_deg, primary.vertical_deg);
 }
 
-TEST(PhysiologicalPulleys, ListingThicknessIsReportedForEveryHypothesis) {
-  // The least-effort (free) torsion is finite and bounded for each hypothesis on the same
-  // anatomy (plane thickness over the 3×3 ±20° grid, README: fixed 3.83°, idealized 2.92°, physiological 3.26°).
+TEST(PhysiologicalPulleys, FreeTorsionIsTheLeastEffortTorsionForEveryHypothesis) {
+  // The free-torsion fixation (the torsion the Listing-plane thickness is measured from) must
+  // be a minimum of the fixation QP's objective over torsion: fixing the torsion 1.5° either
+  // side of it may only cost more. Oracle: the definition of the least-effort torsion, checked
+  // on the QP's own objective (Σ x² over the unknowns), to 1e-9; and the minimum lies inside the
+  // search bracket (±15°), not on its edge.
   const Model base = readModel(test::sourcePath("models/normal_idealized.urdf"));
   for (const std::string h : {"fixed", "idealized", "physiological"}) {
     const OrbitMechanics mech(applyPulleyHypothesis(base, parsePulleyHypothesis(h)));
+    const InnervationUnknowns u = innervationUnknowns(mech);
+    const auto objective = [&](const FixationResult& r) {
+      double f = 0;
+      for (Eigen::Index j = 0; j < u.M.cols(); ++j)
+        for (Eigen::Index i = 0; i < u.M.rows(); ++i)
+          if (u.M(i, j) != 0) {
+            f += r.strand_innervation[static_cast<std::size_t>(i)] * r.strand_innervation[static_cast<std::size_t>(i)];
+            break;
+          }
+      return f;
+    };
     FixationTarget t;
     t.horizontal_deg = 20;
     t.vertical_deg = 20;
     t.torsion = TorsionMode::Free;
-    const auto r = solveFixation(mech, t);
-    EXPECT_LT(std::abs(listingTorsionDeg(r.achieved.pose.q_HG, EyeSide::Right)), 10.0) << h;
-    EXPECT_LT(r.error_deg, 0.2) << h;
+    const auto free = solveFixation(mech, t);
+    EXPECT_LT(free.error_deg, 0.2) << h;
+    const double psi = quaternionToFick(free.target_q, EyeSide::Right).torsion_deg;
+    EXPECT_LT(std::abs(psi), 14.9) << h << ": the least-effort torsion sits on the search bracket's edge";
+    for (const double d : {-1.5, 1.5}) {
+      FixationTarget f = t;
+      f.torsion = TorsionMode::Fixed;
+      f.torsion_deg = psi + d;
+      EXPECT_GE(objective(solveFixation(mech, f)), objective(free) - 1e-9) << h << ", torsion " << psi + d;
+    }
   }
 }
 
