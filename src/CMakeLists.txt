@@ -7,7 +7,7 @@ target_link_libraries(strabo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_j
 
 # The CLI: sources here plus those strain/ and reconstruction/ add with target_sources.
 add_executable(strabo cli/main.cpp cli/common.cpp)
-target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp cli/hess_setup.cpp)
+target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp cli/hess_setup.cpp cli/dispatch_args.cpp)
 set_target_properties(strabo PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
 target_compile_definitions(strabo PRIVATE STRABO_VERSION="${PROJECT_VERSION}")
@@ -65,10 +65,22 @@ target_link_libraries(strabo_plot PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT)
 add_library(strabo_api STATIC api/api.cpp)
 target_link_libraries(strabo_api PUBLIC strabo_pulleys strabo_clinic strabo_results)
 
-# fit: patient fitting to measured charts; the dispatcher (local worker processes) for its
+# fit: patient fitting to measured charts; the dispatcher (local worker processes or MPI ranks) for its
 # independent evaluations.
-add_library(strabo_fit STATIC fit/chart.cpp fit/fit.cpp fit/dispatcher.cpp)
+add_library(strabo_fit STATIC fit/chart.cpp fit/fit.cpp fit/dispatcher.cpp fit/mpi_dispatcher.cpp)
 target_link_libraries(strabo_fit PUBLIC strabo_api)
+# MPI (Open MPI, Debian libopenmpi-dev): the distributed back-end of the dispatcher, `--mpi`
+# under mpirun. Without it the option reports that this build has no MPI.
+# The C API through the CXX component (the project enables only C++); no C++ bindings.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_link_libraries(strabo_fit PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(strabo_fit PRIVATE STRABO_HAVE_MPI)
+  message(STATUS "strabo: MPI back-end for fit/plan (${MPI_CXX_LIBRARIES})")
+else()
+  message(STATUS "strabo: no MPI found; fit/plan --mpi will report it (Debian: libopenmpi-dev)")
+endif()
 
 # scene: the orbit's drawable parts at a pose (meshes for OBJ/VTP/PVD, frames for the viewer).
 add_library(strabo_scene STATIC scene/scene.cpp)

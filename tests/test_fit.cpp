@@ -291,5 +291,40 @@ TEST(FitCli, BadValuesExitTwoAndBadFilesExitOneWithoutOutput) {
   fs::remove(dup);
 }
 
+TEST(FitCli, MpiRanksGiveTheSerialResultAndOnlyRankZeroWrites) {
+  // The MPI back-end (mpirun from Debian's openmpi-bin, which scripts/setup installs): two
+  // ranks (one start over two ranks, then the finite-difference columns over two ranks) must
+  // write the serial run's JSON byte for byte. Oracle: the serial run.
+  if (!mpiAvailable()) GTEST_SKIP() << "this build has no MPI back-end";
+  ASSERT_EQ(std::system("command -v mpirun > /dev/null"), 0) << "mpirun (openmpi-bin) is installed by scripts/setup";
+  const fs::path measured = tmp("mpi_measured.json"), serial = tmp("mpi_serial.json"), ranks = tmp("mpi_ranks.json");
+  ASSERT_EQ(run("hess " + kIdeal + " --eye right --palsy SO=0.4 --out " + measured.string()).code, 0);
+  const std::string fit = " fit " + kIdeal + " --eye right --hess " + measured.string() +
+                          " --free SO,IO --starts 2 --max-iterations 3 --out ";
+  CliRun r = run(fit + serial.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Open MPI refuses to run as root (CI's user) unless told; --oversubscribe allows two ranks
+  // on a machine whatever its slot count.
+  const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe ";
+  const fs::path errfile = tmp("mpi.err");
+  const int status = std::system((mpirun + cliPath() + fit + ranks.string() + " --mpi > /dev/null 2> " + errfile.string()).c_str());
+  std::ifstream errs(errfile);
+  const std::string err((std::istreambuf_iterator<char>(errs)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << err;
+  std::ifstream a(serial), b(ranks);
+  const std::string ja((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  const std::string jb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+  EXPECT_FALSE(ja.empty());
+  EXPECT_EQ(ja, jb);
+  // Rank 1's report is silenced: the summary line appears once.
+  std::size_t n = 0;
+  for (std::size_t at = err.find("chart evaluations in"); at != std::string::npos; at = err.find("chart evaluations in", at + 1)) ++n;
+  EXPECT_EQ(n, 1u) << err;
+  // --mpi with --jobs > 1 is a usage error.
+  r = run(fit + ranks.string() + " --mpi --jobs 2");
+  EXPECT_EQ(r.code, 2) << r.err;
+  for (const auto& f : {measured, serial, ranks, errfile}) fs::remove(f);
+}
+
 }  // namespace
 }  // namespace strabo::fit

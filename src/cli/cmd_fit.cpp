@@ -7,6 +7,7 @@
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
+#include "cli/dispatch_args.hpp"
 #include "cli/hess_setup.hpp"
 #include "cli/model_args.hpp"
 #include "core/error.hpp"
@@ -36,7 +37,7 @@ int runFit(int argc, char** argv) {
   app.add_option("--reference", h.reference, "Hering's normal reference (default: --fellow, else MODEL)");
   app.add_option("--hering", h.hering, "command | literal")->default_val("command");
   std::string hess, free, out, model_out, fixing;
-  int jobs = 1, starts = 4, iterations = 25;
+  int starts = 4, iterations = 25;
   app.add_option("--hess", hess, "measured chart: CSV or strabo hess JSON")->required();
   app.add_option("--fixing", fixing, "the eye that fixed: right | left | healthy | affected (required for a CSV; "
                  "a hess JSON gives its own)");
@@ -44,21 +45,24 @@ int runFit(int argc, char** argv) {
                  "or CN3 CN4 CN6; default palsy)")->required();
   app.add_option("--out", out, "result JSON")->required();
   app.add_option("--model-out", model_out, "the fitted model of the --eye eye (URDF)");
-  app.add_option("--jobs", jobs, "worker processes for the independent evaluations (results identical for any N)")
-      ->default_val(1);
+  DispatchArgs dispatch;
+  addDispatchArgs(app, dispatch);
   app.add_option("--starts", starts, "multi-start runs (start 0: the middle of the bounds; then Halton points)")
       ->default_val(4);
   app.add_option("--max-iterations", iterations, "Levenberg-Marquardt iterations per start")->default_val(25);
   app.footer("Example (a chart measured with the left eye fixing; fit a right SO and IO palsy):\n"
              "  strabo hess models/normal_idealized.urdf --eye right --palsy SO=0.3 --out measured.json\n"
              "  strabo fit models/normal_idealized.urdf --eye right --hess measured.json --free SO,IO \\\n"
-             "      --out fit.json --model-out fitted.urdf --jobs 2");
+             "      --out fit.json --model-out fitted.urdf --jobs 2\n"
+             "On MPI ranks (the same result for any number of ranks):\n"
+             "  mpirun -n 4 strabo fit models/normal_idealized.urdf --eye right --hess measured.json --free SO,IO \\\n"
+             "      --out fit.json --mpi");
   return runApp(app, argc, argv, [&]() -> int {
     // Malformed option values are usage errors (exit 2), checked before any file is read.
     std::vector<fit::FreeParameter> params;
     try {
       params = fit::parseFree(free);
-      if (jobs < 1 || jobs > 256) throw Error("--jobs must be in [1, 256]");
+      checkDispatchArgs(dispatch);
       if (starts < 1 || starts > 64) throw Error("--starts must be in [1, 64]");
       if (iterations < 1 || iterations > 1000) throw Error("--max-iterations must be in [1, 1000]");
       if (!fixing.empty() && fixing != "right" && fixing != "left" && fixing != "healthy" && fixing != "affected")
@@ -102,7 +106,8 @@ int runFit(int argc, char** argv) {
       std::cerr << "fit: start " << start << ": " << evals << " chart evaluations, best rms residual "
                 << std::fixed << std::setprecision(3) << rms << std::defaultfloat << "\n";
     };
-    auto dispatcher = fit::makeLocalDispatcher(jobs);
+    Dispatch dist = makeDispatch(dispatch);
+    fit::Dispatcher* dispatcher = dist.dispatcher.get();
     const auto t0 = std::chrono::steady_clock::now();
     const fit::FitResult r = fit::fitChart(p, o, *dispatcher);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -118,6 +123,7 @@ int runFit(int argc, char** argv) {
     std::cerr << "fit: " << r.evaluations << " chart evaluations in " << std::setprecision(3) << secs
               << " s; residual " << r.residual_pd_rms << " Δ rms\n" << summary.str();
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
+    if (!dist.writer) return 0;  // MPI ranks other than 0 computed the same fit; rank 0 writes
     if (!model_out.empty()) {
       const Model eye = modelForEye(p.base, affected);
       writeModel(model_out, fit::applyParameters(applyClinical(eye, margs, affected), p.free, r.value, affected));

@@ -9,6 +9,7 @@
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
+#include "cli/dispatch_args.hpp"
 #include "cli/hess_setup.hpp"
 #include "cli/model_args.hpp"
 #include "core/error.hpp"
@@ -34,7 +35,7 @@ int runPlan(int argc, char** argv) {
   HessArgs h;
   addHessArgs(app, h);
   std::string ops, out;
-  int jobs = 1, starts = 2, max_ops = 3, iterations = 25;
+  int starts = 2, max_ops = 3, iterations = 25;
   double torsion_weight = 0;
   app.add_option("--operations", ops, "EYE:MUSCLE:OPERATION:LO-HI,... (EYE affected|fellow|right|left; dose range in mm)")
       ->required();
@@ -42,17 +43,20 @@ int runPlan(int argc, char** argv) {
   app.add_option("--torsion-weight", torsion_weight, "weight of 1 degree of torsion relative to 1 Δ (0: torsion ignored)")
       ->default_val(0);
   app.add_option("--out", out, "result JSON")->required();
-  app.add_option("--jobs", jobs, "worker processes (results identical for any N)")->default_val(1);
+  DispatchArgs dispatch;
+  addDispatchArgs(app, dispatch);
   app.add_option("--starts", starts, "multi-start runs per plan")->default_val(2);
   app.add_option("--max-iterations", iterations, "Levenberg-Marquardt iterations per start")->default_val(25);
   app.footer("Example (right SO palsy: a right SO tuck, a left IR recession, a right IO recession):\n"
              "  strabo plan models/normal_idealized.urdf --eye right --palsy SO=0 \\\n"
-             "      --operations right:SO:tuck:0-10,left:IR:recess:0-6,right:IO:recess:0-10 --out plan.json --jobs 2");
+             "      --operations right:SO:tuck:0-10,left:IR:recess:0-6,right:IO:recess:0-10 --out plan.json --jobs 2\n"
+             "On MPI ranks (the same result for any number of ranks):\n"
+             "  mpirun -n 4 strabo plan ... --out plan.json --mpi");
   return runApp(app, argc, argv, [&]() -> int {
     std::vector<fit::FreeParameter> all;
     try {
       all = fit::parseOperations(ops);
-      if (jobs < 1 || jobs > 256) throw Error("--jobs must be in [1, 256]");
+      checkDispatchArgs(dispatch);
       if (starts < 1 || starts > 64) throw Error("--starts must be in [1, 64]");
       if (max_ops < 1) throw Error("--max-operations must be at least 1");
       if (iterations < 1 || iterations > 1000) throw Error("--max-iterations must be in [1, 1000]");
@@ -86,7 +90,8 @@ int runPlan(int argc, char** argv) {
     o.starts = starts;
     o.max_iterations = iterations;
     o.torsion_weight_per_deg = torsion_weight > 0 ? torsion_weight : 1;
-    auto dispatcher = fit::makeLocalDispatcher(jobs);
+    Dispatch dist = makeDispatch(dispatch);
+    fit::Dispatcher* dispatcher = dist.dispatcher.get();
     const std::size_t npts = base.chart.points.size();
     std::cerr << "plan: " << subsets.size() << " candidate plans\n";
     const auto t0 = std::chrono::steady_clock::now();
@@ -183,6 +188,7 @@ int runPlan(int argc, char** argv) {
     j["conventions"] = "horizontal_pd + = eso, vertical_pd + = the affected eye higher, torsion_deg + = excyclo of the "
                        "non-fixing eye";
     std::cerr << "plan: " << evals << " chart evaluations in " << std::setprecision(3) << secs << " s\n";
+    if (!dist.writer) return 0;  // MPI ranks other than 0 computed the same plans; rank 0 writes
     writeJsonAtomic(out, j);
     return 0;
   });

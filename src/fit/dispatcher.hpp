@@ -1,7 +1,7 @@
 // Dispatching independent evaluations (finite-difference columns, multi-start runs, candidate
 // plans) to workers. One small interface: map(n, task) evaluates task(0..n-1) and returns the
 // results in index order. Task results are plain vectors of doubles, so a back-end that runs
-// tasks in other address spaces (forked processes here; MPI ranks in a later back-end) can
+// tasks in other address spaces (forked processes, MPI ranks) can
 // ship them as bytes. Determinism: task i is assigned to worker i mod W (static), and every
 // result is a pure function of its index and the caller's inputs; the caller reduces the
 // returned vector in index order. The result is therefore the same for any number of workers.
@@ -28,8 +28,14 @@ class Dispatcher {
 /// processes, not threads: Ipopt 3.11 and sequential MUMPS (the solvers under every chart
 /// evaluation) are not thread-safe, and a process holds no shared solver state. Each map call
 /// forks at most `jobs` children (copy-on-write), which return their results through pipes.
-/// An MPI back-end would implement the same map with the same static assignment (task i on
-/// rank i mod size) followed by an all-gather in index order.
 std::unique_ptr<Dispatcher> makeLocalDispatcher(int jobs);
+
+/// MPI back-end (SPMD: every rank runs the same command under mpirun). The same static
+/// assignment, task i on rank i mod size, then an all-gather in index order, so every rank goes
+/// on with every result and the outcome equals the serial one for any number of ranks.
+/// Initialises MPI on first use (finalised at exit); `rank` receives this process's rank (rank
+/// 0 writes the outputs). @throws Error if this build has no MPI (mpiAvailable() is false).
+std::unique_ptr<Dispatcher> makeMpiDispatcher(int* rank = nullptr);
+bool mpiAvailable();
 
 }  // namespace strabo::fit
