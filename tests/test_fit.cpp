@@ -13,6 +13,7 @@
 #include "core/units.hpp"
 #include "fit/fit.hpp"
 #include "model/urdf.hpp"
+#include "cli_run.hpp"
 #include "strabo_test.hpp"
 
 namespace fs = std::filesystem;
@@ -263,19 +264,8 @@ TEST(Plan, SuperiorObliqueTuckBringsPrimaryVerticalWithinOneAndAHalfPrismDioptre
   EXPECT_TRUE(has(errorOf([] { parseOperations("right:XY:tuck:0-5"); }), "not a muscle"));
 }
 
-struct CliRun {
-  int code;
-  std::string err;
-};
-CliRun run(const std::string& args) {
-  const fs::path errfile = tmp("cli.err");
-  const std::string cmd = cliPath() + " " + args + " > /dev/null 2> " + errfile.string();
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(errfile);
-  std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  fs::remove(errfile);
-  return {WEXITSTATUS(status), err};
-}
+using strabo::test::CliRun;
+CliRun run(const std::string& args) { return strabo::test::runCli(args, "fit"); }
 
 TEST(FitCli, BadValuesExitTwoAndBadFilesExitOneWithoutOutput) {
   const std::string good = writeFile("good.csv", "gaze_right_deg,gaze_up_deg,vertical_pd\n0,0,3\n");
@@ -299,6 +289,41 @@ TEST(FitCli, BadValuesExitTwoAndBadFilesExitOneWithoutOutput) {
   EXPECT_FALSE(fs::exists(out));
   fs::remove(good);
   fs::remove(dup);
+}
+
+TEST(FitCli, MpiRanksGiveTheSerialResultAndOnlyRankZeroWrites) {
+  // The MPI back-end (mpirun from Debian's openmpi-bin, which scripts/setup installs): two
+  // ranks (one start over two ranks, then the finite-difference columns over two ranks) must
+  // write the serial run's JSON byte for byte. Oracle: the serial run.
+  if (!mpiAvailable()) GTEST_SKIP() << "this build has no MPI back-end";
+  ASSERT_EQ(std::system("command -v mpirun > /dev/null"), 0) << "mpirun (openmpi-bin) is installed by scripts/setup";
+  const fs::path measured = tmp("mpi_measured.json"), serial = tmp("mpi_serial.json"), ranks = tmp("mpi_ranks.json");
+  ASSERT_EQ(run("hess " + kIdeal + " --eye right --palsy SO=0.4 --out " + measured.string()).code, 0);
+  const std::string fit = " fit " + kIdeal + " --eye right --hess " + measured.string() +
+                          " --free SO,IO --starts 2 --max-iterations 3 --out ";
+  CliRun r = run(fit + serial.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Open MPI refuses to run as root (CI's user) unless told; --oversubscribe allows two ranks
+  // on a machine whatever its slot count.
+  const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe ";
+  const fs::path errfile = tmp("mpi.err");
+  const int status = std::system((mpirun + cliPath() + fit + ranks.string() + " --mpi > /dev/null 2> " + errfile.string()).c_str());
+  std::ifstream errs(errfile);
+  const std::string err((std::istreambuf_iterator<char>(errs)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << err;
+  std::ifstream a(serial), b(ranks);
+  const std::string ja((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  const std::string jb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+  EXPECT_FALSE(ja.empty());
+  EXPECT_EQ(ja, jb);
+  // Rank 1's report is silenced: the summary line appears once.
+  std::size_t n = 0;
+  for (std::size_t at = err.find("chart evaluations in"); at != std::string::npos; at = err.find("chart evaluations in", at + 1)) ++n;
+  EXPECT_EQ(n, 1u) << err;
+  // --mpi with --jobs > 1 is a usage error.
+  r = run(fit + ranks.string() + " --mpi --jobs 2");
+  EXPECT_EQ(r.code, 2) << r.err;
+  for (const auto& f : {measured, serial, ranks, errfile}) fs::remove(f);
 }
 
 }  // namespace
