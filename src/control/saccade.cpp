@@ -119,8 +119,10 @@ SaccadeRun runSaccade(const Plant& plant, double fh, double fv, double th, doubl
   b.horizontal_deg = th;
   b.vertical_deg = tv;
   const OrbitMechanics& command_mech = opt.normal_reference ? opt.normal_reference->mechanics() : mech;
-  run.start = solveFixation(command_mech, a);
-  run.end = solveFixation(command_mech, b);
+  FixationOptions fixation;  // the start and end fixations with the per-step solver's method
+  fixation.qp.method = opt.control.qp.method;
+  run.start = solveFixation(command_mech, a, fixation);
+  run.end = solveFixation(command_mech, b, fixation);
   const double amp = angleBetweenDeg(run.start.target_q, run.end.target_q);
   if (amp < 0.05) throw Error("saccade amplitude is zero: --from and --to are the same gaze");
   run.desired_duration_s = MainSequence::durationS(amp);
