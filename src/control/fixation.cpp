@@ -158,7 +158,8 @@ struct InnerSolution {
 };
 
 InnerSolution solveAt(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
-                      const FixationTarget& t, const FixationOptions& opt, QpSolver& solver) {
+                      const FixationTarget& t, const FixationOptions& opt, QpSolver& solver,
+                      const OrbitPose* hint = nullptr) {
   const auto& model = mech.model();
   const Unknowns u = innervationUnknowns(mech);
   const auto n = static_cast<Eigen::Index>(u.muscle.size());
@@ -169,7 +170,8 @@ InnerSolution solveAt(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
     x_first[j] = model.muscles[static_cast<std::size_t>(u.muscle[static_cast<std::size_t>(j)])].strands.front().tonic_innervation;
   {
     const Eigen::VectorXd a = u.M * x_first;
-    sol.pose = mech.staticPose(q, std::vector<double>(a.data(), a.data() + a.size()));
+    // `hint`: a nearby solved pose (the pulley balance's Newton start; physiological pulleys).
+    sol.pose = mech.staticPose(q, std::vector<double>(a.data(), a.data() + a.size()), hint);
   }
   Eigen::MatrixXd A;
   Eigen::Vector3d b;
@@ -229,11 +231,17 @@ FixationResult solveFixation(const OrbitMechanics& mech, const FixationTarget& t
   if (target.torsion == TorsionMode::Free) {
     // Torsion is an unknown: minimise the least effort over Fick torsion (golden section on
     // a bracket of ±15°, where the optimum lies for any physiological model).
+    // Each torsion's pulley balance starts from the last one solved (the torsions differ by
+    // less than the bracket; physiological pulleys: fewer Newton steps).
+    OrbitPose last;
+    bool have_last = false;
     auto effort = [&](double psi, InnerSolution* keep) {
       FixationTarget t = target;
       t.torsion = TorsionMode::Fixed;
       t.torsion_deg = psi;
-      InnerSolution s = solveAt(mech, targetOrientation(t, model.eye), t, opt, solver);
+      InnerSolution s = solveAt(mech, targetOrientation(t, model.eye), t, opt, solver, have_last ? &last : nullptr);
+      last = s.pose;
+      have_last = true;
       const double f = s.qp.converged ? s.qp.objective : 1e9 + std::abs(psi);
       if (keep) *keep = s;
       return f;
