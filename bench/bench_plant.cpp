@@ -112,6 +112,37 @@ static void BM_TorqueAffine(benchmark::State& state) {
 }
 BENCHMARK(BM_TorqueAffine)->Arg(0)->Arg(1)->ArgName("physiological")->Unit(benchmark::kMicrosecond);
 
+/// One linearisation of the controller's torque model at a moving state: the torque map A, b
+/// and the damping matrix D = ∂τ/∂ω. First arg: D 0 by three forward
+/// differences of the torque map (the controller before), 1 closed form
+/// (OrbitMechanics::torqueRateJacobian, the controller now). Second arg: physiological pulleys.
+static void BM_DampingMatrix(benchmark::State& state) {
+  const OrbitMechanics mech(state.range(1) ? physiologicalModel() : model());
+  const MovingState s = movingState(mech);
+  Eigen::MatrixXd A, Aj;
+  Eigen::Vector3d b, bj;
+  const Eigen::VectorXd a = Eigen::Map<const Eigen::VectorXd>(s.a.data(), static_cast<Eigen::Index>(s.a.size()));
+  for (auto _ : state) {
+    Eigen::Matrix3d D;
+    if (state.range(0)) {
+      mech.torqueAffine(s.pose, s.rates, EvaluationOptions{}, A, b, &s.a);
+      D = mech.torqueRateJacobian(s.pose, s.rates, EvaluationOptions{}, s.a);
+    } else {
+      mech.torqueAffine(s.pose, s.rates, EvaluationOptions{}, A, b, &s.a);
+      const Eigen::Vector3d t0 = A * a + b;
+      for (int j = 0; j < 3; ++j) {
+        OrbitRates r = s.rates;
+        r.w_HG_H[j] += 1e-3;
+        mech.torqueAffine(s.pose, r, EvaluationOptions{}, Aj, bj, &s.a);
+        D.col(j) = (Aj * a + bj - t0) / 1e-3;
+      }
+    }
+    benchmark::DoNotOptimize(D.data());
+  }
+}
+BENCHMARK(BM_DampingMatrix)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})
+    ->ArgNames({"closed_form", "physiological"})->Unit(benchmark::kMicrosecond);
+
 /// The rings' geometric balance at a gaze (the static solvers call it at every pose).
 static void BM_EquilibratePulleys(benchmark::State& state) {
   const OrbitMechanics mech(model());
