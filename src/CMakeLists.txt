@@ -13,7 +13,7 @@ target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
 target_compile_definitions(strabo PRIVATE STRABO_VERSION="${PROJECT_VERSION}")
 
 # model: the orbit as plain data; URDF façade (urdfdom + TinyXML for the extension).
-add_library(strabo_model STATIC model/model.cpp model/urdf.cpp model/mjcf.cpp)
+add_library(strabo_model STATIC model/model.cpp model/urdf.cpp model/mjcf.cpp model/parameters.cpp)
 add_library(strabo::model ALIAS strabo_model)
 target_link_libraries(strabo_model PUBLIC strabo_core PRIVATE urdfdom::urdfdom_model PkgConfig::TINYXML)
 

@@ -10,6 +10,7 @@
 #include "api/api.hpp"
 #include "clinic/clinic.hpp"
 #include "core/error.hpp"
+#include "core/json.hpp"
 #include "core/units.hpp"
 #include "fit/fit.hpp"
 #include "model/urdf.hpp"
@@ -324,6 +325,44 @@ TEST(FitCli, MpiRanksGiveTheSerialResultAndOnlyRankZeroWrites) {
   r = run(fit + ranks.string() + " --mpi --jobs 2");
   EXPECT_EQ(r.code, 2) << r.err;
   for (const auto& f : {measured, serial, ranks, errfile}) fs::remove(f);
+}
+
+TEST(SweepCli, VariantsRunTheCommandAndAKeyAtItsOwnValueReproducesThePlainRun) {
+  // Oracle: a variant whose parameter is set to the model's own value is the model itself, so
+  // its result must equal the plain command's byte for byte; the other variant differs.
+  const fs::path dir = tmp("sweep"), plain = tmp("sweep_plain.json");
+  fs::remove_all(dir);
+  ASSERT_EQ(run("hess " + kIdeal + " --eye right --palsy SO=0 --out " + plain.string()).code, 0);
+  // LR.max_force_gf is 150 gf in models/normal_idealized.urdf: the variants are 150 and 100.
+  CliRun r = run("sweep " + kIdeal + " --set LR.max_force_gf=150:100:2 --command \"hess --eye right --palsy SO=0\" "
+                 "--report /summary/primary_right_over_left_pd --out " + dir.string() + " --jobs 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto slurp = [](const fs::path& f) {
+    std::ifstream in(f);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const Json a = Json::parse(slurp(plain)), b = Json::parse(slurp(dir / "variant_00000" / "result.json"));
+  EXPECT_EQ(a["fields"], b["fields"]);
+  EXPECT_EQ(a["summary"], b["summary"]);
+  const Json s = Json::parse(slurp(dir / "sweep.json"));
+  ASSERT_EQ(s["variants"].size(), 2u);
+  EXPECT_EQ(s["variants"][1]["values"]["LR.max_force_gf"], 100.0);
+  EXPECT_EQ(s["variants"][0]["report"]["/summary/primary_right_over_left_pd"], a["summary"]["primary_right_over_left_pd"]);
+  EXPECT_NE(slurp(dir / "variant_00001" / "result.json"), slurp(dir / "variant_00000" / "result.json"));
+  const std::string csv = slurp(dir / "sweep.csv");
+  EXPECT_TRUE(has(csv, "variant,LR.max_force_gf,exit_code,/summary/primary_right_over_left_pd")) << csv;
+  // Usage errors exit 2 and leave no directory: an unknown key, a value outside the model's
+  // ranges, options the command refuses, --out inside --command.
+  fs::remove_all(dir);
+  for (const std::string bad : {"--set XX.max_force_gf=1:2:2 --command hess", "--set LR.max_force_gf=-5:1:2 --command hess",
+                                "--set LR.max_force_gf=100:120:2 --command \"hess --eye middle\"",
+                                "--set LR.max_force_gf=100:120:2 --command \"hess --out x.json\"",
+                                "--set LR.max_force_gf=100:120:0.5 --command hess"}) {
+    r = run("sweep " + kIdeal + " " + bad + " --out " + dir.string());
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir)) << bad;
+  }
+  fs::remove(plain);
 }
 
 }  // namespace
