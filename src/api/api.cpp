@@ -253,7 +253,15 @@ Json pointsJson(const clinic::ChartField& f, EyeSide affected) {
       p["deviation"] = deviationJson(q.deviation);
       p["clinical"] = clinic::describe(clinic::readingOf(q.deviation, affected));
       p["non_fixing"] = {{"eye", eyeSideName(ne)}, {"achieved", orientationJson(q.deviation.non_fixing_q, ne)}};
-      if (q.deviation.fixing_torsion_free) p["fixing_torsion"] = "free (the fixing eye cannot hold Listing's torsion there)";
+      if (q.deviation.command_iterations > 0) {
+        // A fixing eye that needs more than the normal command (paretic, or operated): the
+        // command direction it takes and the torsion it fixates with.
+        const double h = q.deviation.command_horizontal_deg;
+        p["fixing"] = {{"eye", eyeSideName(f.fixing)},
+                       {"command", {{"right_deg", roundTo(clinic::eyeRelativeHorizontal(h, f.fixing), 4)},
+                                    {"up_deg", roundTo(q.deviation.command_vertical_deg, 4)}}},
+                       {"torsion_deg", roundTo(q.deviation.fixing_torsion_deg, 4)}};
+      }
     } else {
       p["deviation"] = nullptr;
       p["reason"] = q.reason;

@@ -312,6 +312,125 @@ double counterRollTorsionDeg(double head_tilt_deg, EyeSide eye, double gain) {
   return (eye == EyeSide::Right ? -1.0 : 1.0) * gain * head_tilt_deg;
 }
 
+namespace {
+
+/// The version command for an eye-relative gaze direction c of the fixing eye: Listing's
+/// orientation, with the counter-roll of a head tilt.
+Eigen::Quaterniond commandOrientation(const Eigen::Vector2d& c, EyeSide side, const DeviationOptions& o) {
+  Eigen::Quaterniond q = listingQuaternion(c.x(), c.y(), side);
+  if (o.head_tilt_deg != 0) {  // ocular counter-roll: a cycloversion, the same head-frame rotation for both eyes
+    FickAngles f = quaternionToFick(q, side);
+    f.torsion_deg += counterRollTorsionDeg(o.head_tilt_deg, side, o.counter_roll_gain);
+    q = fickToQuaternion(f, side);
+  }
+  return q;
+}
+
+/// The fixing eye under the normal innervation for command direction c.
+struct CommandTrial {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();  ///< command direction (eye-relative Fick H, V)
+  FixationResult normal;                       ///< the normal eye's innervation for it
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< the fixing eye's equilibrium
+  Eigen::Vector2d los = Eigen::Vector2d::Zero();          ///< its line of sight (Fick H, V)
+};
+
+CommandTrial tryCommand(const OrbitMechanics& F, const OrbitMechanics& F0, const Eigen::Vector2d& c,
+                        const Eigen::Quaterniond* initial, const DeviationOptions& o) {
+  CommandTrial t;
+  t.c = c;
+  t.normal = holdOrientation(F0, commandOrientation(c, F0.model().eye, o));
+  EquilibriumOptions eo;
+  eo.initial = initial ? *initial : t.normal.target_q;
+  t.q = solveEquilibrium(F, t.normal.strand_innervation, eo).pose.q_HG;
+  const FickAngles f = quaternionToFick(t.q, F.model().eye);
+  t.los = Eigen::Vector2d(f.horizontal_deg, f.vertical_deg);
+  return t;
+}
+
+std::string gazePair(const Eigen::Vector2d& g) {
+  std::ostringstream os;
+  os << "(" << std::round(g.x() * 100) / 100 << ", " << std::round(g.y() * 100) / 100 << ")";
+  return os.str();
+}
+
+/// Hering's version command that puts the fixing eye's line of sight on `target` (eye-relative
+/// Fick H, V): the direction c whose normal innervation (the normal counterpart F0 holding
+/// Listing's orientation for c) brings the actual fixing eye F there. A normal fixing eye is
+/// on target at c = target (no iteration). Damped Newton with a finite-difference Jacobian,
+/// then Broyden updates; each step is halved while the trial fails or the miss grows.
+/// @throws Error naming the command's last direction and what failed.
+CommandTrial solveCommand(const OrbitMechanics& F, const OrbitMechanics& F0, const Eigen::Vector2d& target,
+                          const Eigen::Vector2d& start, const Eigen::Quaterniond* initial, const DeviationOptions& o,
+                          int& iterations) {
+  constexpr double kTolDeg = 1e-6;     // line of sight on target to 1e-6° (CHOSEN: far below any chart)
+  constexpr double kFdStepDeg = 0.05;  // finite-difference step of the Jacobian (CHOSEN)
+  constexpr double kMaxStepDeg = 10;   // largest change of the command per iteration (CHOSEN)
+  iterations = 0;
+  CommandTrial best;
+  std::string why;
+  auto attempt = [&](const Eigen::Vector2d& c, const Eigen::Quaterniond* init, CommandTrial& out) {
+    try {
+      out = tryCommand(F, F0, c, init, o);
+      return true;
+    } catch (const Error& e) {
+      why = e.what();
+      return false;
+    }
+  };
+  if (!attempt(start, initial, best) && !(start != target && attempt(target, nullptr, best)))
+    throw Error("the command for " + gazePair(start) + " deg: " + why);
+  Eigen::Vector2d res = best.los - target;
+  Eigen::Matrix2d J;
+  bool have_jacobian = false, fresh = false;  // fresh: J is a finite difference, not a Broyden update
+  for (; res.norm() > kTolDeg; ++iterations) {
+    if (iterations >= 40)
+      throw Error("Hering's command does not bring the fixing eye onto the target (still " + gazePair(res) +
+                  " deg off after 40 iterations at command " + gazePair(best.c) + " deg)");
+    if (!have_jacobian) {
+      for (int k = 0; k < 2; ++k) {
+        Eigen::Vector2d c = best.c;
+        c[k] += kFdStepDeg;
+        CommandTrial t;
+        if (!attempt(c, &best.q, t)) {
+          c[k] = best.c[k] - kFdStepDeg;
+          if (!attempt(c, &best.q, t))
+            throw Error("the command beyond " + gazePair(best.c) + " deg (the fixing eye reaches " + gazePair(best.los) +
+                        " deg): " + why);
+        }
+        J.col(k) = (t.los - best.los) / (c[k] - best.c[k]);
+      }
+      have_jacobian = fresh = true;
+    }
+    Eigen::Vector2d step = -J.fullPivLu().solve(res);
+    if (!step.allFinite() || std::abs(J.determinant()) < 1e-8)
+      throw Error("the fixing eye does not follow the command at " + gazePair(best.c) +
+                  " deg (it stays at " + gazePair(best.los) + " deg)");
+    if (step.norm() > kMaxStepDeg) step *= kMaxStepDeg / step.norm();
+    bool moved = false;
+    for (int halve = 0; halve < 8 && !moved; ++halve, step *= 0.5) {
+      CommandTrial t;
+      if (!attempt(best.c + step, &best.q, t)) continue;
+      const Eigen::Vector2d r = t.los - target;
+      if (r.norm() >= res.norm()) continue;
+      // Broyden's update of the Jacobian along the step taken.
+      const Eigen::Vector2d dc = t.c - best.c, dr = r - res;
+      J += (dr - J * dc) * dc.transpose() / dc.squaredNorm();
+      best = t;
+      res = r;
+      moved = true;
+      fresh = false;
+    }
+    if (!moved) {
+      if (!fresh) { have_jacobian = false; continue; }  // a stale Broyden Jacobian: recompute it
+      throw Error("no command brings the fixing eye nearer the target than " + gazePair(res) + " deg (command " +
+                  gazePair(best.c) + " deg" + (why.empty() ? std::string(")") : "; " + why + ")"));
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
 Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg, double up_deg,
                       const DeviationOptions& o) {
   const bool right_fixes = fixing == EyeSide::Right;
@@ -319,30 +438,25 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
   const OrbitMechanics F0(right_fixes ? s.right_normal : s.left_normal),
       N0(right_fixes ? s.left_normal : s.right_normal);
   // Head-fixed target; the Listing orientation is the same head-frame rotation for both eyes.
-  Eigen::Quaterniond q_target = listingQuaternion(eyeRelativeHorizontal(right_deg, fixing), up_deg, fixing);
-  if (o.head_tilt_deg != 0) {  // ocular counter-roll: a cycloversion, the same head-frame rotation for both eyes
-    FickAngles f = quaternionToFick(q_target, fixing);
-    f.torsion_deg += counterRollTorsionDeg(o.head_tilt_deg, fixing, o.counter_roll_gain);
-    q_target = fickToQuaternion(f, fixing);
-  }
-  // The fixing eye fixates the line of sight with Listing's torsion; a paretic eye that cannot
-  // hold that torsion fixates with the torsion least effort gives (torsion is not fixated).
-  FixationResult fix;
-  bool torsion_free = false;
+  const Eigen::Vector2d target(eyeRelativeHorizontal(right_deg, fixing), up_deg);
+  const Eigen::Quaterniond q_target = commandOrientation(target, fixing, o);
+  // Hering's law as one version command: the brain sends the innervation a normal eye needs
+  // to hold Listing's orientation for a command direction c, and c is what brings the fixing
+  // eye's line of sight onto the target. A normal fixing eye gets c = target (it then holds
+  // the target with Listing's torsion); a paretic one needs a larger command, whose excess
+  // its yoke receives too (the secondary deviation), and its torsion is what that
+  // innervation gives it (not fixated: the paretic eye leaves Listing's plane).
+  Eigen::Vector2d start = target;
+  if (o.warm_start) start += Eigen::Vector2d(o.warm_start->command_horizontal_deg, o.warm_start->command_vertical_deg) -
+                             Eigen::Vector2d(eyeRelativeHorizontal(o.warm_start->right_deg, fixing), o.warm_start->up_deg);
+  int iterations = 0;
+  CommandTrial cmd;
   try {
-    fix = holdOrientation(F, q_target);
-  } catch (const Error&) {
-    torsion_free = true;
-    FixationTarget t;
-    t.horizontal_deg = eyeRelativeHorizontal(right_deg, fixing);
-    t.vertical_deg = up_deg;
-    t.torsion = TorsionMode::Free;
-    try {
-      fix = solveFixation(F, t);
-    } catch (const Error& e) {
-      throw Error(std::string("the fixing eye: ") + e.what());
-    }
+    cmd = solveCommand(F, F0, target, start, nullptr, o, iterations);
+  } catch (const Error& e) {
+    throw Error(std::string("the fixing eye: ") + e.what());
   }
+  const FixationResult& fix = cmd.normal;
   std::vector<double> a_nonfixing;
   Eigen::Quaterniond q_cmd = q_target;
   if (s.hering == HeringMode::Command) {
@@ -396,9 +510,12 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
   d.vertical_deg = (ne == s.affected ? 1.0 : -1.0) * (fa.vertical_deg - ft.vertical_deg);
   d.torsion_deg = fa.torsion_deg - ft.torsion_deg;
   d.non_fixing_q = q_n;
-  d.fixing_q = fix.achieved.pose.q_HG;
+  d.fixing_q = cmd.q;
   d.command_q = q_cmd;
-  d.fixing_torsion_free = torsion_free;
+  d.command_horizontal_deg = cmd.c.x();
+  d.command_vertical_deg = cmd.c.y();
+  d.command_iterations = iterations;
+  d.fixing_torsion_deg = quaternionToFick(cmd.q, fixing).torsion_deg - quaternionToFick(q_target, fixing).torsion_deg;
   return d;
 }
 

@@ -130,7 +130,11 @@ struct Deviation {
   Eigen::Quaterniond non_fixing_q = Eigen::Quaterniond::Identity();
   Eigen::Quaterniond fixing_q = Eigen::Quaterniond::Identity();
   Eigen::Quaterniond command_q = Eigen::Quaterniond::Identity();  ///< version the command encodes
-  bool fixing_torsion_free = false;  ///< the fixing eye could not hold the target torsion
+  /// Hering's command: the direction (the fixing eye's eye-relative Fick H, V) whose normal
+  /// innervation puts the fixing eye on the target; the target itself for a normal fixing eye.
+  double command_horizontal_deg = 0, command_vertical_deg = 0;
+  int command_iterations = 0;  ///< Newton steps it took (0: the fixing eye is on target at c = target)
+  double fixing_torsion_deg = 0;  ///< the fixing eye's torsion minus the target's (+ = excyclo)
 };
 
 /// Eye-relative Fick H for a head-fixed horizontal gaze (right eye: +right = abduction).
@@ -149,7 +153,8 @@ struct DeviationOptions {
   double head_tilt_deg = 0;
   double counter_roll_gain = kCounterRollGain;
   /// Continuation: a solved neighbouring gaze whose orientations warm-start the forward
-  /// equilibria (nullptr: start from the target).
+  /// equilibria and whose command excess (command − target) starts the search for Hering's
+  /// command (nullptr: start from the target).
   const Deviation* warm_start = nullptr;
 };
 
@@ -157,7 +162,17 @@ struct DeviationOptions {
 double counterRollTorsionDeg(double head_tilt_deg, EyeSide eye, double gain = kCounterRollGain);
 
 /// The deviation of the non-fixing eye when `fixing` fixates the head-fixed target.
-/// @throws Error if the fixing eye cannot reach the target or an equilibrium fails.
+/// Hering's law as one version command (the same rule at every gaze, for a normal and a
+/// paretic fixing eye): the brain sends the innervation a normal eye (the fixing eye's normal
+/// counterpart) needs to hold Listing's orientation for a command direction c, and c is the
+/// direction that brings the fixing eye's line of sight onto the target (Newton on c). A normal
+/// fixing eye is on target at c = target and holds it with Listing's torsion; a paretic one
+/// needs a larger command (Hering 1868: the paretic muscle and its yoke receive the excess,
+/// the secondary deviation), and its torsion is whatever that innervation gives it: the
+/// line of sight is fixated, torsion is not (a trochlear palsy's paretic eye leaves
+/// Listing's plane: Wong, Sharpe & Tweed 2002, IOVS 43:1796).
+/// @throws Error if no command within the normal eye's range puts the fixing eye on the
+/// target (the fixing eye cannot reach it) or an equilibrium fails.
 Deviation deviationAt(const BinocularSetup& setup, EyeSide fixing, double right_deg, double up_deg,
                       const DeviationOptions& options = {});
 
