@@ -1,0 +1,239 @@
+// Surgical dose–response of horizontal rectus surgery on a normal pair of eyes, against
+// published dose tables: the primary-position alignment change (prism dioptres) after a
+// recession or resection of MM millimetres, for single-muscle, bilateral and recess–resect
+// procedures. Nothing is calibrated: the model's anatomy is used as it is.
+//
+//   example_dose_response MODEL OUT_DIR [STEP_MM]
+//
+// writes OUT_DIR/dose_response.csv (the curves), OUT_DIR/dose_table.json (model vs table,
+// each row with its source) and OUT_DIR/dose_response.png and .svg (the plot). Exits 1 if a
+// curve is not monotone (more surgery must move the alignment further), 2 on a usage error.
+//
+// The correction is the size of the horizontal deviation in primary position of two normal
+// eyes after the operation (the left eye fixing; an operated fixing eye gets Hering's
+// command, clinic::deviationAt). Clinically the correction is measured on a strabismic
+// patient; on a normal pair it is the alignment shift the operation makes.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "clinic/clinic.hpp"
+#include "core/csv.hpp"
+#include "core/error.hpp"
+#include "core/json.hpp"
+#include "core/units.hpp"
+#include "model/urdf.hpp"
+#include "plot/plot.hpp"
+
+using namespace strabo;
+using namespace strabo::clinic;
+
+namespace {
+
+struct Step {
+  EyeSide eye;
+  std::string muscle;
+  Operation op;
+  double mm;
+};
+
+/// Horizontal alignment change (Δ, + = towards exo: the correction of an esotropia) after
+/// the operations, the left eye fixing in primary position.
+double correctionPd(const Model& base, const std::vector<Step>& steps) {
+  BinocularSetup s;
+  s.right_normal = s.right = modelForEye(base, EyeSide::Right);
+  s.left_normal = s.left = modelForEye(base, EyeSide::Left);
+  s.affected = EyeSide::Right;
+  for (const auto& st : steps) {
+    Surgery op;
+    op.muscle = st.muscle;
+    op.operation = st.op;
+    op.mm = st.mm;
+    Model& m = st.eye == EyeSide::Right ? s.right : s.left;
+    m = applySurgery(m, op);
+  }
+  const Deviation d = deviationAt(s, EyeSide::Left, 0, 0);
+  return -units::degToPrismDioptre(d.horizontal_deg);  // horizontal_deg + = eso
+}
+
+struct Procedure {
+  std::string name;   ///< CSV column / legend
+  bool weakens_mr;    ///< an esotropia procedure (+ correction) or an exotropia one (−)
+  std::function<std::vector<Step>(double)> steps;  ///< for MM on each operated muscle
+  double max_mm;
+};
+
+struct TableRow {
+  std::string procedure, dose, source;
+  std::vector<Step> steps;
+  double table_pd, table_lo_pd, table_hi_pd;  ///< value and range (lo = hi = value if none)
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3 || argc > 4) {
+    std::fprintf(stderr, "usage: example_dose_response MODEL OUT_DIR [STEP_MM]\n"
+                         "  e.g. example_dose_response models/normal_idealized.urdf out 0.5\n");
+    return 2;
+  }
+  try {
+    const Model base = readModel(argv[1]);
+    const std::string dir = argv[2];
+    const double step = argc > 3 ? std::stod(argv[3]) : 0.5;
+    if (!(step > 0)) throw Error("STEP_MM must be positive");
+    std::filesystem::create_directories(dir);
+    const auto R = EyeSide::Right, L = EyeSide::Left;
+    const auto Rec = Operation::Recess, Res = Operation::Resect;
+    // Curves: MM on each operated muscle (rec = recession, res = resection, B = both eyes).
+    const std::vector<Procedure> procs = {
+        {"MR rec", true, [&](double mm) { return std::vector<Step>{{R, "MR", Rec, mm}}; }, 7},
+        {"LR res", true, [&](double mm) { return std::vector<Step>{{R, "LR", Res, mm}}; }, 9},
+        {"BMR rec", true,
+         [&](double mm) { return std::vector<Step>{{R, "MR", Rec, mm}, {L, "MR", Rec, mm}}; }, 7},
+        {"LR rec", false, [&](double mm) { return std::vector<Step>{{R, "LR", Rec, mm}}; }, 11},
+        {"MR res", false, [&](double mm) { return std::vector<Step>{{R, "MR", Res, mm}}; }, 7},
+        {"BLR rec", false,
+         [&](double mm) { return std::vector<Step>{{R, "LR", Rec, mm}, {L, "LR", Rec, mm}}; }, 11},
+    };
+    CsvTable csv;
+    csv.columns.push_back("mm");
+    for (const auto& p : procs) {
+      std::string c = p.name;
+      for (auto& ch : c) ch = ch == ' ' ? '_' : ch;
+      csv.columns.push_back(c + "_pd");
+    }
+    double max_mm = 0;
+    for (const auto& p : procs) max_mm = std::max(max_mm, p.max_mm);
+    int failures = 0;
+    std::vector<double> last(procs.size(), 0.0);
+    for (double mm = 0; mm <= max_mm + 1e-9; mm += step) {
+      std::vector<double> row{mm};
+      for (std::size_t k = 0; k < procs.size(); ++k) {
+        const auto& p = procs[k];
+        double v = NAN;
+        if (mm <= p.max_mm + 1e-9) {
+          v = (p.weakens_mr ? 1.0 : -1.0) * correctionPd(base, p.steps(mm));
+          if (mm > 0 && !(v > last[k])) {
+            std::fprintf(stderr, "%s: not monotone at %.2f mm (%.3f after %.3f Δ)\n", p.name.c_str(), mm, v, last[k]);
+            ++failures;
+          }
+          last[k] = v;
+        }
+        row.push_back(v);
+      }
+      csv.rows.push_back(row);
+    }
+    writeCsvAtomic(dir + "/dose_response.csv", csv, 6);
+
+    // Published tables. Each row: the procedure, its dose, the correction the table expects.
+    const std::string hunter = "Hunter's shorthand surgical table (each muscle corrects half the deviation)";
+    const std::string zak = "Zak 1986, J Pediatr Ophthalmol Strabismus 23:17 (n = 53, mean 16, range 13-22)";
+    const std::string large = "supramaximal doses for 60-69 Δ, a prospective series of 131 cases (PMC7265262, Table 1)";
+    const std::string blr = "bilateral LR recession in intermittent exotropia, series of 584 patients (docs/reference/anatomy.md §10.4)";
+    const std::vector<TableRow> table = {
+        {"MR recession", "3.5 mm", hunter, {{R, "MR", Rec, 3.5}}, 10, 10, 10},
+        {"MR recession", "6 mm", zak, {{R, "MR", Rec, 6}}, 16, 13, 22},
+        {"bilateral MR recession", "5.5 mm each", hunter, {{R, "MR", Rec, 5.5}, {L, "MR", Rec, 5.5}}, 40, 40, 40},
+        {"bilateral MR recession", "7 mm each", large, {{R, "MR", Rec, 7}, {L, "MR", Rec, 7}}, 64.5, 60, 69},
+        {"bilateral LR resection", "7.5 mm each", hunter, {{R, "LR", Res, 7.5}, {L, "LR", Res, 7.5}}, 40, 40, 40},
+        {"recess-resect (ET)", "MR 5.5 / LR 7.5 mm", hunter, {{R, "MR", Rec, 5.5}, {R, "LR", Res, 7.5}}, 40, 40, 40},
+        {"recess-resect (ET)", "MR 7 / LR 9 mm", large, {{R, "MR", Rec, 7}, {R, "LR", Res, 9}}, 64.5, 60, 69},
+        {"bilateral LR recession", "5 mm each", blr, {{R, "LR", Rec, 5}, {L, "LR", Rec, 5}}, -20, -20, -20},
+        {"bilateral LR recession", "6 mm each", blr, {{R, "LR", Rec, 6}, {L, "LR", Rec, 6}}, -25, -25, -25},
+        {"bilateral LR recession", "11 mm each", large, {{R, "LR", Rec, 11}, {L, "LR", Rec, 11}}, -64.5, -69, -60},
+        {"recess-resect (XT)", "LR 11 / MR 6.5 mm", large, {{R, "LR", Rec, 11}, {R, "MR", Res, 6.5}}, -64.5, -69, -60},
+    };
+    Json rows = Json::array();
+    std::printf("%-24s %-20s %8s %8s %7s\n", "procedure", "dose", "table Δ", "model Δ", "ratio");
+    std::vector<double> tx_pd, ty_pd;
+    int within30 = 0;
+    for (const auto& t : table) {
+      const double model_pd = correctionPd(base, t.steps);  // + = towards exo
+      const double ratio = model_pd / t.table_pd;
+      within30 += std::abs(ratio - 1) <= 0.3;
+      std::printf("%-24s %-20s %8.1f %8.1f %7.2f\n", t.procedure.c_str(), t.dose.c_str(), std::abs(t.table_pd),
+                  std::abs(model_pd), ratio);
+      Json r;
+      r["procedure"] = t.procedure;
+      r["dose"] = t.dose;
+      r["table_correction_pd"] = std::abs(t.table_pd);
+      r["table_range_pd"] = {std::abs(t.table_lo_pd), std::abs(t.table_hi_pd)};
+      r["model_correction_pd"] = std::round(std::abs(model_pd) * 100) / 100;
+      r["model_over_table"] = std::round(ratio * 1000) / 1000;
+      r["direction_right"] = (model_pd > 0) == (t.table_pd > 0);
+      r["source"] = t.source;
+      rows.push_back(r);
+      tx_pd.push_back(std::abs(t.table_pd));
+      ty_pd.push_back(std::abs(model_pd));
+    }
+    std::printf("%d of %zu table doses within ±30 %%\n", within30, table.size());
+    Json out;
+    out["model"] = base.name;
+    out["measure"] = "primary-position horizontal alignment change of two normal eyes after the operation (left eye fixing), prism dioptres";
+    out["calibrated"] = false;
+    out["rows"] = rows;
+    out["within_30_percent"] = within30;
+    writeJsonAtomic(dir + "/dose_table.json", out);
+
+    // The plot: per-procedure curves (Δ against mm on each muscle) with the table points, and
+    // model against table.
+    plot::Panel curves;
+    curves.title = "Dose-response, " + base.name;
+    curves.xlabel = "mm on each operated muscle";
+    curves.ylabel = "correction (Δ)";
+    for (std::size_t k = 0; k < procs.size(); ++k) {
+      plot::Series s;
+      s.label = procs[k].name;
+      for (const auto& row : csv.rows)
+        if (std::isfinite(row[k + 1])) {
+          s.x.push_back(row[0]);
+          s.y.push_back(row[k + 1]);
+        }
+      curves.series.push_back(s);
+    }
+    auto tablePoints = [&](const std::string& proc, const std::string& label) {
+      plot::Series s;
+      s.label = label;
+      s.markers = true;
+      s.symbol = plot::Symbol::Square;
+      for (const auto& t : table)
+        if (t.procedure == proc) {
+          s.x.push_back(t.steps[0].mm);  // mm on each operated muscle
+          s.y.push_back(std::abs(t.table_pd));
+        }
+      return s;
+    };
+    curves.series.push_back(tablePoints("MR recession", "table MR rec"));
+    curves.series.push_back(tablePoints("bilateral MR recession", "table BMR rec"));
+    curves.series.push_back(tablePoints("bilateral LR recession", "table BLR rec"));
+    curves.series.push_back(tablePoints("bilateral LR resection", "table BLR res"));
+    plot::Panel cmp;
+    cmp.title = "Model vs tables: " + std::to_string(within30) + " of " + std::to_string(table.size()) + " within 30 %";
+    cmp.xlabel = "table correction (Δ)";
+    cmp.ylabel = "model correction (Δ)";
+    plot::Series pts;
+    pts.label = "doses";
+    pts.markers = true;
+    pts.symbol = plot::Symbol::Square;
+    pts.x = tx_pd;
+    pts.y = ty_pd;
+    plot::Series id{"equal", {0, 80}, {0, 80}};
+    plot::Series lo{"±30 %", {0, 80}, {0, 56}};
+    plot::Series hi{"", {0, 80}, {0, 104}};
+    lo.colour = hi.colour = 7;
+    cmp.series = {pts, id, lo, hi};
+    cmp.xmin = 0;
+    cmp.xmax = 80;
+    cmp.ymin = 0;
+    cmp.ymax = 110;
+    for (const char* ext : {".png", ".svg"}) plot::writePanels(dir + "/dose_response" + ext, {curves, cmp}, 2, 1400, 600);
+    std::printf("wrote %s/dose_response.{csv,png,svg} and dose_table.json\n", dir.c_str());
+    return failures ? 1 : 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
