@@ -166,6 +166,22 @@ def test_hess_fellow_surgery(model, tmp_path):
                           "--fixing", "affected", "--range", "15")
 
 
+def test_hess_reports_unreachable_gazes_instead_of_raising(model, tmp_path):
+    # A complete right abducens palsy: the paretic right eye cannot fixate right gaze, so part
+    # of the right-fixing field is unreachable. The chart comes back whole, as the CLI's does:
+    # every gaze present, unreachable ones with reachable False, deviation None and the reason.
+    cn6 = model.derive(palsy="CN6")
+    py = strabo.hess(cn6, grid=(3, 3), range_deg=20)
+    assert py == cli_json(tmp_path, "hess", MODEL, "--palsy", "CN6")
+    right = py["fields"]["right_fixing"]["points"]
+    assert len(right) == 9
+    missing = [p for p in right if not p["reachable"]]
+    assert missing, "the paretic eye was expected to miss some of right gaze"
+    for p in missing:
+        assert p["deviation"] is None and "right eye fixing" in p["reason"]
+    assert all(p["reachable"] for p in py["fields"]["left_fixing"]["points"])
+
+
 def test_errors_carry_the_library_message(model, tmp_path):
     with pytest.raises(strabo.Error) as e:
         strabo.load_model("models/does_not_exist.urdf")
