@@ -243,9 +243,11 @@ TEST(Clinic, HessFieldsAreContinuousOverThirtyDegrees) {
   }
   // LR and MR, the healthy eye fixing: every gaze solved, and the horizontal deviation
   // monotone along every row (the LR palsy's eso grows towards the right, von Noorden &
-  // Campos). A complete LR or MR palsy cannot fixate most of the field with the paretic eye
-  // (the antagonist's tonic floor holds it; reported unreachable), and both healthy-fixing
-  // fields still step by up to 13° (LR) and 19° (MR) at ±30° elevation: not resolved.
+  // Campos). With the paretic eye fixing, a complete LR or MR palsy leaves much of the field
+  // unreachable (no normal command brings the paretic eye there); the healthy-fixing fields
+  // step by up to 13° (LR) and 19° (MR) between ±20° and ±30° elevation, continuously: the
+  // normal command co-contracts the horizontal recti once a vertical muscle reaches its floor
+  // (README, "Complete LR and MR palsies"), so no step bound is asserted for them.
   for (const std::string mu : {"LR", "MR"}) {
     const BinocularSetup s = setup([&](Model m) { return applyPalsy(m, Palsy{mu, 0.0}); });
     const ChartField f = hessField(s, EyeSide::Left, 7, 30);
@@ -305,6 +307,8 @@ TEST(Clinic, ThreeStepTestNamesEachCycloverticalMuscle) {
         // Known miss: in a complete SR palsy this model's hypotropia is larger in adduction
         // (RSR: 20.5 Δ LHT in left gaze vs 16.0 Δ in right gaze), where the clinical rule has it
         // larger in abduction, so step 2 names the contralateral IR's gaze. Steps 1 and 3 agree.
+        // The SR's lost torque is smaller in adduction, the eye's vertical stiffness smaller
+        // still (README, three-step): a property of the plant, not of the read-out.
         EXPECT_EQ(r.hyper, eye == EyeSide::Right ? "LHT" : "RHT") << expected;
         EXPECT_EQ(r.tilt, eye == EyeSide::Right ? "right" : "left") << expected;
       }
