@@ -102,6 +102,34 @@ TEST(Clinic, SoTuckWithYokeIrRecessionReducesTheHypertropia) {
   EXPECT_GT(wrong, before);
 }
 
+TEST(Clinic, AFixingPareticEyeIsPutOnTargetByALargerVersionCommand) {
+  // Hering's command (clinic::deviationAt). Oracles: (1) by construction the fixing eye's line
+  // of sight is on the target (to 1e-5°) and a normal fixing eye needs no iteration (the
+  // command is the target itself, its torsion Listing's); (2) clinical signs of a right SO
+  // palsy fixing with the paretic eye in down gaze (von Noorden & Campos 2002; Wong, Sharpe &
+  // Tweed 2002): the command goes further down than the target (the excess innervation of
+  // the paretic eye's depressors), the paretic eye is excyclotorted (> 1°), and its yoke's
+  // excess makes the left eye go too far down (a right hypertropia, > 1°).
+  const BinocularSetup s = setup(soPalsy);
+  const Deviation normal = deviationAt(s, EyeSide::Left, -10, -20);
+  EXPECT_EQ(normal.command_iterations, 0);
+  EXPECT_EQ(normal.command_horizontal_deg, 10.0);  // left eye: eye-relative H of right = -10
+  EXPECT_EQ(normal.command_vertical_deg, -20.0);
+  EXPECT_LT(std::abs(normal.fixing_torsion_deg), 1e-5);
+  for (double r : {-20.0, 0.0, 20.0}) {
+    const Deviation d = deviationAt(s, EyeSide::Right, r, -20);
+    const FickAngles f = quaternionToFick(d.fixing_q, EyeSide::Right);
+    EXPECT_LT(std::abs(f.horizontal_deg - r), 1e-5) << r;
+    EXPECT_LT(std::abs(f.vertical_deg + 20), 1e-5) << r;
+    EXPECT_GT(d.command_iterations, 0) << r;
+    EXPECT_LT(d.command_vertical_deg, -20.5) << r;
+    EXPECT_GT(d.fixing_torsion_deg, 1.0) << r;
+    EXPECT_GT(d.vertical_deg, 1.0) << r;
+    std::printf("(%g, -20): command (%.2f, %.2f), fixing excyclo %.2f deg, RHT %.2f deg\n", r, d.command_horizontal_deg,
+                d.command_vertical_deg, d.fixing_torsion_deg, d.vertical_deg);
+  }
+}
+
 TEST(Clinic, MrRecessionAndLrResectionShiftTowardsExo) {
   // Parks' dose–response (docs/reference/anatomy.md §10.4): MR recession and LR resection correct
   // esotropia, i.e. shift a normal eye's alignment towards exo. Here 4 mm each.
