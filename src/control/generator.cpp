@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/dynamic.hpp"
 #include "control/fixation.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
@@ -13,35 +14,98 @@
 namespace strabo {
 
 namespace {
-constexpr int kTerms = 11;
-Eigen::Matrix<double, kTerms, 1> features(const Eigen::Vector3d& P) {
-  const double x = P.x(), y = P.y(), z = P.z();
-  Eigen::Matrix<double, kTerms, 1> f;
-  f << 1, x, z, x * x, x * z, z * z, x * x * x, x * x * z, x * z * z, z * z * z, y;
-  return f;
+
+/// A constant angular velocity w through orientation q0 at time t0 (the pulse's learning state).
+class SpinThrough : public Trajectory {
+ public:
+  SpinThrough(const Eigen::Quaterniond& q0, const Eigen::Vector3d& w, double t0) : q0_(q0), w_(w), t0_(t0) {}
+  Eigen::Quaterniond orientation(double t) const override { return rotationVectorToQuaternion(w_ * (t - t0_)) * q0_; }
+
+ private:
+  Eigen::Quaterniond q0_;
+  Eigen::Vector3d w_;
+  double t0_;
+};
+
+/// Fills unreachable table nodes by linear extrapolation along rows/columns from two filled
+/// neighbours (then by the mean of filled neighbours), until every node has a value.
+void fillTable(int n, std::vector<Eigen::VectorXd>& v, std::vector<bool>& ok) {
+  for (int pass = 0; pass < 4 * n; ++pass) {
+    bool missing = false;
+    std::vector<bool> now = ok;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int k = j * n + i;
+        if (ok[static_cast<std::size_t>(k)]) continue;
+        missing = true;
+        Eigen::VectorXd sum;
+        int c = 0;
+        const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+        for (int m = 0; m < 4; ++m) {
+          const int i1 = i + di[m], j1 = j + dj[m], i2 = i + 2 * di[m], j2 = j + 2 * dj[m];
+          if (i2 < 0 || i2 >= n || j2 < 0 || j2 >= n) continue;
+          const auto k1 = static_cast<std::size_t>(j1 * n + i1), k2 = static_cast<std::size_t>(j2 * n + i2);
+          if (!ok[k1] || !ok[k2]) continue;
+          const Eigen::VectorXd e = 2.0 * v[k1] - v[k2];
+          sum = c ? Eigen::VectorXd(sum + e) : e;
+          ++c;
+        }
+        if (!c)
+          for (int m = 0; m < 4; ++m) {
+            const int i1 = i + di[m], j1 = j + dj[m];
+            if (i1 < 0 || i1 >= n || j1 < 0 || j1 >= n || !ok[static_cast<std::size_t>(j1 * n + i1)]) continue;
+            const Eigen::VectorXd& e = v[static_cast<std::size_t>(j1 * n + i1)];
+            sum = c ? Eigen::VectorXd(sum + e) : e;
+            ++c;
+          }
+        if (c) {
+          v[static_cast<std::size_t>(k)] = sum / c;
+          now[static_cast<std::size_t>(k)] = true;
+        }
+      }
+    ok = now;
+    if (!missing) return;
+  }
+  throw Error("neural map: the static table could not be completed from its reachable gazes");
 }
-Eigen::Matrix<double, kTerms, 3> featureJacobian(const Eigen::Vector3d& P) {
-  const double x = P.x(), z = P.z();
-  Eigen::Matrix<double, kTerms, 3> J = Eigen::Matrix<double, kTerms, 3>::Zero();  // columns d/dx, d/dy, d/dz
-  J(1, 0) = 1;
-  J(2, 2) = 1;
-  J(3, 0) = 2 * x;
-  J(4, 0) = z;
-  J(4, 2) = x;
-  J(5, 2) = 2 * z;
-  J(6, 0) = 3 * x * x;
-  J(7, 0) = 2 * x * z;
-  J(7, 2) = x * x;
-  J(8, 0) = z * z;
-  J(8, 2) = 2 * x * z;
-  J(9, 2) = 3 * z * z;
-  J(10, 1) = 1;
-  return J;
-}
+
 }  // namespace
 
-Eigen::VectorXd NeuralMap::value(const Eigen::Vector3d& P) const { return C * features(P); }
-Eigen::MatrixXd NeuralMap::jacobian(const Eigen::Vector3d& P) const { return C * featureJacobian(P); }
+Eigen::VectorXd NeuralMap::value(const Eigen::Vector3d& P) const {
+  const FickAngles f = quaternionToFick(rotationVectorToQuaternion(Eigen::Vector3d(P.x(), 0.0, P.z())), eye);
+  const double x = (std::clamp(f.horizontal_deg, -range_deg, range_deg) + range_deg) / step_deg;
+  const double y = (std::clamp(f.vertical_deg, -range_deg, range_deg) + range_deg) / step_deg;
+  const int i = std::min(n - 2, static_cast<int>(std::floor(x))), j = std::min(n - 2, static_cast<int>(std::floor(y)));
+  const double u = x - i, w = y - j;
+  auto at = [&](int a, int b) -> const Eigen::VectorXd& { return nodes[static_cast<std::size_t>(b * n + a)]; };
+  return (1 - u) * (1 - w) * at(i, j) + u * (1 - w) * at(i + 1, j) + (1 - u) * w * at(i, j + 1) +
+         u * w * at(i + 1, j + 1) + torsion_gain * P.y();
+}
+
+Eigen::VectorXd NeuralMap::pulseFor(const Eigen::Vector3d& P, const Eigen::Vector3d& Pd) const {
+  const Eigen::Vector2d v2(Pd.x(), Pd.z());
+  const double speed = units::radToDeg(v2.norm());
+  Eigen::VectorXd out = tau_s * torsion_gain * Pd.y();
+  if (!(speed > 0)) return out;
+  const double e = units::radToDeg(Eigen::Vector2d(P.x(), P.z()).dot(v2.normalized()));
+  double fd = std::atan2(Pd.z(), Pd.x()) / (2 * units::kPi) * n_dir;
+  if (fd < 0) fd += n_dir;
+  const int d0 = static_cast<int>(std::floor(fd)) % n_dir, d1 = (d0 + 1) % n_dir;
+  const double wd = fd - std::floor(fd);
+  const double fk = std::min(speed / speed_step_dps, static_cast<double>(n_speed - 1));
+  const int k0 = std::min(n_speed - 2, static_cast<int>(std::floor(fk)));
+  const double wk = fk - k0;
+  const double fj = (std::clamp(e, -ecc_range_deg, ecc_range_deg) + ecc_range_deg) / ecc_step_deg;
+  const int j0 = std::min(n_ecc - 2, static_cast<int>(std::floor(fj)));
+  const double wj = fj - j0;
+  auto at = [&](int d, int k, int j) -> const Eigen::VectorXd& {
+    return pulse[static_cast<std::size_t>((d * n_speed + k) * n_ecc + j)];
+  };
+  auto ecc = [&](int d, int k) -> Eigen::VectorXd { return (1 - wj) * at(d, k, j0) + wj * at(d, k, j0 + 1); };
+  out += (1 - wd) * ((1 - wk) * ecc(d0, k0) + wk * ecc(d0, k0 + 1)) + wd * ((1 - wk) * ecc(d1, k0) + wk * ecc(d1, k0 + 1));
+  return out;
+}
+
 std::vector<double> NeuralMap::tonic(const Eigen::Vector3d& P) const {
   const Eigen::VectorXd a = value(P).cwiseMax(0.0).cwiseMin(1.0);
   return {a.data(), a.data() + a.size()};
@@ -84,38 +148,92 @@ NeuralMap learnNeuralMap(const Plant& plant) {
       t.torsion = TorsionMode::Fixed;
       t.torsion_deg = torsion;
     }
-    const FixationResult r = solveFixation(mech, t);
-    return std::make_pair(Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(
-                              r.strand_innervation.data(), static_cast<Eigen::Index>(r.strand_innervation.size()))),
-                          quaternionToRotationVector(r.target_q));
+    return solveFixation(mech, t);
   };
-  // Cubic in (x, z) over the Listing grid (no torsion there: y = 0).
-  std::vector<Eigen::VectorXd> rows, targets;
-  const int n = 7;
-  const double range = 30.0;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
+  auto vec = [](const std::vector<double>& x) {
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size())));
+  };
+  NeuralMap map;
+  map.eye = model.eye;
+  map.range_deg = 35.0;
+  map.step_deg = 5.0;
+  map.n = 15;
+  // Static table over the Listing grid.
+  const auto nn = static_cast<std::size_t>(map.n * map.n);
+  map.nodes.assign(nn, Eigen::VectorXd());
+  std::vector<bool> ok(nn, false);
+  int reached = 0;
+  for (int j = 0; j < map.n; ++j)
+    for (int i = 0; i < map.n; ++i) {
+      const auto k = static_cast<std::size_t>(j * map.n + i);
       try {
-        const auto f = fix(-range + 2 * range * i / (n - 1), -range + 2 * range * j / (n - 1), 0, false);
-        rows.push_back(features(f.second).head(kTerms - 1));
-        targets.push_back(f.first);
+        map.nodes[k] = vec(fix(-map.range_deg + i * map.step_deg, -map.range_deg + j * map.step_deg, 0, false).strand_innervation);
+        ok[k] = true;
+        ++reached;
       } catch (const Error&) {
-        // unreachable corner of the learning grid: skipped
+        // unreachable gaze of the table (an extreme corner): extrapolated below
       }
     }
-  if (rows.size() < 20) throw Error("neural map: fewer than 20 of the 49 learning gazes are reachable");
-  const auto ns = targets.front().size();
-  Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), kTerms - 1), Y(static_cast<Eigen::Index>(rows.size()), ns);
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    X.row(static_cast<Eigen::Index>(k)) = rows[k].transpose();
-    Y.row(static_cast<Eigen::Index>(k)) = targets[k].transpose();
-  }
-  NeuralMap map;
-  map.C = Eigen::MatrixXd::Zero(ns, kTerms);
-  map.C.leftCols(kTerms - 1) = X.colPivHouseholderQr().solve(Y).transpose();
+  const auto centre = static_cast<std::size_t>((map.n / 2) * map.n + map.n / 2);
+  if (!ok[centre] || reached < static_cast<int>(nn) / 2)
+    throw Error("neural map: only " + std::to_string(reached) + " of the " + std::to_string(nn) +
+                " table gazes (+-35 deg, 5 deg apart) are reachable");
+  fillTable(map.n, map.nodes, ok);
   // Torsional column: central difference at primary position (±2°, CHOSEN small).
-  const auto tp = fix(0, 0, 2.0, true), tm = fix(0, 0, -2.0, true);
-  map.C.col(kTerms - 1) = (tp.first - tm.first) / (tp.second.y() - tm.second.y());
+  const FixationResult tp = fix(0, 0, 2.0, true), tm = fix(0, 0, -2.0, true);
+  map.torsion_gain = (vec(tp.strand_innervation) - vec(tm.strand_innervation)) /
+                     (quaternionToRotationVector(tp.target_q).y() - quaternionToRotationVector(tm.target_q).y());
+  // Pulse table: the dynamic inverse along radial movements.
+  map.n_dir = 16;
+  map.n_speed = 25;
+  map.speed_step_dps = 25.0;
+  map.ecc_range_deg = 40.0;
+  map.ecc_step_deg = 10.0;
+  map.n_ecc = 9;
+  const auto ns = map.nodes.front().size();
+  map.pulse.assign(static_cast<std::size_t>(map.n_dir * map.n_speed * map.n_ecc), Eigen::VectorXd::Zero(ns));
+  DynamicOptions co;
+  co.antagonist_pause = true;
+  co.qp.method = QpMethod::ActiveSet;  // the same QP as Ipopt's, exact and faster
+  const double h = co.control_interval_s;
+  for (int d = 0; d < map.n_dir; ++d) {
+    const double psi = 2 * units::kPi * d / map.n_dir;
+    const Eigen::Vector3d u(std::cos(psi), 0.0, std::sin(psi));
+    for (int j = 0; j < map.n_ecc; ++j) {
+      const Eigen::Vector3d P = units::degToRad(-map.ecc_range_deg + j * map.ecc_step_deg) * u;
+      const std::vector<double> mP = map.tonic(P);
+      PlantState st;
+      try {
+        st.pose = mech.staticPose(rotationVectorToQuaternion(P), mP);
+      } catch (const Error&) {
+        continue;  // no static pose there (beyond the reachable range): the pulse stays 0
+      }
+      const Eigen::VectorXd m = map.value(P);
+      for (int k = 1; k < map.n_speed; ++k) {
+        const Eigen::Vector3d w = units::degToRad(k * map.speed_step_dps) * u;
+        const SpinThrough traj(st.pose.q_HG, w, h);
+        InnervationController ctl(mech, traj, co);
+        PlantState sk = st;
+        sk.rates.w_HG_H = w;
+        // The rings move with the globe (idealized pulleys sit where their path is shortest).
+        const double dt = 1e-4;
+        const auto sp = mech.equilibratePulleys(rotationVectorToQuaternion(w * dt) * sk.pose.q_HG, sk.pose.pulley_s_mm);
+        const auto sm = mech.equilibratePulleys(rotationVectorToQuaternion(-w * dt) * sk.pose.q_HG, sk.pose.pulley_s_mm);
+        sk.rates.pulley_v_mm_s.assign(sk.pose.pulley_s_mm.size(), 0.0);
+        for (std::size_t i = 0; i < sp.size() && i < sm.size() && i < sk.rates.pulley_v_mm_s.size(); ++i)
+          sk.rates.pulley_v_mm_s[i] = (sp[i] - sm[i]) / (2 * dt);
+        mech.quasiStaticPulleys(sk.pose, sk.rates, mP);
+        std::vector<double> a;
+        try {
+          ctl(sk, a);
+        } catch (const Error&) {
+          continue;
+        }
+        if (ctl.stats().failures) continue;  // keeps 0 (the QP failed: no pulse learnt there)
+        map.pulse[static_cast<std::size_t>((d * map.n_speed + k) * map.n_ecc + j)] = vec(a) - m;
+      }
+    }
+  }
   const Eigen::Vector3d P10 = quaternionToRotationVector(listingQuaternion(10.0, 0.0, model.eye));
   map.tau_s = plantStepTimeConstantS(plant, map.tonic(Eigen::Vector3d::Zero()), map.tonic(P10));
   return map;
@@ -130,8 +248,7 @@ Eigen::Vector3d GeneratorDrive::burst(double t) const { return course_.progressR
 
 void GeneratorDrive::innervationAt(double t, std::vector<double>& a) const {
   const Eigen::Vector3d P = command(t);
-  const Eigen::VectorXd x =
-      (map_.value(P) + map_.tau_s * (map_.jacobian(P) * burst(t))).cwiseMax(0.0).cwiseMin(1.0);
+  const Eigen::VectorXd x = (map_.value(P) + map_.pulseFor(P, burst(t))).cwiseMax(0.0).cwiseMin(1.0);
   a.assign(x.data(), x.data() + x.size());
   if (units::radToDeg(burst(t).norm()) > pause_above_dps_)
     for (std::size_t k = 0; k < a.size() && k < paused_.size(); ++k)

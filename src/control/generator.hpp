@@ -10,17 +10,35 @@
 // non-commutative q̇ = ½ωq integrator of Tweed & Vilis 1987 is what Listing's law would
 // otherwise need): whether the eye obeys Listing's law is left to the plant.
 //
-// Map. a(t) = clamp(m(P) + τ·J(P)·Ṗ, 0, 1) per strand: the static map m of the integrator's
-// output plus the pulse through its Jacobian J = ∂m/∂P — the first-order pulse–step of Robinson
-// 1970 in three dimensions; the strands of the movement's antagonists (ON direction within 60°
-// of the movement's opposite) are silenced while the burst exceeds 20 °/s, as the inhibitory
-// burst neurons do (reciprocal innervation; Sylvestre & Cullen 1999). Learnt once per model:
-//   m: per strand a full cubic in the horizontal and vertical components of P, fitted by least
-//      squares to the static inverse (Listing's law) on a 7×7 grid over ±30° (CHOSEN: the
-//      oculomotor range of the experiments; unreachable grid gazes are skipped), plus a linear
-//      torsional term from fixations at ±2° of torsion in primary position. A linear map
-//      (the gradient in primary position alone) lands 20° saccades 3° and 30° ones 9° short on
-//      the idealized plant: the muscles' length–tension relation is far from linear.
+// Map. a(t) = clamp(m(P) + u(Ṗ), 0, 1) per strand: the static map m of the integrator's
+// output (the step) plus a velocity map u of the burst (the pulse), both learnt once per
+// model and fixed thereafter; the strands of the movement's antagonists (ON direction within
+// 60° of the movement's opposite) are silenced while the burst exceeds 20 °/s, as the
+// inhibitory burst neurons do (reciprocal innervation; Sylvestre & Cullen 1999).
+//   m: the static inverse (Listing's law) tabulated on a Fick grid (5° spacing over ±35°,
+//      CHOSEN: the experiments' ±30° plus a margin for paths that bulge past the targets) and
+//      interpolated bilinearly in the Fick angles of the Listing orientation exp(P); plus a
+//      linear torsional term from fixations at ±2° of torsion in primary position. A fitted
+//      polynomial does not do: the static inverse has kinks where a muscle reaches its floor,
+//      and a cubic over ±30° misplaced the eye by up to 3°.
+//   u: the plant's dynamic inverse along radial movements: for a burst Ṗ = v·û (speed v,
+//      direction û in the horizontal–vertical plane) with the integrator at radial
+//      eccentricity e = P·û, the innervation with which the learning plant, held at the
+//      Listing orientation exp(e·û), moves at angular velocity Ṗ (the per-step inverse of
+//      control/dynamic.hpp at that state, antagonists paused), minus m(e·û). Tabulated over
+//      16 directions, speeds 0–600 °/s (25 °/s steps) and e in [−40°, 40°] (10° steps),
+//      trilinear interpolation, clamped at the table's edges (CHOSEN: the main sequence
+//      saturates near 500 °/s and the experiments stay within ±30°). Radial movements are
+//      the ones on which a commutative command and Listing's kinematics agree (the axis of a
+//      rotation from primary is fixed): the pulse depends on the burst and on the integrator's
+//      component along it only, never on the eccentricity across it — how the pulse's torque
+//      turns with an eye displaced across the movement is the plant's (the pulleys') doing,
+//      as in Quaia & Optican 1998. The Hill force–velocity relation makes u far from linear
+//      in speed and multiplies the step's share by f_v < 1 while the muscles shorten fast: a
+//      first-order pulse τ·J·Ṗ (Robinson 1970) fitted to the plant's 10° time constant drove
+//      5° saccades at 310 °/s and 30° ones at 317 °/s, and a pulse learnt in primary position
+//      alone (e = 0) 30° ones at 267 °/s. A torsional burst component (the saccades here have
+//      none: their targets are Listing's) gets the first-order pulse τ·∂m/∂P_y·Ṗ_y.
 //   τ: the plant's time constant: the time the eye takes to cover 63.2 % of a 10° horizontal
 //      step when the innervation steps from m(0) to m(P(10°)), forward-simulated.
 // The map is a property of the brain, not of the plant: learn it on one model and apply it to
@@ -38,15 +56,26 @@
 namespace strabo {
 
 struct NeuralMap {
-  /// Per strand: coefficients of [1, x, z, x², xz, z², x³, x²z, xz², z³, y] with (x, y, z) the
-  /// rotation vector P in rad (head frame; y torsional).
-  Eigen::MatrixXd C;
+  EyeSide eye = EyeSide::Right;
+  /// Static table: node (i, j) at Fick H = −range + i·step, V = −range + j·step (n × n),
+  /// stored j·n + i; per strand.
+  double range_deg = 0, step_deg = 0;
+  int n = 0;
+  std::vector<Eigen::VectorXd> nodes;
+  Eigen::VectorXd torsion_gain;  ///< ∂a/∂P_y in primary position (per rad)
+  /// Pulse table: direction d (angle ψ = 2πd/n_dir of Ṗ in the (x, z) plane, atan2(z, x)),
+  /// speed k·speed_step_dps, radial eccentricity e_j = −ecc_range + j·ecc_step (deg);
+  /// entry (d·n_speed + k)·n_ecc + j, per strand: the pulse u.
+  int n_dir = 0, n_speed = 0, n_ecc = 0;
+  double speed_step_dps = 0, ecc_range_deg = 0, ecc_step_deg = 0;
+  std::vector<Eigen::VectorXd> pulse;
   double tau_s = 0;
   /// Static innervation m(P), clamped to [0, 1].
   std::vector<double> tonic(const Eigen::Vector3d& P) const;
-  /// Unclamped m(P) and the Jacobian ∂m/∂P (strands × 3).
+  /// Unclamped m(P).
   Eigen::VectorXd value(const Eigen::Vector3d& P) const;
-  Eigen::MatrixXd jacobian(const Eigen::Vector3d& P) const;
+  /// Unclamped pulse u for the burst Ṗ (rad/s) with the integrator at P.
+  Eigen::VectorXd pulseFor(const Eigen::Vector3d& P, const Eigen::Vector3d& Pdot) const;
 };
 
 /// @throws Error if a learning fixation is unreachable.
