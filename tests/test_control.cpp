@@ -230,7 +230,7 @@ TEST(Generator, HorizontalSaccadeFollowsTheMainSequence) {
 TEST(Pursuit, TracksWithinAFifthOfADegree) {
   // Issue target: within 0.2° during pursuit. A 20° sinusoid of 1 s period (peak 126 °/s).
   const PursuitTrajectory traj(20, 1.0, true, model().eye);
-  InnervationController ctl(plant().mechanics(), traj);
+  InnervationController ctl(plant().mechanics(), traj, pursuitControlOptions());
   PlantState s0;
   s0.pose = solveFixation(plant().mechanics(), FixationTarget{}).achieved.pose;
   s0.rates.w_HG_H = traj.at(0).w;
@@ -243,18 +243,16 @@ TEST(Pursuit, TracksWithinAFifthOfADegree) {
   EXPECT_EQ(ctl.stats().failures, 0);
 }
 
-// DISABLED: a KNOWN MISS. Linearising the per-step QP at its own solution took the 20°, 2 s
-// pursuit from 3902 alternations (all strands 0.012 <-> 0.047 every step) to 64, but single
-// steps still jump by up to 0.025 (measured; README "Control"). The criterion stays as the
-// target.
-TEST(Pursuit, DISABLED_InnervationsAreSmooth) {
+TEST(Pursuit, InnervationsAreSmooth) {
   // During pursuit motoneuron rates are smooth functions of eye position and velocity
   // (Sylvestre & Cullen 1999, FR = b + kE + rĖ): a 20°, 2 s sinusoid changes an innervation by
   // about K·(Ė + τË)·h ≈ 0.013/deg · (63 °/s + 0.15 s · 197 °/s²) · 1 ms ≈ 0.0012 per 1 ms
   // step at most. Criteria: no step changes any strand by more than 0.005, and no strand
   // alternates (successive steps of opposite sign both larger than 0.002).
+  // The pursuit controller's rate term (pursuitControlOptions; without it, 64 alternations and
+  // single steps of up to 0.025).
   const PursuitTrajectory traj(20, 2.0, true, model().eye);
-  InnervationController ctl(plant().mechanics(), traj);
+  InnervationController ctl(plant().mechanics(), traj, pursuitControlOptions());
   PlantState s0;
   s0.pose = solveFixation(plant().mechanics(), FixationTarget{}).achieved.pose;
   s0.rates.w_HG_H = traj.at(0).w;

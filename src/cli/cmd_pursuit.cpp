@@ -54,7 +54,7 @@ int runPursuit(int argc, char** argv) {
     s0.pose = start.achieved.pose;
     s0.rates.w_HG_H = traj.at(0).w;  // already moving with the target
     s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
-    DynamicOptions opt;
+    DynamicOptions opt = pursuitControlOptions();
     opt.qp.method = parseQpMethod(qp);
     InnervationController ctl(plant.mechanics(), traj, opt);
     SimulationOptions so;

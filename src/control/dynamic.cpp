@@ -48,6 +48,12 @@ struct InnervationController::Impl {
   }
 };
 
+DynamicOptions pursuitControlOptions() {
+  DynamicOptions o;
+  o.w_rate = 100.0;
+  return o;
+}
+
 InnervationController::InnervationController(const OrbitMechanics& mech, const Trajectory& desired,
                                              const DynamicOptions& options, std::vector<PrescribedMuscle> prescribed)
     : impl_(std::make_unique<Impl>(mech, desired, options, std::move(prescribed))) {}
@@ -115,8 +121,8 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
     // Velocity reached with a, minus the target: (ω_cur − D⁻¹(A a + b − Iα)) − ω_t.
     const Eigen::Vector3d f0 = state.rates.w_HG_H - Dinv * (b - Ia) - w_t;
 
-    p.Q = 2.0 * (I.opt.w_a * Eigen::MatrixXd::Identity(n, n) + I.opt.w_x * H.transpose() * H);
-    p.c = 2.0 * I.opt.w_x * H.transpose() * f0;
+    p.Q = 2.0 * ((I.opt.w_a + I.opt.w_rate) * Eigen::MatrixXd::Identity(n, n) + I.opt.w_x * H.transpose() * H);
+    p.c = 2.0 * I.opt.w_x * H.transpose() * f0 - 2.0 * I.opt.w_rate * I.a_prev;
   };
   linearise(I.a_prev);
   p.A.resize(0, n);

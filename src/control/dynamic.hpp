@@ -40,7 +40,23 @@ struct DynamicOptions {
   /// at zero — the inhibitory burst neurons silence them (Sylvestre & Cullen 1999: abducens-
   /// pathway antagonists pause completely; Cullen & Guitton 1997). Off for pursuit.
   bool antagonist_pause = false;
+  /// Weight w_s of a rate term w_s‖a − a_prev‖² added to the per-step objective (a_prev the
+  /// previous step's innervation; per unknown, innervation⁻²). 0 = off (saccades: the burst
+  /// must be free to switch the agonist on and the antagonists off within one step).
+  /// Pursuit uses pursuitControlOptions().
+  double w_rate = 0.0;
 };
+
+/// Per-step options for smooth pursuit: w_rate = 100 (CHOSEN). The tracking term is rank 3
+/// (w_x·HᵀH, ~3e7 per innervation² along the directions that move the eye) while the effort
+/// term (w_a = 1) alone fixes the innervation in the remaining co-contraction directions,
+/// where the per-step linearisation (force–velocity: the damping grows with innervation)
+/// changes from step to step and the least-effort point jumps with it (a_IO 0.014 ↔ 0.032 on
+/// successive 1 ms steps). The rate term leaves tracking untouched (100 against ~3e7) and
+/// makes the co-contraction relax to least effort with a time constant ≈ (w_rate/w_a)·h =
+/// 0.1 s, like motoneuron rates that change smoothly with eye position and velocity during
+/// pursuit (Sylvestre & Cullen 1999). Still a convex QP (Q gains 2·w_rate·I).
+DynamicOptions pursuitControlOptions();
 
 /// A muscle whose innervation is prescribed (e.g. by a firing-rate model) rather than solved:
 /// every strand of it receives a_of_t(t) (clamped to [0, 1]) at the middle of each step.
