@@ -158,7 +158,12 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
                                             : rotationVectorToQuaternion(1e-3 * state.rates.w_HG_H) * q1;
     const FickAngles f1 = quaternionToFick(q1, model.eye), f2 = quaternionToFick(q2, model.eye);
     const Eigen::Vector2d dir(f2.horizontal_deg - f1.horizontal_deg, f2.vertical_deg - f1.vertical_deg);
-    if ((commanded || speed_dps > I.opt.v_max_dps) && dir.norm() > 0) {
+    // After the command, only while the eye still heads for the target: an eye carried past
+    // it (an overshoot, e.g. by a prescribed agonist) needs its antagonists to brake and
+    // return — pausing them then held the antagonist off while the unopposed agonist drove
+    // the eye on (a 10° abducens-drive saccade at 20° elevation ran on to 20° at 476 °/s).
+    const bool approaching = commanded || state.rates.w_HG_H.dot(e) > 0;
+    if ((commanded || speed_dps > I.opt.v_max_dps) && approaching && dir.norm() > 0) {
       const Eigen::Vector2d uh = dir.normalized();
       for (Eigen::Index j = 0; j < n; ++j) {
         const auto m = static_cast<std::size_t>(I.u.muscle[static_cast<std::size_t>(j)]);

@@ -256,7 +256,21 @@ void GeneratorDrive::innervationAt(double t, std::vector<double>& a) const {
 }
 
 std::vector<double> GeneratorDrive::breakpoints() const {
-  return {course_.onset(), course_.onset() + course_.duration()};
+  std::vector<double> b{course_.onset(), course_.onset() + course_.duration()};
+  // The antagonists' pause switches them off and on where the burst crosses its threshold:
+  // jumps the integrator must land on (stepping across them made it fail on the
+  // physiological plant, whose pulleys then lose their balance within one step).
+  // Burst speed (π/2)·sin(πx)/D·|ΔP| at x = (t − onset)/D.
+  const double D = course_.duration(), dp = dP_.norm();
+  if (dp > 0 && std::any_of(paused_.begin(), paused_.end(), [](bool p) { return p; })) {
+    const double r = 2.0 * units::degToRad(pause_above_dps_) * D / (units::kPi * dp);
+    if (r < 1.0) {
+      const double x1 = std::asin(r) / units::kPi;
+      b.push_back(course_.onset() + x1 * D);
+      b.push_back(course_.onset() + (1.0 - x1) * D);
+    }
+  }
+  return b;
 }
 
 }  // namespace strabo
