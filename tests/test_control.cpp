@@ -23,6 +23,10 @@ const Plant& plant() {
   static const Plant p(model());
   return p;
 }
+const NeuralMap& neuralMap() {
+  static const NeuralMap m = learnNeuralMap(plant());
+  return m;
+}
 FixationTarget gaze(double h, double v) {
   FixationTarget t;
   t.horizontal_deg = h;
@@ -164,18 +168,17 @@ TEST(Saccade, AbducensExperimentAt20DegElevation) {
   SaccadeOptions o;
   o.drive = SaccadeDrive::Abducens;
   o.abducens_rk_from_plant = true;
-  // KNOWN MISS, not asserted: the 10° saccade peaks at 476 °/s (+58 %) and overshoots to
-  // ~18° before the solver brings it back (docs/validation.md, "Status").
+  // Measured: peaks 304/405/440 °/s (main sequence 300/405/442), landing < 1e-4°, elevation
+  // within 0.32°, torsion within 0.61°. The 10° saccade used to run on to ~20° at 476 °/s:
+  // the antagonist pause outlasted the command while the eye overshot.
   for (double A : {10.0, 20.0, 30.0}) {
     SCOPED_TRACE(A);
     const SaccadeRun r = runSaccade(plant(), 0, 20, A, 20, o);
     EXPECT_LT(r.metrics.max_vertical_error_deg, 2.0);
     EXPECT_LT(r.metrics.max_listing_torsion_deg, 2.0);
     EXPECT_LT(r.metrics.end_error_deg, 1.5);
-    if (A > 10) {
-      EXPECT_TRUE(near(r.metrics.peak_velocity_dps, MainSequence::peakVelocityDps(r.metrics.amplitude_deg),
-                       0.3 * MainSequence::peakVelocityDps(r.metrics.amplitude_deg)));
-    }
+    EXPECT_TRUE(near(r.metrics.peak_velocity_dps, MainSequence::peakVelocityDps(r.metrics.amplitude_deg),
+                     0.3 * MainSequence::peakVelocityDps(r.metrics.amplitude_deg)));
     EXPECT_LE(r.metrics.antagonist_max_fast, 0.01);
     EXPECT_EQ(r.controller.failures, 0);
   }
@@ -196,35 +199,49 @@ TEST(Saccade, AntagonistsPauseInEverySolverSaccade) {
 
 TEST(Generator, NeuralMapAgreesWithTheStaticInverse) {
   // The generator's fixed map m(P) against the static inverse (solveFixation, Listing's law) at
-  // gazes off its 7×7 learning grid (spacing 10°). Tolerance 0.025 per strand (≈ 2° of gaze at
-  // the ~0.013/deg slope of the horizontal recti): the static inverse has kinks where a bound
-  // becomes active (the c_p floors, muscles at 0) that a cubic smooths over. Measured: LR
-  // 0.023 at (15°, 15°), IO 0.012–0.014 elsewhere, the rest < 0.01.
+  // gazes midway between the nodes of its 5° table (bilinear interpolation), where the error
+  // is largest. Tolerance 0.008 per strand (≈ 0.6° of gaze at the ~0.013/deg slope of the
+  // horizontal recti): the static inverse has kinks where a floor becomes active, which
+  // interpolation smooths over. Measured: 0.0065 (LR) at (12.5°, 17.5°), < 0.003 elsewhere;
+  // the cubic fit it replaced was off by up to 0.023.
   const Plant& p = plant();
-  const NeuralMap map = learnNeuralMap(p);
+  const NeuralMap& map = neuralMap();
   EXPECT_GT(map.tau_s, 0.05);  // Robinson 1964: the dominant time constant is ~0.1–0.25 s
   EXPECT_LT(map.tau_s, 0.4);
-  const struct { double h, v; } gazes[] = {{5, 0}, {0, -5}, {-5, 5}, {15, 0}, {15, 15}, {25, -15}};
+  const struct { double h, v; } gazes[] = {{2.5, 0}, {0, -2.5}, {-7.5, 2.5}, {17.5, 2.5}, {12.5, 17.5}, {27.5, -12.5}};
   for (const auto& g : gazes) {
     const FixationResult f = solveFixation(p.mechanics(), gaze(g.h, g.v));
     const auto a = map.tonic(quaternionToRotationVector(f.target_q));
     for (std::size_t k = 0; k < a.size(); ++k)
-      EXPECT_TRUE(near(a[k], f.strand_innervation[k], 0.025)) << g.h << "," << g.v << " strand " << k;
+      EXPECT_TRUE(near(a[k], f.strand_innervation[k], 0.008)) << g.h << "," << g.v << " strand " << k << ": " << a[k] << " vs " << f.strand_innervation[k];
   }
 }
 
-TEST(Generator, HorizontalSaccadeFollowsTheMainSequence) {
-  // The commutative generator on the idealized plant: a 20° abduction from primary position.
-  // Peak within ±30 % of the main sequence (as above), lands within 1.5°, torsion < 1°, MR
-  // paused (≤ 0.01 above 100 °/s, Sylvestre & Cullen 1999).
+TEST(Generator, SaccadesFollowTheMainSequence) {
+  // The commutative generator on the idealized plant: 5/10/20/30° abductions and adductions
+  // from primary position and a 20° vertical saccade. Peak within ±30 % of the main sequence
+  // 462(1 − e^(−A/9.1)) °/s (horizontal video norms of 100 subjects, PMC6143243; Collewijn et
+  // al. 1988: 502 ± 32 °/s saturation), growing with amplitude; lands within 1.5° (the
+  // abducens experiment's target); torsion < 1°; antagonists paused (≤ 0.01 above 100 °/s,
+  // Sylvestre & Cullen 1999). Measured (abduction): 230/353/428/453 °/s, end errors ≤ 0.07°.
   SaccadeOptions o;
   o.drive = SaccadeDrive::Generator;
-  const SaccadeRun r = runSaccade(plant(), 0, 0, 20, 0, o);
-  const double v = MainSequence::peakVelocityDps(20);
-  EXPECT_TRUE(near(r.metrics.peak_velocity_dps, v, 0.3 * v));
-  EXPECT_LT(r.metrics.end_error_deg, 1.5);
-  EXPECT_LT(r.metrics.max_listing_torsion_deg, 1.0);
-  EXPECT_LE(r.metrics.antagonist_max_fast, 0.01);
+  o.neural_map = &neuralMap();
+  const struct { double th, tv; } cases[] = {{5, 0}, {10, 0}, {20, 0}, {30, 0}, {-10, 0}, {-30, 0}, {0, 20}};
+  double last = 0;
+  for (const auto& c : cases) {
+    SCOPED_TRACE(std::to_string(c.th) + "," + std::to_string(c.tv));
+    const SaccadeRun r = runSaccade(plant(), 0, 0, c.th, c.tv, o);
+    const double v = MainSequence::peakVelocityDps(std::hypot(c.th, c.tv));
+    EXPECT_TRUE(near(r.metrics.peak_velocity_dps, v, 0.3 * v));
+    EXPECT_LT(r.metrics.end_error_deg, 1.5);
+    EXPECT_LT(r.metrics.max_listing_torsion_deg, 1.0);
+    EXPECT_LE(r.metrics.antagonist_max_fast, 0.01);
+    if (c.tv == 0 && c.th > 0) {  // abductions of increasing amplitude
+      EXPECT_GT(r.metrics.peak_velocity_dps, last);
+      last = r.metrics.peak_velocity_dps;
+    }
+  }
 }
 
 TEST(Pursuit, TracksWithinAFifthOfADegree) {
