@@ -92,9 +92,14 @@ TEST(Listing, HalfAnglePullingDirectionsObeyListingsLaw) {
   for (const auto& m : r.movements) EXPECT_LT(m.end_error_deg, 0.5) << m.to.transpose();
 }
 
-TEST(Listing, TiltRatioIsTheSlopeThroughTheOrigin) {
+TEST(Listing, TiltRatioIsTheSlopeOfTiltOnEccentricity) {
+  // Closed form: a least-squares line through exact points.
   EXPECT_DOUBLE_EQ(tiltRatio({-10, 0, 10}, {-5, 0, 5}), 0.5);
   EXPECT_DOUBLE_EQ(tiltRatio({10, 20}, {10, 20}), 1.0);
+  // A tilt shared by every eccentricity is the offset, not the ratio.
+  EXPECT_NEAR(tiltRatio({-10, 0, 10}, {-8, -3, 2}), 0.5, 1e-12);
+  EXPECT_NEAR(tiltOffsetDeg({-10, 0, 10}, {-8, -3, 2}), -3.0, 1e-12);
+  EXPECT_DOUBLE_EQ(tiltRatio({5}, {2}), 0.0);
 }
 
 TEST(Listing, GridNeedsTwoByTwo) {

@@ -66,12 +66,35 @@ bool velocityAxisTilt(const std::vector<TrajectorySample>& s, bool vertical, dou
 }
 
 double tiltRatio(const std::vector<double>& e, const std::vector<double>& t) {
+  // Least-squares slope with an intercept: the half-angle rule is about how the axis turns
+  // with eccentricity; a tilt common to every eccentricity (a plant that adds torsional
+  // velocity to every vertical movement, say) is the intercept, not part of the ratio.
+  const auto n = static_cast<double>(e.size());
+  if (e.size() < 2) return 0.0;
+  double me = 0, mt = 0;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    me += e[i];
+    mt += t[i];
+  }
+  me /= n;
+  mt /= n;
   double num = 0, den = 0;
   for (std::size_t i = 0; i < e.size(); ++i) {
-    num += e[i] * t[i];
-    den += e[i] * e[i];
+    num += (e[i] - me) * (t[i] - mt);
+    den += (e[i] - me) * (e[i] - me);
   }
-  return den > 0 ? num / den : 0.0;
+  return den > 1e-12 ? num / den : 0.0;
+}
+
+double tiltOffsetDeg(const std::vector<double>& e, const std::vector<double>& t) {
+  if (e.empty()) return 0.0;
+  const double k = tiltRatio(e, t);
+  double me = 0, mt = 0;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    me += e[i];
+    mt += t[i];
+  }
+  return (mt - k * me) / static_cast<double>(e.size());
 }
 
 ListingResult runListingMovements(const MovementRunner& run, EyeSide eye, const ListingOptions& o) {
@@ -128,6 +151,8 @@ ListingResult runListingMovements(const MovementRunner& run, EyeSide eye, const 
   res.dynamic.plane_thickness_deg = sd(ends);
   res.dynamic.tilt_ratio_horizontal = tiltRatio(eh, th);
   res.dynamic.tilt_ratio_vertical = tiltRatio(ev, tv);
+  res.dynamic.tilt_offset_horizontal_deg = tiltOffsetDeg(eh, th);
+  res.dynamic.tilt_offset_vertical_deg = tiltOffsetDeg(ev, tv);
   return res;
 }
 
@@ -171,6 +196,8 @@ void addStaticListing(const OrbitMechanics& mech, const ListingOptions& o, Listi
     for (std::size_t i = 0; i + 1 < hs.size(); ++i) step(q[i][j], q[i + 1][j], false, ev, tv);
   res.statics_summary.tilt_ratio_horizontal = tiltRatio(eh, th);
   res.statics_summary.tilt_ratio_vertical = tiltRatio(ev, tv);
+  res.statics_summary.tilt_offset_horizontal_deg = tiltOffsetDeg(eh, th);
+  res.statics_summary.tilt_offset_vertical_deg = tiltOffsetDeg(ev, tv);
 }
 
 Json listingSummaryJson(const ListingSummary& s) {
@@ -178,7 +205,9 @@ Json listingSummaryJson(const ListingSummary& s) {
   j["plane_thickness_deg"] = roundTo(s.plane_thickness_deg, 4);
   j["max_listing_torsion_deg"] = roundTo(s.max_listing_torsion_deg, 4);
   j["half_angle"] = {{"tilt_ratio_horizontal", roundTo(s.tilt_ratio_horizontal, 4)},
-                     {"tilt_ratio_vertical", roundTo(s.tilt_ratio_vertical, 4)}};
+                     {"tilt_ratio_vertical", roundTo(s.tilt_ratio_vertical, 4)},
+                     {"tilt_offset_horizontal_deg", roundTo(s.tilt_offset_horizontal_deg, 4)},
+                     {"tilt_offset_vertical_deg", roundTo(s.tilt_offset_vertical_deg, 4)}};
   return j;
 }
 

@@ -9,8 +9,9 @@
 //  - tilt ratios ("half-angle rule"): the angular-velocity axis of a vertical movement at
 //    horizontal eccentricity θ tilts by φ about the head's vertical axis (and of a horizontal
 //    movement at vertical eccentricity about the head's interaural axis); tilt ratio = the
-//    least-squares slope of φ on θ through the origin. Listing's law needs 0.5, head-fixed
-//    pulling directions give 0, pulling directions turning fully with the eye 1.
+//    least-squares slope of φ on θ (with an intercept, reported as the tilt offset: a tilt
+//    shared by every eccentricity is not the half-angle rule's). Listing's law needs 0.5,
+//    head-fixed pulling directions give 0, pulling directions turning fully with the eye 1.
 // The velocity axis of a movement is the speed-weighted mean over the samples faster than half
 // its peak; θ is the line of sight's azimuth (vertical movements) or elevation (horizontal
 // movements), head frame, at the same samples.
@@ -58,6 +59,8 @@ struct ListingSummary {
   double max_listing_torsion_deg = 0;
   double tilt_ratio_horizontal = 0;  ///< vertical movements at horizontal eccentricities
   double tilt_ratio_vertical = 0;    ///< horizontal movements at vertical eccentricities
+  double tilt_offset_horizontal_deg = 0;  ///< the fits' intercepts (tilt at θ = 0)
+  double tilt_offset_vertical_deg = 0;
 };
 
 struct ListingResult {
@@ -79,8 +82,11 @@ using MovementRunner = std::function<std::vector<TrajectorySample>(const Eigen::
 bool velocityAxisTilt(const std::vector<TrajectorySample>& samples, bool vertical, double& tilt_deg,
                       double& eccentricity_deg);
 
-/// Slope through the origin of tilt on eccentricity (pairs with |θ| < 1° still count).
+/// Least-squares slope of tilt on eccentricity, with an intercept (0 for fewer than two
+/// distinct eccentricities).
 double tiltRatio(const std::vector<double>& eccentricity_deg, const std::vector<double>& tilt_deg);
+/// The same fit's intercept (deg).
+double tiltOffsetDeg(const std::vector<double>& eccentricity_deg, const std::vector<double>& tilt_deg);
 
 /// The dynamic part of the experiment with any movement source (the real plant, or a
 /// kinematic plant in tests). @throws Error for a grid smaller than 2×2.
