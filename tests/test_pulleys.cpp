@@ -4,6 +4,7 @@
 #include "clinic/clinic.hpp"
 #include "control/dynamic.hpp"
 #include "control/fixation.hpp"
+#include "control/generator.hpp"
 #include "control/saccade.hpp"
 #include "control/qp.hpp"
 #include "core/error.hpp"
@@ -418,4 +419,28 @@ TEST(PhysiologicalPulleys, SaccadeUnderPerStepControlWithQuasiStaticPulleys) {
   ASSERT_EQ(last.pulley_d_mm.size(), plant.model().pulleys.size());
   EXPECT_LT(last.pulley_d_mm[static_cast<std::size_t>(lr)].y(), -0.5);
   EXPECT_GE(last.innervation[1] - last.innervation[0], DynamicOptions{}.layer_offset - 1e-6);
+}
+
+TEST(PhysiologicalPulleys, GeneratorMovementsAcrossTheGridIntegrate) {
+  // The Listing experiment's two 40° movements that used to fail to integrate on the
+  // physiological plant (the generator's antagonist pause switched between integrator steps
+  // and the pulleys lost their balance within the step), under the neural map learnt on the
+  // idealized file, as `strabo listing --pulleys physiological` runs them. Criteria: they
+  // integrate; they land within 8° of Listing's orientation of the target (the map does not
+  // fit this plant; measured 5.3° and 5.2°) and move (amplitude > 30° of the 40°).
+  const Model base = readModel(test::sourcePath("models/normal_idealized.urdf"));
+  const Plant ideal(base), phys(applyPulleyHypothesis(base, PulleyHypothesis::Physiological));
+  const NeuralMap map = learnNeuralMap(ideal);
+  SaccadeOptions o;
+  o.drive = SaccadeDrive::Generator;
+  o.neural_map = &map;
+  o.settle_s = 0.1;
+  const struct { double fh, fv, th, tv; } cases[] = {{-20, -20, -20, 20}, {-20, -20, 20, -20}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(std::to_string(c.th) + "," + std::to_string(c.tv));
+    SaccadeRun r;
+    ASSERT_NO_THROW(r = runSaccade(phys, c.fh, c.fv, c.th, c.tv, o));
+    EXPECT_LT(r.metrics.end_error_deg, 8.0);
+    EXPECT_GT(r.metrics.amplitude_deg, 30.0);
+  }
 }
