@@ -45,10 +45,8 @@ double fieldDifference(const BinocularSetup& s, EyeSide fixing, int n, double ra
                                std::abs(p.deviation.vertical_deg - q.deviation.vertical_deg),
                                std::abs(p.deviation.torsion_deg - q.deviation.torsion_deg)});
     if (d > 1e-9)
-      std::printf("  gaze (%g, %g)%s: %.3g deg\n", p.right_deg, p.up_deg,
-                  p.deviation.fixing_torsion_free ? " (fixing eye torsion-free)" : "", d);
+      std::printf("  gaze (%g, %g): %.3g deg\n", p.right_deg, p.up_deg, d);
     worst = std::max(worst, d);
-    EXPECT_EQ(p.deviation.fixing_torsion_free, q.deviation.fixing_torsion_free);
   }
   return worst;
 }

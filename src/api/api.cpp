@@ -65,7 +65,7 @@ PursuitRun runPursuit(const Plant& plant, double amplitude, double period, doubl
   s0.pose = start.achieved.pose;
   s0.rates.w_HG_H = traj.at(0).w;  // already moving with the target
   s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
-  DynamicOptions opt;
+  DynamicOptions opt = pursuitControlOptions();
   opt.qp.method = qp;
   InnervationController ctl(plant.mechanics(), traj, opt);
   SimulationOptions so;
@@ -185,7 +185,15 @@ Json pointsJson(const clinic::ChartField& f, EyeSide affected) {
       p["deviation"] = deviationJson(q.deviation);
       p["clinical"] = clinic::describe(clinic::readingOf(q.deviation, affected));
       p["non_fixing"] = {{"eye", eyeSideName(ne)}, {"achieved", orientationJson(q.deviation.non_fixing_q, ne)}};
-      if (q.deviation.fixing_torsion_free) p["fixing_torsion"] = "free (the fixing eye cannot hold Listing's torsion there)";
+      if (q.deviation.command_iterations > 0) {
+        // A fixing eye that needs more than the normal command (paretic, or operated): the
+        // command direction it takes and the torsion it fixates with.
+        const double h = q.deviation.command_horizontal_deg;
+        p["fixing"] = {{"eye", eyeSideName(f.fixing)},
+                       {"command", {{"right_deg", roundTo(clinic::eyeRelativeHorizontal(h, f.fixing), 4)},
+                                    {"up_deg", roundTo(q.deviation.command_vertical_deg, 4)}}},
+                       {"torsion_deg", roundTo(q.deviation.fixing_torsion_deg, 4)}};
+      }
     } else {
       p["deviation"] = nullptr;
       p["reason"] = q.reason;
