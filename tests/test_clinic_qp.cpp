@@ -65,13 +65,10 @@ TEST(ClinicQp, IdealizedSoPalsyChartsAgreeWithIpopt) {
     EXPECT_LT(d, 1e-6) << eyeSideName(fix) << " eye fixing";
     std::printf("idealized SO palsy 3x3, %s fixing: largest deviation difference %.3g deg\n", eyeSideName(fix), d);
   }
-  // A wider field, the palsied eye fixing: Hering's command carries the palsied SO's own
-  // innervation, whose least-effort value is 0 (its torque column is zero). The active set puts
-  // it exactly on its bound; Ipopt's interior point leaves it ~5e-7 above (its complementarity
-  // tolerance), which moves the normal counterpart's version by up to ~3e-5 deg at (-30, 30).
-  // Tolerance 1e-4 deg there (Ipopt's inexactness, the active set's KKT point is exact).
+  // A wider field with the paretic eye fixing (Hering's command searched for, unreachable
+  // gazes possible): the same.
   const double d = fieldDifference(s, EyeSide::Right, 5, 30);
-  EXPECT_LT(d, 1e-4);
+  EXPECT_LT(d, 1e-6);
   std::printf("idealized SO palsy 5x5 +-30, right fixing: %.3g deg\n", d);
 }
 
