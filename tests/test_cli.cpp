@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <unistd.h>
 
 #include "core/json.hpp"
@@ -158,8 +159,8 @@ TEST(Cli, HessRejectsBadSurgeryAndWritesNothing) {
   CliRun r = run("hess " + kModel + " --palsy SO=0 --surgery right:SO:staple:5 --out " + out.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown operation 'staple'"), std::string::npos) << r.err;
-  r = run("hess " + kModel + " --palsy CN9 --out " + out.string());
-  EXPECT_EQ(r.code, 1);
+  r = run("hess " + kModel + " --palsy CN9 --out " + out.string());  // an unknown nerve: a usage error
+  EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown muscle or nerve 'CN9'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
   // Fellow-eye surgery is only meaningful binocularly.
@@ -200,7 +201,7 @@ TEST(Cli, DeriveModelWritesAModelEveryCommandReadsAndRejectsBadOptions) {
   fs::remove(m);
   fs::remove(p);
   CliRun r = run("derive-model " + kModel + " --pulleys physiological --set no_such=1 --out " + m.string());
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);  // an unknown --set key: a usage error
   EXPECT_NE(r.err.find("unknown physiological option 'no_such'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(m));
   r = run("derive-model " + kModel + " --lr-sag 0.1 --out " + m.string());  // idealized model
@@ -327,6 +328,83 @@ TEST(Cli, EveryCommandHasVersionAndValidatesItsOutputPathFirst) {
   const FullRun s = runFull("scene /no/model.urdf --out /no/such/dir/s.obj");
   EXPECT_EQ(s.code, 1);
   EXPECT_NE(s.err.find("does not exist"), std::string::npos) << s.err;
+}
+
+TEST(Cli, EveryOutputOfEveryCommandIsCheckedBeforeItsInputsAreRead) {
+  // Every output option of every command: a bad extension is a usage error (exit 2), a
+  // missing directory a runtime error (exit 1) naming the path; both at once, before the
+  // inputs are read (none of the inputs here exists) and with nothing on standard output.
+  const fs::path file = tmp("a_file");
+  std::ofstream(file) << "x\n";
+  const std::string nodir = (file / "sub").string();  // its "directory" is a regular file
+  const std::string fixing = " --fixing left --free SO";
+  // {command without the output, output flag, extension ("" for a directory), a wrong extension}
+  const std::vector<std::tuple<std::string, std::string, std::string, std::string>> cases = {
+      {"hess /no/m.urdf", "--out", "json", "txt"},
+      {"hess /no/m.urdf", "--plot", "svg", "pdf"},
+      {"derive-model /no/m.urdf", "--out", "urdf", "xml"},
+      {"export-mjcf /no/m.urdf", "--out", "xml", "urdf"},
+      {"scene /no/m.urdf --gaze 0,0", "--out", "obj", "stl"},
+      {"view /no/m.urdf", "--out", "html", "png"},
+      {"listing /no/m.urdf", "--out", "json", "csv"},
+      {"listing /no/m.urdf", "--plot", "png", "jpg"},
+      {"three-step /no/m.urdf", "--out", "json", "txt"},
+      {"fit /no/m.urdf --hess /no/h.csv" + fixing, "--out", "json", "txt"},
+      {"fit /no/m.urdf --hess /no/h.csv" + fixing, "--model-out", "urdf", "json"},
+      {"plan /no/m.urdf --operations right:MR:recess:0-5", "--out", "json", "txt"},
+      {"build-model /no/dir", "--out", "urdf", "json"},
+      {"reconstruct /no/image.nii --eye right", "--out", "", ""},
+      {"eyeball /no/c.nii /no/s.nii", "--out", "", ""},
+      {"strain-sensitivity", "--out", "", ""},
+      {"register /no/a /no/b --structure MR --strain /no/s.json", "--out", "", ""},
+  };
+  for (const auto& [cmd, flag, ext, bad] : cases) {
+    const std::string target = ext.empty() ? nodir + "/d" : nodir + "/x." + ext;
+    FullRun r = runFull(cmd + " " + flag + " " + target);
+    EXPECT_EQ(r.code, 1) << cmd << " " << flag << ": " << r.err;
+    EXPECT_NE(r.err.find("cannot write '" + target + "' (" + flag + ")"), std::string::npos) << cmd << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << cmd;
+    if (bad.empty()) continue;
+    r = runFull(cmd + " " + flag + " " + tmp("x." + bad).string());
+    EXPECT_EQ(r.code, 2) << cmd << " " << flag << " ." << bad << ": " << r.err;
+    EXPECT_NE(r.err.find(flag + ": '" + tmp("x." + bad).string() + "' must end in"), std::string::npos) << cmd << ": " << r.err;
+  }
+  fs::remove(file);
+}
+
+TEST(Cli, ModelSceneViewAndHessCommandsWriteToStandardOutputWithoutOut) {
+  // derive-model a URDF, export-mjcf an MJCF, scene an OBJ, view an HTML page, hess and
+  // three-step their JSON; each with a summary line on standard error.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"derive-model " + kModel + " --name derived", "<?xml"},
+      {"export-mjcf " + kModel, "<!-- strabo export-mjcf"},
+      {"scene " + kModel + " --gaze 10,0", "# strabo scene"},
+      {"view " + kModel, "<!DOCTYPE html>"},
+      {"hess " + kModel + " --eye right --palsy SO=0", "{"},
+  };
+  for (const auto& [args, head] : cases) {
+    const FullRun r = runFull(args);
+    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+    EXPECT_EQ(r.out.rfind(head, 0), 0u) << args << ": " << r.out.substr(0, 80);
+    const std::string name = args.substr(0, args.find(' '));
+    EXPECT_NE(r.err.find(name + ": "), std::string::npos) << args << ": no summary on stderr: " << r.err;
+  }
+  // The hess JSON on standard output is the one --out writes.
+  const fs::path out = tmp("hess_out.json");
+  ASSERT_EQ(run("hess " + kModel + " --eye right --palsy SO=0 --out " + out.string()).code, 0);
+  EXPECT_EQ(runFull("hess " + kModel + " --eye right --palsy SO=0").out, slurp(out));
+  fs::remove(out);
+  // A trajectory scene is a ParaView collection of files: it needs --out.
+  const FullRun t = runFull("scene " + kModel + " --trajectory " + stepCsv().string());
+  EXPECT_EQ(t.code, 2) << t.err;
+  EXPECT_NE(t.err.find("needs --out SCENE.pvd"), std::string::npos) << t.err;
+  // An unknown nerve or muscle in --palsy is a usage error in every command that takes it.
+  for (const std::string c : {"fixate " + kModel + " --gaze 0,0", "derive-model " + kModel, "hess " + kModel}) {
+    const FullRun p = runFull(c + " --palsy CN9");
+    EXPECT_EQ(p.code, 2) << c << ": " << p.err;
+    EXPECT_NE(p.err.find("--palsy: unknown muscle or nerve 'CN9'"), std::string::npos) << c << ": " << p.err;
+    EXPECT_TRUE(p.out.empty()) << c;
+  }
 }
 
 TEST(Cli, AFailingMultiOutputCommandLeavesEveryExistingOutputUntouched) {

@@ -64,7 +64,7 @@ TEST(Rotation, MirrorReflectsRotationVector) {
 }
 
 TEST(Rotation, RotationVectorRoundTrip) {
-  for (const Eigen::Vector3d r : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1e-9, 0, 0),
+  for (const Eigen::Vector3d& r : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1e-9, 0, 0),
                                   Eigen::Vector3d(0.5, -1.0, 2.0), Eigen::Vector3d(0, 3.1, 0)}) {
     const Eigen::Vector3d back = quaternionToRotationVector(rotationVectorToQuaternion(r));
     EXPECT_TRUE(near((back - r).norm(), 0, 1e-12));

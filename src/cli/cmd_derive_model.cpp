@@ -25,8 +25,9 @@ int runDeriveModel(int argc, char** argv) {
   addClinicalArgs(app, margs);
   app.add_option("--set", set, "physiological-model options KEY=VALUE,... (with --pulleys physiological), e.g. "
                  "suspension_tension_gf=8,coupling_area_mm2=3");
-  app.add_option("--name", name, "robot name of the new model (default: derived from MODEL)");
-  app.add_option("--out", out, "model file to write")->required();
+  app.add_option("--name", name, "robot name of the new model (default: MODEL's, its pulley hypothesis word "
+                 "replaced by --pulleys)");
+  addOutputOption(app, "--out", out, "model file to write (URDF; default: standard output)", {"urdf"});
   app.footer("Examples:\n  strabo derive-model models/normal_idealized.urdf --pulleys physiological --out phys.urdf\n"
              "  strabo derive-model models/normal_physiological.urdf --lr-sag 0.05 --out sag.urdf");
   return runApp(app, argc, argv, [&] {
@@ -41,7 +42,12 @@ int runDeriveModel(int argc, char** argv) {
       while (std::getline(ss, item, ',')) {
         const auto eq = item.find('=');
         if (eq == std::string::npos) throw Error("--set: '" + item + "' must be KEY=VALUE");
-        setPhysiologicalOption(o, item.substr(0, eq), parseNumber(item.substr(eq + 1), "--set " + item.substr(0, eq)));
+        const double v = parseNumber(item.substr(eq + 1), "--set " + item.substr(0, eq));
+        try {
+          setPhysiologicalOption(o, item.substr(0, eq), v);
+        } catch (const Error& e) {
+          throw UsageError(std::string("--set: ") + e.what());
+        }
       }
       m = applyPulleyHypothesis(m, PulleyHypothesis::Physiological, o);
     } else {
@@ -49,9 +55,22 @@ int runDeriveModel(int argc, char** argv) {
       m = withPulleys(m, margs.pulleys);
     }
     if (margs.lr_sag > 0) m = clinic::applyLrSag(m, clinic::LrSag{margs.lr_sag});
-    if (!name.empty()) m.name = name;
-    writeModel(out, m);
-    logInfo("wrote " + out);
+    if (!name.empty()) {
+      m.name = name;
+    } else if (!margs.pulleys.empty()) {  // the name says the hypothesis it now has
+      bool replaced = false;
+      for (const char* h : {"idealized", "physiological", "fixed"}) {
+        const auto at = m.name.find(h);
+        if (at != std::string::npos) {
+          m.name.replace(at, std::string(h).size(), margs.pulleys);
+          replaced = true;
+          break;
+        }
+      }
+      if (!replaced) m.name += "_" + margs.pulleys;
+    }
+    writeOrPrint(out, writeModelToString(m));
+    summary("model '" + m.name + "'" + (out.empty() ? "" : " written to " + out));
     return 0;
   });
 }

@@ -3,6 +3,7 @@
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
+#include "core/log.hpp"
 #include "cli/model_args.hpp"
 #include "cli/motion_plot.hpp"
 #include "core/json.hpp"
@@ -38,6 +39,11 @@ int runEquilibrium(int argc, char** argv) {
     Json st = stateJson(mech, eq.pose, a);
     for (auto it = st.begin(); it != st.end(); ++it) j[it.key()] = it.value();
     j["solver"] = {{"residual_torque_mNmm", eq.residual_torque_mNmm}, {"iterations", eq.iterations}};
+    const std::string range = outsideOculomotorRange(j["quaternion"][0].get<double>(), "the equilibrium");
+    if (!range.empty()) {
+      j["warnings"].push_back(range);
+      logWarning(range);
+    }
     if (!plot.empty()) plotState(plot, j, "equilibrium");
     writeOrPrint(out, j.dump(2) + "\n");
     const Json& ach = j["achieved"];

@@ -19,11 +19,12 @@ int runExportMjcf(int argc, char** argv) {
   ModelArgs margs;
   std::string out;
   addModelArgs(app, margs);
-  app.add_option("--out", out, "MJCF file to write")->required();
+  addOutputOption(app, "--out", out, "MJCF file to write (default: standard output)", {"xml", "mjcf"});
   app.footer("Example:\n  strabo export-mjcf models/normal_idealized.urdf --out orbit.xml");
   return runApp(app, argc, argv, [&] {
     const Model model = loadModel(margs);
-    writeFileAtomic(out, modelToMjcf(model));
+    writeOrPrint(out, modelToMjcf(model));
+    if (!out.empty()) summary("MJCF of '" + model.name + "' written to " + out);
     return 0;
   });
 }

@@ -42,8 +42,8 @@ int runFit(int argc, char** argv) {
                  "a hess JSON gives its own)");
   app.add_option("--free", free, "free parameters: MUSCLE[:palsy|:stiff|:weak],... (MUSCLE: LR MR SR IR SO IO "
                  "or CN3 CN4 CN6; default palsy)")->required();
-  app.add_option("--out", out, "result JSON")->required();
-  app.add_option("--model-out", model_out, "the fitted model of the --eye eye (URDF)");
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
+  addOutputOption(app, "--model-out", model_out, "the fitted model of the --eye eye (URDF)", {"urdf"});
   app.add_option("--jobs", jobs, "worker processes for the independent evaluations (results identical for any N)")
       ->default_val(1);
   app.add_option("--starts", starts, "multi-start runs (start 0: the middle of the bounds; then Halton points)")
@@ -123,7 +123,7 @@ int runFit(int argc, char** argv) {
       writeModel(model_out, fit::applyParameters(applyClinical(eye, margs, affected), p.free, r.value, affected));
       j["model_out"] = model_out;
     }
-    writeJsonAtomic(out, j);
+    writeOrPrint(out, j.dump(2) + "\n");
     return 0;
   });
 }

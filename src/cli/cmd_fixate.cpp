@@ -3,6 +3,7 @@
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
+#include "core/log.hpp"
 #include "cli/model_args.hpp"
 #include "control/qp.hpp"
 #include "control/fixation.hpp"
@@ -43,6 +44,11 @@ int runFixate(int argc, char** argv) {
     j["model"] = margs.path;
     j["eye"] = eyeSideName(model.eye);
     j.update(fixationJson(mech, r));
+    const std::string range = outsideOculomotorRange(r.achieved.pose.q_HG.w(), "the achieved orientation");
+    if (!range.empty()) {
+      j["warnings"].push_back(range);
+      logWarning(range);
+    }
     writeOrPrint(out, j.dump(2) + "\n");
     const Json& a = j["achieved"];
     std::ostringstream s;

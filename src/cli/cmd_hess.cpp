@@ -104,8 +104,8 @@ int runHess(int argc, char** argv) {
   HessArgs h;
   addHessArgs(app, h);
   std::string out, plot;
-  app.add_option("--out", out, "result JSON")->required();
-  app.add_option("--plot", plot, "Hess chart, SVG or PNG (both eyes' fields)");
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
+  addOutputOption(app, "--plot", plot, "Hess chart, SVG or PNG (both eyes' fields)", {"png", "svg"});
   app.footer("Examples (right SO palsy; then a right SO tuck with a left IR recession; Bielschowsky on right tilt):\n"
              "  strabo hess models/normal_idealized.urdf --eye right --palsy SO=0 --out hess.json --plot hess.svg\n"
              "  strabo hess models/normal_idealized.urdf --eye right --palsy SO=0 \\\n"
@@ -148,7 +148,7 @@ int runHess(int argc, char** argv) {
       prt.caption = lines(rf ? run.other_summary : run.fixing_summary);
       plot::writePanels(plot, {pl, prt}, 2, 1300, 760);
     }
-    writeJsonAtomic(out, j);
+    writeOrPrint(out, j.dump(2) + "\n");
     return 0;
   });
 }

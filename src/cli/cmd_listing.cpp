@@ -38,8 +38,9 @@ int runListing(int argc, char** argv) {
   addModelArgs(app, margs);
   app.add_option("--grid", grid, "NxM targets (horizontal x vertical), 2..9 each")->default_val("5x5");
   app.add_option("--range", range, "the grid spans +-range degrees (H and V)")->default_val(20);
-  app.add_option("--out", out, "result JSON")->required();
-  app.add_option("--plot", plot, "PNG/SVG: Listing's plane side view and velocity-axis tilt vs eccentricity");
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
+  addOutputOption(app, "--plot", plot, "PNG/SVG: Listing's plane side view and velocity-axis tilt vs eccentricity",
+                  {"png", "svg"});
   app.footer("Example:\n  strabo listing models/normal_idealized.urdf --pulleys fixed --grid 5x5 --range 20 --out L.json --plot L.png");
   return runApp(app, argc, argv, [&] {
     const auto x = grid.find('x');
@@ -106,7 +107,7 @@ int runListing(int argc, char** argv) {
               << roundTo(r.statics_summary.max_listing_torsion_deg, 3) << ", "
               << roundTo(r.statics_summary.tilt_ratio_horizontal, 3) << ", "
               << roundTo(r.statics_summary.tilt_ratio_vertical, 3) << ")\n";
-    writeJsonAtomic(out, j);
+    writeOrPrint(out, j.dump(2) + "\n");
     return 0;
   });
 }

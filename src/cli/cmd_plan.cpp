@@ -41,7 +41,7 @@ int runPlan(int argc, char** argv) {
   app.add_option("--max-operations", max_ops, "at most this many operations per plan")->default_val(3);
   app.add_option("--torsion-weight", torsion_weight, "weight of 1 degree of torsion relative to 1 Δ (0: torsion ignored)")
       ->default_val(0);
-  app.add_option("--out", out, "result JSON")->required();
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
   app.add_option("--jobs", jobs, "worker processes (results identical for any N)")->default_val(1);
   app.add_option("--starts", starts, "multi-start runs per plan")->default_val(2);
   app.add_option("--max-iterations", iterations, "Levenberg-Marquardt iterations per start")->default_val(25);
@@ -183,7 +183,7 @@ int runPlan(int argc, char** argv) {
     j["conventions"] = "horizontal_pd + = eso, vertical_pd + = the affected eye higher, torsion_deg + = excyclo of the "
                        "non-fixing eye";
     std::cerr << "plan: " << evals << " chart evaluations in " << std::setprecision(3) << secs << " s\n";
-    writeJsonAtomic(out, j);
+    writeOrPrint(out, j.dump(2) + "\n");
     return 0;
   });
 }

@@ -39,14 +39,16 @@ int runScene(int argc, char** argv) {
       ->excludes(g)->excludes(in);
   app.add_option("--max-frames", max_frames, "with --trajectory: at most this many frames, evenly spaced")
       ->default_val(100000)->check(CLI::Range(2, 10000000));
-  addOutputOption(app, "--out", out, "SCENE.obj, SCENE.vtp or (with --trajectory) SCENE.pvd", {"obj", "vtp", "pvd"})
-      ->required();
+  addOutputOption(app, "--out", out,
+                  "SCENE.obj, SCENE.vtp or (with --trajectory, required) SCENE.pvd (default: OBJ on standard output)",
+                  {"obj", "vtp", "pvd"});
   app.footer("Examples:\n  strabo scene models/normal_idealized.urdf --gaze 25,-10 --out scene.vtp\n"
              "  strabo saccade models/normal_idealized.urdf --to 20,0 --out sac.csv\n"
              "  strabo scene models/normal_idealized.urdf --trajectory sac.csv --out sac.pvd   # + sac_files/frame_*.vtp");
   return runApp(app, argc, argv, [&] {
-    const std::string ext = fileExtension(out);
+    const std::string ext = out.empty() ? "obj" : fileExtension(out);
     if (!trajectory.empty()) {
+      if (out.empty()) throw UsageError("--trajectory writes a ParaView collection: it needs --out SCENE.pvd");
       if (ext != "pvd") throw Error("--trajectory writes a ParaView collection: --out must end in .pvd, got '" + out + "'");
     } else if (ext != "obj" && ext != "vtp") {
       throw Error("--out must end in .obj or .vtp (or .pvd with --trajectory), got '" + out + "'");
@@ -56,6 +58,7 @@ int runScene(int argc, char** argv) {
     if (!trajectory.empty()) {
       const auto frames = trajectoryFrames(mech, readCsv(trajectory), trajectory, static_cast<std::size_t>(max_frames));
       writeScenePvd(out, frames);
+      summary(std::to_string(frames.size()) + " frames written to " + out);
       return 0;
     }
     OrbitPose pose;
@@ -69,8 +72,8 @@ int runScene(int argc, char** argv) {
       pose = solveEquilibrium(mech, a).pose;
     }
     const SceneFrame frame = sceneFrame(mech, pose, a);
-    if (ext == "obj") writeSceneObj(out, frame);
-    else writeSceneVtp(out, frame);
+    writeOrPrint(out, ext == "obj" ? sceneObjText(frame) : sceneVtpText(frame));
+    summary(std::to_string(frame.parts.size()) + " parts" + (out.empty() ? " (OBJ)" : " written to " + out));
     return 0;
   });
 }

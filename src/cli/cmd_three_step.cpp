@@ -26,7 +26,7 @@ int runThreeStep(int argc, char** argv) {
   double gaze = 25, tilt = 30;
   app.add_option("--gaze", gaze, "side gaze for step 2, degrees")->default_val(25);
   app.add_option("--tilt", tilt, "head tilt for step 3, degrees")->default_val(30);
-  app.add_option("--out", out, "result JSON (default: standard output)");
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
   app.footer("Example (right SO palsy: RHT, worse in left gaze and on right tilt -> RSO):\n"
              "  strabo three-step models/normal_idealized.urdf --eye right --palsy SO=0 --out 3step.json");
   return runApp(app, argc, argv, [&] {

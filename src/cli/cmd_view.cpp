@@ -247,14 +247,12 @@ int runView(int argc, char** argv) {
   app.add_option("--hess", hess, "a strabo hess result JSON to show as a chart");
   app.add_option("--max-frames", max_frames, "at most this many frames, evenly spaced over the trajectory")
       ->default_val(1000)->check(CLI::Range(2, 100000));
-  app.add_option("--out", out, "VIEW.html")->required();
+  addOutputOption(app, "--out", out, "VIEW.html (default: standard output)", {"html", "htm"});
   app.footer("Examples:\n  strabo saccade models/normal_idealized.urdf --to 20,0 --out sac.csv\n"
              "  strabo view models/normal_idealized.urdf --trajectory sac.csv --out sac.html\n"
              "  strabo hess models/normal_idealized.urdf --palsy SO=0 --out hess.json\n"
              "  strabo view models/normal_idealized.urdf --palsy SO=0 --gaze -15,-15 --hess hess.json --out so.html");
   return runApp(app, argc, argv, [&] {
-    if (fileExtension(out) != "html" && fileExtension(out) != "htm")
-      throw Error("--out must end in .html, got '" + out + "'");
     const Json hess_json = hess.empty() ? Json() : readHess(hess);
     const Model model = loadModel(margs);
     const OrbitMechanics mech(model);
@@ -270,8 +268,9 @@ int runView(int argc, char** argv) {
     data["file"] = margs.path;
     data["trajectory"] = trajectory.empty() ? Json() : Json(trajectory);
     data["hess"] = hess_json;
-    writeFileAtomic(out, page(data));
-    logInfo("wrote " + out + " (" + std::to_string(frames.size()) + " frames)");
+    writeOrPrint(out, page(data));
+    summary(std::to_string(frames.size()) + " frame" + (frames.size() == 1 ? "" : "s") +
+            (out.empty() ? "" : " written to " + out));
     return 0;
   });
 }

@@ -193,9 +193,10 @@ int runApp(CLI::App& app, int argc, char** argv, const std::function<int()>& bod
       {"--pulleys", {"fixed", "idealized", "physiological"}}};
   for (const auto& [flag, words] : choices)
     if (CLI::Option* o = app.get_option_no_throw(flag)) o->check(oneOf(words));
-  // Every floating-point option: finite numbers only (CLI11 reads "nan" and "inf").
+  // Every floating-point option: finite numbers only (CLI11 reads "nan" and "inf", and a NaN
+  // passes CLI::Range). The type name carries the option's checks ("FLOAT:FLOAT in [..]").
   for (CLI::Option* o : app.get_options())
-    if (o->get_type_name() == "FLOAT") o->check(finiteIn(-HUGE_VAL, HUGE_VAL));
+    if (o->get_type_name().rfind("FLOAT", 0) == 0) o->check(finiteIn(-HUGE_VAL, HUGE_VAL));
   std::vector<std::string> args = joinNegativeValues(argc, argv);
   std::vector<std::string> rev(args.rbegin(), args.rend() - 1);  // CLI11 wants reversed, no argv[0]
   const auto usage = [&](const std::string& msg) {
@@ -254,6 +255,16 @@ CLI::Option* addOutputOption(CLI::App& app, const std::string& flag, std::string
                              bool directory) {
   outputRegistry()[&app].push_back({flag, &path, std::move(extensions), directory});
   return app.add_option(flag, path, help);
+}
+
+std::string outsideOculomotorRange(double qw, const std::string& what) {
+  const double angle_deg = 2 * std::acos(std::min(1.0, std::abs(qw))) * 180 / M_PI;
+  if (!(angle_deg > 60)) return "";
+  std::ostringstream os;
+  os.precision(4);
+  os << what << " is " << angle_deg
+     << " deg from primary position, outside the physiological range (60 deg): not a state a human eye reaches";
+  return os.str();
 }
 
 // ---- values --------------------------------------------------------------------------------

@@ -91,6 +91,12 @@ CLI::Validator finiteIn(double lo, double hi, bool open_low = false);
 /// One of `choices` exactly.
 CLI::Validator oneOf(std::vector<std::string> choices);
 
+/// A warning when an orientation (unit quaternion with scalar part `qw`) lies more than 60 deg
+/// from primary position, else "". CHOSEN: 60 deg, beyond the human oculomotor range (about
+/// +-55 deg horizontally; Guitton & Volle 1987, J Neurophysiol 58:427): a resting or held eye
+/// there is not a physiological state, whatever the solver's residual says.
+std::string outsideOculomotorRange(double qw, const std::string& what);
+
 // ---- outputs -----------------------------------------------------------------------------
 
 /// Adds an output-file option. Before the command runs, a given path must end in one of

@@ -54,7 +54,11 @@ std::vector<std::pair<std::string, double>> parseList(const std::string& spec, c
         throw Error(option + ": '" + item + "' has no valid number after '='");
     }
     const std::string name = item.substr(0, eq);
-    clinic::musclesOf(name);  // validates the name
+    try {
+      clinic::musclesOf(name);  // validates the name
+    } catch (const Error& e) {
+      throw Error(option + ": " + e.what());  // names the option: a usage error (exit 2)
+    }
     out.emplace_back(name, v);
   }
   return out;

@@ -299,9 +299,10 @@ std::vector<FreeParameter> parseFree(const std::string& spec) {
     const std::string kind = colon == std::string::npos ? "palsy" : item.substr(colon + 1);
     if (std::find(known.begin(), known.end(), f.muscle) == known.end())
       throw Error("--free: '" + f.muscle + "' is not a muscle (LR MR SR IR SO IO) or nerve (CN3 CN4 CN6)");
-    if (kind == "palsy") f = {f.muscle, Kind::Palsy, 0.0, 1.0};
-    else if (kind == "stiff") f = {f.muscle, Kind::Stiff, 0.5, 5.0};
-    else if (kind == "weak") f = {f.muscle, Kind::Weak, 0.05, 1.0};
+    const auto set = [&f](Kind k, double lo, double hi) { f.kind = k; f.lo = lo; f.hi = hi; };
+    if (kind == "palsy") set(Kind::Palsy, 0.0, 1.0);
+    else if (kind == "stiff") set(Kind::Stiff, 0.5, 5.0);
+    else if (kind == "weak") set(Kind::Weak, 0.05, 1.0);
     else throw Error("--free: '" + item + "': the kind must be palsy, stiff or weak");
     for (const auto& g : out)
       if (g.name() == f.name()) throw Error("--free: '" + f.name() + "' appears twice");

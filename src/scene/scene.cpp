@@ -253,7 +253,7 @@ TriangleMesh sceneMesh(const SceneFrame& frame, std::vector<int>* part_of_vertex
   return scene;
 }
 
-void writeSceneObj(const std::string& path, const SceneFrame& frame) {
+std::string sceneObjText(const SceneFrame& frame) {
   std::string out = "# strabo scene: one group per part (head frame, mm)\n";
   std::size_t base = 1;
   for (const auto& p : frame.parts) {
@@ -266,8 +266,10 @@ void writeSceneObj(const std::string& path, const SceneFrame& frame) {
       out += "f " + std::to_string(base + f[0]) + " " + std::to_string(base + f[1]) + " " + std::to_string(base + f[2]) + "\n";
     base += m.vertices.size();
   }
-  writeFileAtomic(path, out);
+  return out;
 }
+
+void writeSceneObj(const std::string& path, const SceneFrame& frame) { writeFileAtomic(path, sceneObjText(frame)); }
 
 namespace {
 std::string vtpText(const SceneFrame& frame) {
@@ -299,6 +301,7 @@ std::string vtpText(const SceneFrame& frame) {
 }
 }  // namespace
 
+std::string sceneVtpText(const SceneFrame& frame) { return vtpText(frame); }
 void writeSceneVtp(const std::string& path, const SceneFrame& frame) { writeFileAtomic(path, vtpText(frame)); }
 
 void writeScenePvd(const std::string& path, const std::vector<SceneFrame>& frames) {

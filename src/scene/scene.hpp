@@ -64,6 +64,9 @@ TriangleMesh sceneMesh(const SceneFrame& frame, std::vector<int>* part_of_vertex
 
 /// OBJ with an `o`/`g` group per part (named as ScenePart::name). Atomic.
 void writeSceneObj(const std::string& path, const SceneFrame& frame);
+/// The OBJ and VTP texts themselves (what writeSceneObj / writeSceneVtp write).
+std::string sceneObjText(const SceneFrame& frame);
+std::string sceneVtpText(const SceneFrame& frame);
 /// VTK XML PolyData with Int32 point arrays `label` (category) and `part` (index into the
 /// parts, whose names the file lists in its leading XML comment). Atomic.
 void writeSceneVtp(const std::string& path, const SceneFrame& frame);
