@@ -397,6 +397,29 @@ TEST(Cli, ModelSceneViewAndHessCommandsWriteToStandardOutputWithoutOut) {
   }
 }
 
+TEST(Cli, NanInARangeCheckedOptionAndStatesBeyondTheOculomotorRange) {
+  // A NaN passes CLI11's Range check (every comparison is false): it must still be refused.
+  FullRun r = runFull("hess " + kModel + " --lr-sag nan");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--lr-sag: 'nan' is not a finite number"), std::string::npos) << r.err;
+  // Every muscle fully innervated: the physiological model rests ~141 deg from primary
+  // position (a solver answer, not a human state): flagged in the JSON and on stderr.
+  r = runFull("equilibrium " + kPhys + " --innervation LR=1,MR=1,SR=1,IR=1,SO=1,IO=1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = strabo::Json::parse(r.out);
+  ASSERT_TRUE(j.contains("warnings")) << r.out.substr(0, 200);
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("outside the physiological range"), std::string::npos);
+  EXPECT_NE(r.err.find("warning: the equilibrium is"), std::string::npos) << r.err;
+  // A gaze inside the range gets no warning.
+  r = runFull("equilibrium " + kModel + " --innervation LR=+0.05");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(strabo::Json::parse(r.out).contains("warnings"));
+  // derive-model --pulleys names the hypothesis the new model has.
+  r = runFull("derive-model " + kModel + " --pulleys physiological");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("<robot name=\"normal_physiological\""), std::string::npos) << r.out.substr(0, 300);
+}
+
 TEST(Cli, AFailingMultiOutputCommandLeavesEveryExistingOutputUntouched) {
   const fs::path csv = tmp("s.csv"), sum = tmp("s.json");
   std::ofstream(csv) << "old csv\n";

@@ -24,7 +24,7 @@ int runExportMjcf(int argc, char** argv) {
   return runApp(app, argc, argv, [&] {
     const Model model = loadModel(margs);
     writeOrPrint(out, modelToMjcf(model));
-    if (!out.empty()) summary("MJCF of '" + model.name + "' written to " + out);
+    summary("MJCF of '" + model.name + "'" + (out.empty() ? "" : " written to " + out));
     return 0;
   });
 }

@@ -149,6 +149,7 @@ int runHess(int argc, char** argv) {
       plot::writePanels(plot, {pl, prt}, 2, 1300, 760);
     }
     writeOrPrint(out, j.dump(2) + "\n");
+    summary(std::string(run.fixing == EyeSide::Right ? "right" : "left") + " eye fixing: " + run.fixing_summary);
     return 0;
   });
 }
