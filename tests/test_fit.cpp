@@ -10,6 +10,7 @@
 #include "api/api.hpp"
 #include "clinic/clinic.hpp"
 #include "core/error.hpp"
+#include "core/json.hpp"
 #include "core/units.hpp"
 #include "fit/fit.hpp"
 #include "model/urdf.hpp"
@@ -289,6 +290,79 @@ TEST(FitCli, BadValuesExitTwoAndBadFilesExitOneWithoutOutput) {
   EXPECT_FALSE(fs::exists(out));
   fs::remove(good);
   fs::remove(dup);
+}
+
+TEST(FitCli, MpiRanksGiveTheSerialResultAndOnlyRankZeroWrites) {
+  // The MPI back-end (mpirun from Debian's openmpi-bin, which scripts/setup installs): two
+  // ranks (one start over two ranks, then the finite-difference columns over two ranks) must
+  // write the serial run's JSON byte for byte. Oracle: the serial run.
+  if (!mpiAvailable()) GTEST_SKIP() << "this build has no MPI back-end";
+  ASSERT_EQ(std::system("command -v mpirun > /dev/null"), 0) << "mpirun (openmpi-bin) is installed by scripts/setup";
+  const fs::path measured = tmp("mpi_measured.json"), serial = tmp("mpi_serial.json"), ranks = tmp("mpi_ranks.json");
+  ASSERT_EQ(run("hess " + kIdeal + " --eye right --palsy SO=0.4 --out " + measured.string()).code, 0);
+  const std::string fit = " fit " + kIdeal + " --eye right --hess " + measured.string() +
+                          " --free SO,IO --starts 2 --max-iterations 3 --out ";
+  CliRun r = run(fit + serial.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Open MPI refuses to run as root (CI's user) unless told; --oversubscribe allows two ranks
+  // on a machine whatever its slot count.
+  const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe ";
+  const fs::path errfile = tmp("mpi.err");
+  const int status = std::system((mpirun + cliPath() + fit + ranks.string() + " --mpi > /dev/null 2> " + errfile.string()).c_str());
+  std::ifstream errs(errfile);
+  const std::string err((std::istreambuf_iterator<char>(errs)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << err;
+  std::ifstream a(serial), b(ranks);
+  const std::string ja((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  const std::string jb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+  EXPECT_FALSE(ja.empty());
+  EXPECT_EQ(ja, jb);
+  // Rank 1's report is silenced: the summary line appears once.
+  std::size_t n = 0;
+  for (std::size_t at = err.find("chart evaluations in"); at != std::string::npos; at = err.find("chart evaluations in", at + 1)) ++n;
+  EXPECT_EQ(n, 1u) << err;
+  // --mpi with --jobs > 1 is a usage error.
+  r = run(fit + ranks.string() + " --mpi --jobs 2");
+  EXPECT_EQ(r.code, 2) << r.err;
+  for (const auto& f : {measured, serial, ranks, errfile}) fs::remove(f);
+}
+
+TEST(SweepCli, VariantsRunTheCommandAndAKeyAtItsOwnValueReproducesThePlainRun) {
+  // Oracle: a variant whose parameter is set to the model's own value is the model itself, so
+  // its result must equal the plain command's byte for byte; the other variant differs.
+  const fs::path dir = tmp("sweep"), plain = tmp("sweep_plain.json");
+  fs::remove_all(dir);
+  ASSERT_EQ(run("hess " + kIdeal + " --eye right --palsy SO=0 --out " + plain.string()).code, 0);
+  // LR.max_force_gf is 150 gf in models/normal_idealized.urdf: the variants are 150 and 100.
+  CliRun r = run("sweep " + kIdeal + " --set LR.max_force_gf=150:100:2 --command \"hess --eye right --palsy SO=0\" "
+                 "--report /summary/primary_right_over_left_pd --out " + dir.string() + " --jobs 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto slurp = [](const fs::path& f) {
+    std::ifstream in(f);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const Json a = Json::parse(slurp(plain)), b = Json::parse(slurp(dir / "variant_00000" / "result.json"));
+  EXPECT_EQ(a["fields"], b["fields"]);
+  EXPECT_EQ(a["summary"], b["summary"]);
+  const Json s = Json::parse(slurp(dir / "sweep.json"));
+  ASSERT_EQ(s["variants"].size(), 2u);
+  EXPECT_EQ(s["variants"][1]["values"]["LR.max_force_gf"], 100.0);
+  EXPECT_EQ(s["variants"][0]["report"]["/summary/primary_right_over_left_pd"], a["summary"]["primary_right_over_left_pd"]);
+  EXPECT_NE(slurp(dir / "variant_00001" / "result.json"), slurp(dir / "variant_00000" / "result.json"));
+  const std::string csv = slurp(dir / "sweep.csv");
+  EXPECT_TRUE(has(csv, "variant,LR.max_force_gf,exit_code,/summary/primary_right_over_left_pd")) << csv;
+  // Usage errors exit 2 and leave no directory: an unknown key, a value outside the model's
+  // ranges, options the command refuses, --out inside --command.
+  fs::remove_all(dir);
+  for (const std::string bad : {"--set XX.max_force_gf=1:2:2 --command hess", "--set LR.max_force_gf=-5:1:2 --command hess",
+                                "--set LR.max_force_gf=100:120:2 --command \"hess --eye middle\"",
+                                "--set LR.max_force_gf=100:120:2 --command \"hess --out x.json\"",
+                                "--set LR.max_force_gf=100:120:0.5 --command hess"}) {
+    r = run("sweep " + kIdeal + " " + bad + " --out " + dir.string());
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir)) << bad;
+  }
+  fs::remove(plain);
 }
 
 }  // namespace
