@@ -346,6 +346,7 @@ TEST(Cli, EveryOutputOfEveryCommandIsCheckedBeforeItsInputsAreRead) {
       {"reconstruct /no/image.nii --eye right", "--out", "", ""},
       {"eyeball /no/c.nii /no/s.nii", "--out", "", ""},
       {"strain-sensitivity", "--out", "", ""},
+      {"sweep /no/m.urdf --set LR.max_force_gf=80:120:2 --command 'hess --eye right'", "--out", "", ""},
       {"register /no/a /no/b --structure MR --strain /no/s.json", "--out", "", ""},
   };
   for (const auto& [cmd, flag, ext, bad] : cases) {
