@@ -42,7 +42,7 @@ int runPlan(int argc, char** argv) {
   app.add_option("--max-operations", max_ops, "at most this many operations per plan")->default_val(3);
   app.add_option("--torsion-weight", torsion_weight, "weight of 1 degree of torsion relative to 1 Δ (0: torsion ignored)")
       ->default_val(0);
-  app.add_option("--out", out, "result JSON")->required();
+  addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
   DispatchArgs dispatch;
   addDispatchArgs(app, dispatch);
   app.add_option("--starts", starts, "multi-start runs per plan")->default_val(2);
@@ -189,7 +189,7 @@ int runPlan(int argc, char** argv) {
                        "non-fixing eye";
     std::cerr << "plan: " << evals << " chart evaluations in " << std::setprecision(3) << secs << " s\n";
     if (!dist.writer) return 0;  // MPI ranks other than 0 computed the same plans; rank 0 writes
-    writeJsonAtomic(out, j);
+    writeOrPrint(out, j.dump(2) + "\n");
     return 0;
   });
 }

@@ -90,7 +90,7 @@ int runSweep(int argc, char** argv) {
                  "e.g. \"hess --eye right --palsy SO=0\"");
   app.add_option("--report", report,
                  "JSON pointers into each result copied into sweep.csv, e.g. /fields/0/points/4/deviation/vertical_pd");
-  app.add_option("--out", out, "output directory (created; must not exist or be empty)");
+  addOutputOption(app, "--out", out, "output directory (created; must not exist or be empty)", {}, true);
   bool list_keys = false;
   app.add_flag("--list-keys", list_keys, "print the settable keys of MODEL and exit");
   DispatchArgs dispatch;
