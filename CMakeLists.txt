@@ -31,13 +31,16 @@ find_package(urdfdom REQUIRED)
 find_package(Simbody 3.7 REQUIRED CONFIG)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(StraboLayers)  # strabo_layer: per-layer include trees
 include(StraboTesting)
 if(BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
   add_library(strabo_test_support INTERFACE)
   target_include_directories(strabo_test_support INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/tests/support")
-  target_link_libraries(strabo_test_support INTERFACE GTest::gtest PkgConfig::TINYXML)  # TinyXML: tests/support/model_xml.hpp
+  target_link_libraries(strabo_test_support INTERFACE GTest::gtest PkgConfig::TINYXML strabo_core)  # TinyXML: tests/support/model_xml.hpp
+  # Every suite fails a test on a warning it did not expect (tests/support/fail_on_warning.hpp).
+  target_sources(strabo_test_support INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/tests/support/warning_listener.cpp")
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)

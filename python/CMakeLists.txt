@@ -22,6 +22,8 @@ pybind11_add_module(strabo_python MODULE NO_EXTRAS strabo_module.cpp "${PROJECT_
 set_target_properties(strabo_python PROPERTIES OUTPUT_NAME _strabo
   LIBRARY_OUTPUT_DIRECTORY "${STRABO_PYTHON_DIR}/strabo")
 target_link_libraries(strabo_python PRIVATE strabo_api strabo_clinic strabo_control strabo_results CLI11::CLI11)
+# The Python module shares the command line's model flags (cli/model_args), a front end like cli/.
+strabo_layer(strabo_python cli PRIVATE)
 # The package's Python side, copied beside the extension.
 add_custom_command(TARGET strabo_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different "${CMAKE_CURRENT_SOURCE_DIR}/strabo/__init__.py"

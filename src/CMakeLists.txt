@@ -2,7 +2,7 @@
 file(GLOB STRABO_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp")
 add_library(strabo_core STATIC ${STRABO_CORE_SOURCES})
 add_library(strabo::core ALIAS strabo_core)
-target_include_directories(strabo_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+strabo_layer(strabo_core core)
 target_link_libraries(strabo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 # The CLI: sources here plus those strain/ and reconstruction/ add with target_sources.
@@ -10,18 +10,21 @@ add_executable(strabo cli/main.cpp cli/common.cpp)
 target_sources(strabo PRIVATE cli/model_args.cpp cli/motion_plot.cpp cli/hess_setup.cpp)
 set_target_properties(strabo PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_link_libraries(strabo PRIVATE strabo_core CLI11::CLI11)
+strabo_layer(strabo cli PRIVATE)
 target_compile_definitions(strabo PRIVATE STRABO_VERSION="${PROJECT_VERSION}")
 
 # model: the orbit as plain data; URDF façade (urdfdom + TinyXML for the extension).
 add_library(strabo_model STATIC model/model.cpp model/urdf.cpp model/mjcf.cpp)
 add_library(strabo::model ALIAS strabo_model)
 target_link_libraries(strabo_model PUBLIC strabo_core PRIVATE urdfdom::urdfdom_model PkgConfig::TINYXML)
+strabo_layer(strabo_model model)
 
 # plant: mechanics kernel (Eigen) + the Simbody system (Simbody stays in plant.cpp).
 add_library(strabo_plant STATIC plant/muscle_law.cpp plant/sphere_wrap.cpp plant/mechanics.cpp plant/elements.cpp plant/pulley_balance.cpp
   plant/equilibrium.cpp plant/plant.cpp)
 add_library(strabo::plant ALIAS strabo_plant)
 target_link_libraries(strabo_plant PUBLIC strabo_model PRIVATE ${Simbody_LIBRARIES})
+strabo_layer(strabo_plant plant)
 target_include_directories(strabo_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 
 # optim: the one Ipopt set-up shared by control, strain and reconstruction, and the exact
@@ -29,28 +32,33 @@ target_include_directories(strabo_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 add_library(strabo_optim STATIC optim/ipopt_app.cpp optim/active_set_qp.cpp)
 add_library(strabo::optim ALIAS strabo_optim)
 target_link_libraries(strabo_optim PUBLIC strabo_core PkgConfig::IPOPT)
+strabo_layer(strabo_optim optim)
 
 # control: inverse problems (Ipopt).
 add_library(strabo_control STATIC control/qp.cpp control/fixation.cpp control/trajectory.cpp
   control/dynamic.cpp control/saccade.cpp control/generator.cpp control/listing.cpp)
 add_library(strabo::control ALIAS strabo_control)
 target_link_libraries(strabo_control PUBLIC strabo_plant strabo_optim)
+strabo_layer(strabo_control control)
 
 # pulleys: pulley hypotheses on an anatomy (Model -> Model). Above control: the physiological
 # hypothesis needs the mechanics (primary paths and forces) and the tonic QP.
 add_library(strabo_pulleys STATIC pulleys/pulley_hypothesis.cpp)
 add_library(strabo::pulleys ALIAS strabo_pulleys)
 target_link_libraries(strabo_pulleys PUBLIC strabo_control)
+strabo_layer(strabo_pulleys pulleys)
 
 # clinic: pathologies and surgeries (Model -> Model), binocular alignment and Hess charts.
 add_library(strabo_clinic STATIC clinic/clinic.cpp clinic/readout.cpp)
 add_library(strabo::clinic ALIAS strabo_clinic)
 target_link_libraries(strabo_clinic PUBLIC strabo_control)
+strabo_layer(strabo_clinic clinic)
 
 # results: the computations the commands report (analysis.hpp) and one writer per result block
 # (JSON/CSV field names and units live here); above control.
 add_library(strabo_results STATIC results/results.cpp results/analysis.cpp)
 target_link_libraries(strabo_results PUBLIC strabo_pulleys)
+strabo_layer(strabo_results results)
 
 # volume: NIfTI / DICOM volumes (nifticlib, GDCM), for reconstruction/ and strain/.
 if(STRABO_WITH_RECONSTRUCTION)
@@ -60,19 +68,23 @@ endif()
 # plot: PNG/SVG line and contour plots (PLplot cairo); only plot.cpp sees PLplot.
 add_library(strabo_plot STATIC plot/plot.cpp)
 target_link_libraries(strabo_plot PUBLIC strabo_core PRIVATE PkgConfig::PLPLOT)
+strabo_layer(strabo_plot plot)
 
 # api: the operations the commands and the Python bindings share (each builds a command's result).
 add_library(strabo_api STATIC api/api.cpp)
 target_link_libraries(strabo_api PUBLIC strabo_pulleys strabo_clinic strabo_results)
+strabo_layer(strabo_api api)
 
 # fit: patient fitting to measured charts; the dispatcher (local worker processes) for its
 # independent evaluations.
 add_library(strabo_fit STATIC fit/chart.cpp fit/fit.cpp fit/dispatcher.cpp)
 target_link_libraries(strabo_fit PUBLIC strabo_api)
+strabo_layer(strabo_fit fit)
 
 # scene: the orbit's drawable parts at a pose (meshes for OBJ/VTP/PVD, frames for the viewer).
 add_library(strabo_scene STATIC scene/scene.cpp)
 target_link_libraries(strabo_scene PUBLIC strabo_plant strabo_results)
+strabo_layer(strabo_scene scene)
 
 # viewer: the JavaScript and CSS that strabo view embeds in its pages (three.js, vendored with
 # its licence in third_party/three, and viewer/), compiled in as string constants.

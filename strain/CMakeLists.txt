@@ -20,7 +20,6 @@ target_link_libraries(strabo_strain PUBLIC strabo_core PRIVATE strabo_plot strab
 # (STRABO_WITH_RECONSTRUCTION=OFF) mask input reports a clear error.
 target_link_libraries(strabo_strain PRIVATE $<TARGET_NAME_IF_EXISTS:strabo_volume>)
 target_compile_definitions(strabo_strain PRIVATE $<$<TARGET_EXISTS:strabo_volume>:STRAIN_HAVE_VOLUME>)
-target_include_directories(strabo_strain PRIVATE "${PROJECT_SOURCE_DIR}/src")
 
 target_sources(strabo PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_strain.cpp
@@ -40,7 +39,6 @@ strabo_add_test(NAME strain_cli_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/
                 LIBS strabo_strain $<TARGET_NAME_IF_EXISTS:strabo_volume> TIMEOUT 300 LABELS slow)
 if(TARGET strain_cli_tests)
   target_compile_definitions(strain_cli_tests PRIVATE $<$<TARGET_EXISTS:strabo_volume>:STRAIN_HAVE_VOLUME>)
-  target_include_directories(strain_cli_tests PRIVATE "${PROJECT_SOURCE_DIR}/src")
   add_dependencies(strain_cli_tests strabo)  # the tests run the built CLI
 endif()
 

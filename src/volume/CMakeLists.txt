@@ -26,7 +26,7 @@ endif()
 file(GLOB STRABO_VOLUME_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 add_library(strabo_volume STATIC ${STRABO_VOLUME_SOURCES})
 add_library(strabo::volume ALIAS strabo_volume)
-target_include_directories(strabo_volume PUBLIC "${PROJECT_SOURCE_DIR}/src")
+strabo_layer(strabo_volume volume)
 target_include_directories(strabo_volume PRIVATE ${NIFTI_INCLUDE_DIR} ${GDCM_INCLUDE_DIR})
 target_link_libraries(strabo_volume PUBLIC strabo_core
                       PRIVATE ${NIFTI_NIFTIIO_LIBRARY} ${NIFTI_ZNZ_LIBRARY} ZLIB::ZLIB ${GDCM_LIBS})

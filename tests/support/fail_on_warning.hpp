@@ -1,7 +1,8 @@
 // Fails the running test on any warning strabo logs, unless the test expects it:
 //   { strabo::test::ExpectWarnings expect; readModel(file_with_unknown_element); }
-// Including this header in a suite installs the check for every test of that suite (a GoogleTest
-// listener added before main runs). The MuJoCo practice: a warning nobody expected is a defect.
+// Every test executable installs the check for all its tests (a GoogleTest listener added before
+// main runs; tests/support/warning_listener.cpp, which strabo_add_test compiles into each suite).
+// The MuJoCo practice: a warning nobody expected is a defect.
 #pragma once
 #include <gtest/gtest.h>
 
