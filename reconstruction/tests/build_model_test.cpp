@@ -24,6 +24,7 @@
 #include "plant/sphere_wrap.hpp"
 #include "reconstruct.hpp"
 #include "strabo_test.hpp"
+#include "fail_on_warning.hpp"
 
 using namespace strabo;
 using namespace strabo::recon;
@@ -286,7 +287,9 @@ TEST(BuildModel, TemplateStrengthsAreKeptOnRequest) {
   keep.strength_from_area = false;
   BuildModelReport rep, rep_area;
   const Model m = buildModelFromJson(synthesise(big), "big", t, keep, &rep);
+  strabo::test::ExpectWarnings expect;  // the 3x sections' strength scaling is reported
   const Model a = buildModelFromJson(synthesise(big), "big", t, polyline(), &rep_area);
+  EXPECT_EQ(expect.seen(), static_cast<int>(t.muscles.size()));
   expectSameAnatomy(t, m, 0.5, k);
   for (size_t i = 0; i < m.muscles.size(); ++i) {
     EXPECT_EQ(m.muscles[i].max_force_mN, t.muscles[i].max_force_mN) << m.muscles[i].name;
@@ -311,7 +314,9 @@ TEST(BuildModel, CrossSectionsComeFromThePublishedPlanesWhenGiven) {
     e["area_7mm_behind_mm2"] = 1.2 * mu.cross_section_mm2;
   }
   BuildModelReport rep;
+  strabo::test::ExpectWarnings expect;  // 1.5x and 5x sections: their strength scaling is reported
   const Model m = buildModelFromJson(j, "orbit.json", t, polyline(), &rep);
+  EXPECT_EQ(expect.seen(), static_cast<int>(t.muscles.size()));
   for (size_t i = 0; i < m.muscles.size(); ++i) {
     const bool io = m.muscles[i].name == "IO";
     const double k = io ? 5.0 : 1.5;
@@ -327,7 +332,9 @@ TEST(BuildModel, UnfittedStructureKeepsTheTemplateWithAWarning) {
   j["structures"]["SR"]["fitted"] = false;
   j["structures"]["SR"]["centroid_path_mm"][3] = vecJson(Eigen::Vector3d(0, -20, 40));  // garbage, ignored
   BuildModelReport rep;
+  strabo::test::ExpectWarnings expect;
   const Model m = buildModelFromJson(j, "orbit.json", t, polyline(), &rep);
+  EXPECT_EQ(expect.seen(), 1);
   ASSERT_EQ(rep.warnings.size(), 1u);
   EXPECT_NE(rep.warnings[0].find("SR"), std::string::npos);
   EXPECT_LT((m.pulley("pulley_SR").position_mm - t.pulley("pulley_SR").position_mm).norm(), 1e-9);

@@ -29,6 +29,7 @@
 #include "strabo_test.hpp"
 #include "subdivision.hpp"
 #include "synthetic_globe.hpp"
+#include "fail_on_warning.hpp"
 
 using namespace strabo::recon;
 
@@ -314,7 +315,11 @@ TEST(ReconEyeball, Algorithm2BSplineThenLoopRecoversTheKnownGlobe) {
   for (const bool cornea : {true, false}) {
     const strabo::Volume vc = synth::coronal(cornea), vs = synth::sagittal(cornea);
     const EyeballOptions opt;  // defaults: B-spline (step 4), then least-squares Loop on its samples (step 5)
+    // Known: on one of the two phantoms the ICP stops at its 300-iteration cap and says so; the
+    // accuracy bounds below are what the result must meet all the same.
+    strabo::test::ExpectWarnings icp_cap;
     const EyeballReconstruction r = reconstructEyeball(vc, vs, opt);
+    EXPECT_LE(icp_cap.seen(), 1);
     ASSERT_TRUE(r.has_bspline);
     ASSERT_TRUE(r.has_subdivision);
     EXPECT_TRUE(r.pole_from_slice_planes);

@@ -10,6 +10,7 @@
 #include "phantom.hpp"
 #include "reconstruct.hpp"
 #include "strabo_test.hpp"
+#include "fail_on_warning.hpp"
 
 using namespace strabo::recon;
 
@@ -44,6 +45,9 @@ Ratios measure(double blur_mm) {
 }  // namespace
 
 TEST(ReconSizes, OneMillimetreVoxelsWithAndWithoutBlur) {
+  // Known: at 1 mm the phantom's optic nerve yields too few edge points for Algorithm 1 and
+  // keeps its registered template shape, with a warning; this test measures the recti only.
+  strabo::test::ExpectWarnings optic_nerve;
   const Ratios sharp = measure(0.0), blurred = measure(0.7);
   std::cout << "1 mm: area ratio " << sharp.lo << "-" << sharp.hi << "; with blur 0.7 mm: " << blurred.lo << "-" << blurred.hi << "\n";
   // CHOSEN tolerance about the measured ranges (1 mm: 0.87–1.14; blurred: 0.83–1.32): sizes at

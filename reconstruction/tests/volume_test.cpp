@@ -14,6 +14,7 @@
 #include "core/log.hpp"
 #include "strabo_test.hpp"
 #include "volume/volume.hpp"
+#include "fail_on_warning.hpp"
 
 using strabo::test::near;
 namespace fs = std::filesystem;
@@ -183,8 +184,10 @@ TEST(Volume, NiftiQformAndPixdimFallbacks) {
   EXPECT_EQ(vq.data[0], 0.5f * -50 + 3.0f);
   EXPECT_EQ(vq.data[23], 0.5f * 180 + 3.0f);
   strabo::resetWarningCount();
+  strabo::test::ExpectWarnings expect;  // orientation unknown: pixdim only
   const strabo::Volume vn = strabo::readNifti(none);
   EXPECT_EQ(strabo::warningCount(), 1);
+  EXPECT_EQ(expect.seen(), 1);
   EXPECT_TRUE(near((vn.voxel_to_world.topLeftCorner<3, 3>() - Eigen::Vector3d(0.5, 0.6, 2.0).asDiagonal().toDenseMatrix()).norm(), 0.0, 1e-7));
   fs::remove_all(dir);
 }

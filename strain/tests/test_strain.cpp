@@ -13,6 +13,7 @@
 #include "strain/solid.hpp"
 #include "strain/strain.hpp"
 #include "strain/synthetic.hpp"
+#include "fail_on_warning.hpp"
 
 using namespace strabo;
 using strabo::test::near;
@@ -188,8 +189,10 @@ TEST(Strain, InwardMeshIsFlipped) {
   TriangleMesh m = ph.mesh(false);
   const double v = meshVolume(m);
   for (auto& f : m.faces) std::swap(f[1], f[2]);
+  strabo::test::ExpectWarnings expect;  // the flip is reported
   const auto s = strain::Solid::fromMesh(m, "inward");
   EXPECT_TRUE(near(s.volume_mm3(), v, 1e-9, 1e-12));
+  EXPECT_EQ(expect.seen(), 1);
 }
 
 TEST(Strain, VolumeChangeAboveFivePercentWarns) {
@@ -198,8 +201,10 @@ TEST(Strain, VolumeChangeAboveFivePercentWarns) {
   for (auto& v : def.vertices) v.x() *= 1.08;  // +8 % volume
   strain::StrainOptions opt;
   opt.segments = 5;
+  strabo::test::ExpectWarnings expect;  // the incompressibility warning, also logged
   const auto r = strain::estimateStrain(strain::Solid::fromMesh(ph.mesh(false), "ref"),
                                         strain::Solid::fromMesh(def, "def"), opt);
+  EXPECT_GE(expect.seen(), 1);
   EXPECT_TRUE(near(r.volume_change_percent, 8.0, 0.5));
   ASSERT_EQ(r.warnings.size(), 1u);
   EXPECT_NE(r.warnings[0].find("incompressible"), std::string::npos);
