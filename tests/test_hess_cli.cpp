@@ -78,8 +78,11 @@ TEST(HessCli, AChartNeverAbortsForOneGaze) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = strabo::readJsonFile(out.string());
   for (const char* f : {"right_fixing", "left_fixing"})
-    for (const auto& p : j["fields"][f]["points"])
-      if (!p["reachable"].get<bool>()) EXPECT_FALSE(p["reason"].get<std::string>().empty());
+    for (const auto& p : j["fields"][f]["points"]) {
+      if (!p["reachable"].get<bool>()) {
+        EXPECT_FALSE(p["reason"].get<std::string>().empty());
+      }
+    }
   // The clinical read-out: an esotropia in primary position, in prism dioptres.
   EXPECT_NE(j["summary"]["primary"].get<std::string>().find("Δ ET"), std::string::npos) << j["summary"];
   EXPECT_NE(r.err.find("Δ ET"), std::string::npos) << "no per-gaze table on the terminal";
