@@ -390,7 +390,7 @@ TEST(Cli, ModelSceneViewAndHessCommandsWriteToStandardOutputWithoutOut) {
   EXPECT_EQ(t.code, 2) << t.err;
   EXPECT_NE(t.err.find("needs --out SCENE.pvd"), std::string::npos) << t.err;
   // An unknown nerve or muscle in --palsy is a usage error in every command that takes it.
-  for (const std::string c : {"fixate " + kModel + " --gaze 0,0", "derive-model " + kModel, "hess " + kModel}) {
+  for (const std::string& c : {"fixate " + kModel + " --gaze 0,0", "derive-model " + kModel, "hess " + kModel}) {
     const FullRun p = runFull(c + " --palsy CN9");
     EXPECT_EQ(p.code, 2) << c << ": " << p.err;
     EXPECT_NE(p.err.find("--palsy: unknown muscle or nerve 'CN9'"), std::string::npos) << c << ": " << p.err;
