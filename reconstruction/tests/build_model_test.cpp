@@ -314,9 +314,11 @@ TEST(BuildModel, CrossSectionsComeFromThePublishedPlanesWhenGiven) {
     e["area_7mm_behind_mm2"] = 1.2 * mu.cross_section_mm2;
   }
   BuildModelReport rep;
-  strabo::test::ExpectWarnings expect;  // 1.5x and 5x sections: their strength scaling is reported
+  // The strength scaling is reported for the IO's 5x section only (the recti's 1.5x and 1.2x
+  // plane areas stay below the report threshold).
+  strabo::test::ExpectWarnings expect;
   const Model m = buildModelFromJson(j, "orbit.json", t, polyline(), &rep);
-  EXPECT_EQ(expect.seen(), static_cast<int>(t.muscles.size()));
+  EXPECT_EQ(expect.seen(), 1);
   for (size_t i = 0; i < m.muscles.size(); ++i) {
     const bool io = m.muscles[i].name == "IO";
     const double k = io ? 5.0 : 1.5;
