@@ -235,20 +235,33 @@ static void BM_Saccade20deg(benchmark::State& state) {
 }
 BENCHMARK(BM_Saccade20deg)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
-/// A 9-gaze Hess chart (right SO palsy, left eye fixing), one core: 9 independent gazes.
-/// Arg: the fixations' QP solver, 0 Ipopt, 1 the exact active set (the clinic's default).
-static void BM_Hess3x3(benchmark::State& state) {
+namespace {
+/// Both eyes of `base`, the right one with a complete SO palsy (the charts benchmarked here).
+clinic::BinocularSetup rightSoPalsy(const Model& base) {
   clinic::BinocularSetup s;
-  s.right_normal = modelForEye(model(), EyeSide::Right);
-  s.left_normal = modelForEye(model(), EyeSide::Left);
+  s.right_normal = modelForEye(base, EyeSide::Right);
+  s.left_normal = modelForEye(base, EyeSide::Left);
   s.right = clinic::applyPalsy(s.right_normal, clinic::Palsy{"SO", 0.0});
   s.left = s.left_normal;
+  return s;
+}
+/// The 3×3 gazes over ±20° with the left eye fixing, each solved on its own. Arg 0: the
+/// fixations' QP solver (0 Ipopt, 1 the exact active set).
+void hessNineGazes(benchmark::State& state, const Model& base) {
+  const clinic::BinocularSetup s = rightSoPalsy(base);
   clinic::DeviationOptions o;
   o.qp.method = state.range(0) ? QpMethod::ActiveSet : QpMethod::Ipopt;
   state.SetLabel(qpMethodName(o.qp.method));
   for (auto _ : state)
     for (double r : {-20.0, 0.0, 20.0})
       for (double u : {-20.0, 0.0, 20.0}) benchmark::DoNotOptimize(clinic::deviationAt(s, EyeSide::Left, r, u, o));
+}
+}  // namespace
+
+/// A 9-gaze Hess chart (right SO palsy, left eye fixing), one core: 9 independent gazes.
+/// Arg: the fixations' QP solver, 0 Ipopt, 1 the exact active set (the clinic's default).
+static void BM_Hess3x3(benchmark::State& state) {
+  hessNineGazes(state, model());
 }
 BENCHMARK(BM_Hess3x3)->Arg(0)->Arg(1)->ArgName("active_set")->Unit(benchmark::kMillisecond);
 
@@ -261,13 +274,12 @@ const Model& physiologicalModel() {
   static const Model m = readModel(std::string(STRABO_SOURCE_DIR) + "/models/normal_physiological.urdf");
   return m;
 }
-const Model& physiological() { return physiologicalModel(); }
 }  // namespace
 
 /// Physiological pulleys: static fixation at (20°, 10°) with 10 strand unknowns, Eq 5.5 and
 /// the pulleys re-equilibrated in every linearisation.
 static void BM_PhysiologicalFixation(benchmark::State& state) {
-  const OrbitMechanics mech(physiological());
+  const OrbitMechanics mech(physiologicalModel());
   FixationTarget t;
   t.horizontal_deg = 20;
   t.vertical_deg = 10;
@@ -277,7 +289,7 @@ BENCHMARK(BM_PhysiologicalFixation)->Unit(benchmark::kMillisecond);
 
 /// A 20° saccade with physiological (quasi-static) pulleys. Arg: the QP configuration.
 static void BM_PhysiologicalSaccade20deg(benchmark::State& state) {
-  const Plant plant(physiological());
+  const Plant plant(physiologicalModel());
   SaccadeOptions opt;
   opt.control.qp = qpConfig(static_cast<int>(state.range(0)));
   double T = 0;
@@ -292,27 +304,12 @@ BENCHMARK(BM_PhysiologicalSaccade20deg)->Arg(0)->Arg(3)->Arg(4)->Unit(benchmark:
 
 /// The 9-gaze SO-palsy Hess chart with physiological pulleys. Arg as BM_Hess3x3.
 static void BM_PhysiologicalHess3x3(benchmark::State& state) {
-  clinic::BinocularSetup s;
-  s.right_normal = modelForEye(physiological(), EyeSide::Right);
-  s.left_normal = modelForEye(physiological(), EyeSide::Left);
-  s.right = clinic::applyPalsy(s.right_normal, clinic::Palsy{"SO", 0.0});
-  s.left = s.left_normal;
-  clinic::DeviationOptions o;
-  o.qp.method = state.range(0) ? QpMethod::ActiveSet : QpMethod::Ipopt;
-  state.SetLabel(qpMethodName(o.qp.method));
-  for (auto _ : state)
-    for (double r : {-20.0, 0.0, 20.0})
-      for (double u : {-20.0, 0.0, 20.0}) benchmark::DoNotOptimize(clinic::deviationAt(s, EyeSide::Left, r, u, o));
+  hessNineGazes(state, physiologicalModel());
 }
 BENCHMARK(BM_PhysiologicalHess3x3)->Arg(0)->Arg(1)->ArgName("active_set")->Unit(benchmark::kMillisecond);
 
 static void BM_HessChartBothFields(benchmark::State& state) {
-  const Model& base = state.range(1) ? physiological() : model();
-  clinic::BinocularSetup s;
-  s.right_normal = modelForEye(base, EyeSide::Right);
-  s.left_normal = modelForEye(base, EyeSide::Left);
-  s.right = clinic::applyPalsy(s.right_normal, clinic::Palsy{"SO", 0.0});
-  s.left = s.left_normal;
+  const clinic::BinocularSetup s = rightSoPalsy(state.range(1) ? physiologicalModel() : model());
   clinic::DeviationOptions o;
   o.qp.method = state.range(0) ? QpMethod::ActiveSet : QpMethod::Ipopt;
   state.SetLabel(std::string(qpMethodName(o.qp.method)) + (state.range(1) ? ", physiological" : ", idealized"));
