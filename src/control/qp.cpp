@@ -124,16 +124,6 @@ class QpNlp : public Ipopt::TNLP {
   bool has_multipliers_ = false;
 };
 
-void checkProblem(const QpProblem& p) {
-  const auto n = p.Q.rows();
-  if (p.Q.cols() != n || p.c.size() != n || p.lb.size() != n || p.ub.size() != n ||
-      (p.A.rows() > 0 && p.A.cols() != n) || p.b.size() != p.A.rows() ||
-      (p.G.rows() > 0 && p.G.cols() != n) || p.g_lb.size() != p.G.rows())
-    throw Error("internal: QP dimensions are inconsistent");
-  for (Eigen::Index i = 0; i < n; ++i)
-    if (!(p.lb[i] <= p.ub[i])) throw Error("internal: QP bounds cross (lb > ub)");
-}
-
 double violation(const QpProblem& p, const Eigen::VectorXd& x) {
   double v = p.A.rows() ? (p.A * x - p.b).cwiseAbs().maxCoeff() : 0.0;
   if (p.G.rows()) v = std::max(v, (p.g_lb - p.G * x).cwiseMax(0.0).maxCoeff());
@@ -266,7 +256,7 @@ QpSolver::~QpSolver() = default;
 QpMethod QpSolver::method() const { return impl_->method; }
 
 QpResult QpSolver::solve(const QpProblem& p, const Eigen::VectorXd* warm) {
-  checkProblem(p);
+  optim::checkDenseQp(p);
   auto& I = *impl_;
   QpResult r = I.method == QpMethod::Ipopt ? I.ipopt(p, warm) : I.activeSet(p);
   if (I.crosscheck > 0) {

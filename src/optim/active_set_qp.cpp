@@ -67,7 +67,7 @@ class Factor {
 
 }  // namespace
 
-ActiveSetResult solveActiveSetQp(const DenseQp& p) {
+void checkDenseQp(const DenseQp& p) {
   const auto n = p.Q.rows();
   if (p.Q.cols() != n || p.c.size() != n || p.lb.size() != n || p.ub.size() != n ||
       (p.A.rows() > 0 && p.A.cols() != n) || p.b.size() != p.A.rows() ||
@@ -75,6 +75,11 @@ ActiveSetResult solveActiveSetQp(const DenseQp& p) {
     throw Error("internal: QP dimensions are inconsistent");
   for (Eigen::Index i = 0; i < n; ++i)
     if (!(p.lb[i] <= p.ub[i])) throw Error("internal: QP bounds cross (lb > ub)");
+}
+
+ActiveSetResult solveActiveSetQp(const DenseQp& p) {
+  checkDenseQp(p);
+  const auto n = p.Q.rows();
 
   // Every constraint as nᵀx >= r; a variable with lb == ub is an equality.
   std::vector<Constraint> eq, ineq;

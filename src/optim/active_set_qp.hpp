@@ -31,7 +31,10 @@ struct ActiveSetResult {
   std::string status;      ///< "solved", "infeasible", "dependent equality constraints", ...
 };
 
-/// @throws Error if the dimensions are inconsistent or Q is not positive definite.
+/// @throws Error ("internal: ...") if the dimensions are inconsistent or a bound pair crosses.
+void checkDenseQp(const DenseQp& problem);
+
+/// @throws Error if the dimensions are inconsistent (checkDenseQp) or Q is not positive definite.
 ActiveSetResult solveActiveSetQp(const DenseQp& problem);
 
 }  // namespace strabo::optim
