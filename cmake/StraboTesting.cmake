@@ -39,7 +39,14 @@ function(strabo_add_test)
   gtest_discover_tests(${T_NAME}
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
     DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}" ${T_PROPERTIES})
+    TEST_LIST ${T_NAME}_TESTS
+    PROPERTIES TIMEOUT ${T_TIMEOUT} ${T_PROPERTIES})
+  # The labels are set by a script CTest reads after the discovered list: gtest_discover_tests
+  # flattens its PROPERTIES, so a test with two labels ("slow;mri") cannot be given them there.
+  set(_labels_file "${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_labels.cmake")
+  file(WRITE "${_labels_file}"
+       "if(${T_NAME}_TESTS)\n  set_tests_properties(\${${T_NAME}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${_labels_file}")
   if(T_QP_CROSSCHECK AND STRABO_QP_CROSSCHECK_TESTS)
     gtest_discover_tests(${T_NAME}
       TEST_PREFIX "qp_crosscheck:"
