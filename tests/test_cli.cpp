@@ -230,20 +230,8 @@ std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
-/// Runs with stdout captured too.
-struct FullRun {
-  int code;
-  std::string out, err;
-};
-FullRun runFull(const std::string& args) {
-  const fs::path o = tmp("stdout"), e = tmp("stderr");
-  const int status =
-      std::system((cliPath() + " " + args + " > " + o.string() + " 2> " + e.string()).c_str());
-  FullRun r{WEXITSTATUS(status), slurp(o), slurp(e)};
-  fs::remove(o);
-  fs::remove(e);
-  return r;
-}
+using FullRun = strabo::test::CliRun;
+FullRun runFull(const std::string& args) { return strabo::test::runCliCapturing(args, "cli_full"); }
 const std::string kPhys = sourcePath("models/normal_physiological.urdf");
 fs::path stepCsv() {
   const fs::path p = tmp("step.csv");
