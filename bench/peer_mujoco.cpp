@@ -96,9 +96,14 @@ MujocoRun runMujoco(mjModel* m, mjData* d, const std::vector<double>& s0,
   return r;
 }
 
+// MuJoCo's default warning handler also appends to MUJOCO_LOG.TXT in the working directory;
+// the trial settings that go unstable are expected here, so their warnings go to stderr only.
+void warningToStderr(const char* msg) { std::fprintf(stderr, "MuJoCo: %s\n", msg); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  mju_user_warning = warningToStderr;
   try {
     std::string path = std::string(STRABO_SOURCE_DIR) + "/models/normal_idealized.urdf";
     int runs = 5;
