@@ -34,26 +34,6 @@ Json equilibriumJson(const OrbitMechanics& mech, const std::vector<double>& a) {
   return j;
 }
 
-FixationTarget fixationTarget(double h, double v, const std::string& torsion,
-                              const std::string& option) {
-  FixationTarget t;
-  t.horizontal_deg = h;
-  t.vertical_deg = v;
-  if (torsion == "listing")
-    t.torsion = TorsionMode::Listing;
-  else if (torsion == "free")
-    t.torsion = TorsionMode::Free;
-  else {
-    char* end = nullptr;
-    t.torsion_deg = std::strtod(torsion.c_str(), &end);
-    if (torsion.empty() || *end != '\0' || !std::isfinite(t.torsion_deg))
-      throw Error(option + ": '" + torsion +
-                  "' must be listing, free or a Fick torsion in degrees");
-    t.torsion = TorsionMode::Fixed;
-  }
-  return t;
-}
-
 Json saccadeSummaryJson(const Model& model, const SaccadeRun& run) {
   return saccadeMetricsJson(model, run);  // results/results.hpp: the CLI's writer
 }

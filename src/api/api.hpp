@@ -27,9 +27,8 @@ Json infoJson(const Model& model, const std::string& file);
 Json equilibriumJson(const OrbitMechanics& mech, const std::vector<double>& strand_a);
 
 /// A fixation target from eye-relative Fick H, V and a torsion spec: "listing", "free" or a
-/// Fick torsion in degrees. @throws Error naming `option` for a bad torsion.
-FixationTarget fixationTarget(double horizontal_deg, double vertical_deg,
-                              const std::string& torsion, const std::string& option = "--torsion");
+/// Fick torsion in degrees (control/fixation.hpp). @throws Error naming `option`.
+using ::strabo::fixationTarget;
 
 /// `strabo saccade --summary` without "model"/"eye"/"drive": main-sequence metrics, end
 /// orientation, QP counts.

@@ -337,22 +337,13 @@ std::array<double, 2> parseGaze(const std::string& text, const std::string& opti
 FixationTarget parseFixationTarget(const std::string& gaze, const std::string& torsion) {
   const auto g = parseGaze(gaze, "--gaze");
   FixationTarget t;
-  t.horizontal_deg = g[0];
-  t.vertical_deg = g[1];
-  if (torsion == "listing")
-    t.torsion = TorsionMode::Listing;
-  else if (torsion == "free")
-    t.torsion = TorsionMode::Free;
-  else {
-    char* end = nullptr;
-    t.torsion_deg = std::strtod(torsion.c_str(), &end);
-    if (torsion.empty() || *end != '\0' || !std::isfinite(t.torsion_deg))
-      throw UsageError("--torsion: '" + torsion +
-                       "' must be listing, free or a Fick torsion in degrees");
-    if (!(std::abs(t.torsion_deg) <= 45))
-      throw UsageError("--torsion: '" + torsion + "' must lie in [-45, 45] degrees");
-    t.torsion = TorsionMode::Fixed;
+  try {
+    t = fixationTarget(g[0], g[1], torsion, "--torsion");
+  } catch (const Error& e) {
+    throw UsageError(e.what());
   }
+  if (t.torsion == TorsionMode::Fixed && !(std::abs(t.torsion_deg) <= 45))
+    throw UsageError("--torsion: '" + torsion + "' must lie in [-45, 45] degrees");
   return t;
 }
 

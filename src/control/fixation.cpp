@@ -213,6 +213,26 @@ InnerSolution solveAt(const OrbitMechanics& mech, const Eigen::Quaterniond& q,
 
 }  // namespace
 
+FixationTarget fixationTarget(double h, double v, const std::string& torsion,
+                              const std::string& option) {
+  FixationTarget t;
+  t.horizontal_deg = h;
+  t.vertical_deg = v;
+  if (torsion == "listing")
+    t.torsion = TorsionMode::Listing;
+  else if (torsion == "free")
+    t.torsion = TorsionMode::Free;
+  else {
+    char* end = nullptr;
+    t.torsion_deg = std::strtod(torsion.c_str(), &end);
+    if (torsion.empty() || *end != '\0' || !std::isfinite(t.torsion_deg))
+      throw Error(option + ": '" + torsion +
+                  "' must be listing, free or a Fick torsion in degrees");
+    t.torsion = TorsionMode::Fixed;
+  }
+  return t;
+}
+
 std::vector<Eigen::Vector2d> muscleOnDirections(const OrbitMechanics& mech) {
   OrbitPose pose;
   pose.pulley_s_mm.assign(mech.model().pulleys.size(), 0.0);

@@ -26,6 +26,11 @@ struct FixationTarget {
   double torsion_deg = 0;  ///< Fick torsion for TorsionMode::Fixed
 };
 
+/// A target from its gaze and a torsion text: "listing", "free" or a Fick torsion in degrees.
+/// @throws Error naming `option` if the text is none of these.
+FixationTarget fixationTarget(double horizontal_deg, double vertical_deg,
+                              const std::string& torsion, const std::string& option = "--torsion");
+
 struct FixationOptions {
   double p_max_deg = 30.0;  ///< Eq 5.3: off-direction position where the tonic floor reaches 0
   bool use_tonic_floor = true;
