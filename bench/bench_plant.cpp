@@ -31,19 +31,28 @@ std::vector<double> abduction20() {
 
 namespace {
 /// Per-step QP solver configurations: 0 Ipopt as before (fresh problem, cold start, stock
-/// options), 1 + re-used problem, 2 + warm start, 3 + tuned options (the default), 4 active set.
+/// options, MUMPS), 1 + re-used problem, 2 + warm start, 3 + tuned options (MUMPS), 4 active
+/// set, 5 as 3 with the dense KKT solver instead of MUMPS (the default).
 QpSolverOptions qpConfig(int k) {
   QpSolverOptions o;
   o.method = k == 4 ? QpMethod::ActiveSet : QpMethod::Ipopt;
   o.reuse_problem = k >= 1;
   o.warm_start = k >= 2;
   o.tuned_options = k >= 3;
+  o.dense_kkt = k == 5;
   return o;
 }
 const char* qpConfigName(int k) {
-  static const char* names[] = {"ipopt_fresh", "ipopt_reuse", "ipopt_reuse_warm", "ipopt_default",
-                                "active_set"};
+  static const char* names[] = {"ipopt_fresh",       "ipopt_reuse", "ipopt_reuse_warm",
+                                "ipopt_tuned_mumps", "active_set",  "ipopt_default_dense"};
   return names[k];
+}
+/// QP solves per control step and Ipopt iterations per solve of a controlled run.
+void controllerCounters(benchmark::State& state, const ControllerStats& c, std::size_t samples) {
+  const double steps = static_cast<double>(samples > 1 ? samples - 1 : 1);
+  state.counters["qp_per_step"] = static_cast<double>(c.solves) / steps;
+  state.counters["iter_per_qp"] =
+      c.solves ? static_cast<double>(c.iterations) / static_cast<double>(c.solves) : 0.0;
 }
 }  // namespace
 
@@ -231,25 +240,32 @@ static void BM_DynamicQpStep(benchmark::State& state) {
   std::vector<double> a;
   for (auto _ : state) ctl(s, a);
 }
-BENCHMARK(BM_DynamicQpStep)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DynamicQpStep)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 
 /// A 20° saccade, inverse control + forward dynamics (0.02 s fixation, 0.08 s movement,
 /// 0.25 s settling = 346 control steps). Arg: the QP configuration (qpConfig).
-/// Counter: simulated seconds per wall second (>= 1: faster than real time).
+/// Counters: simulated seconds per wall second (>= 1: faster than real time; Google Benchmark
+/// reports rates per CPU second with the default timer), QP solves per control step, Ipopt
+/// iterations per QP (active set: constraints added or dropped).
 static void BM_Saccade20deg(benchmark::State& state) {
   const Plant plant(model());
   SaccadeOptions opt;
   opt.control.qp = qpConfig(static_cast<int>(state.range(0)));
   double T = 0;
+  ControllerStats c;
+  std::size_t samples = 0;
   for (auto _ : state) {
     const SaccadeRun r = runSaccade(plant, 0, 0, 20, 0, opt);
     T = r.samples.back().t_s - r.samples.front().t_s;
+    c = r.controller;
+    samples = r.samples.size();
   }
   state.SetLabel(qpConfigName(static_cast<int>(state.range(0))));
   state.counters["x_real_time"] =
       benchmark::Counter(T * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  controllerCounters(state, c, samples);
 }
-BENCHMARK(BM_Saccade20deg)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Saccade20deg)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 
 namespace {
 /// Both eyes of `base`, the right one with a complete SO palsy (the charts benchmarked here).
@@ -309,15 +325,25 @@ static void BM_PhysiologicalSaccade20deg(benchmark::State& state) {
   SaccadeOptions opt;
   opt.control.qp = qpConfig(static_cast<int>(state.range(0)));
   double T = 0;
+  ControllerStats c;
+  std::size_t samples = 0;
   for (auto _ : state) {
     const SaccadeRun r = runSaccade(plant, 0, 0, 20, 0, opt);
     T = r.samples.back().t_s - r.samples.front().t_s;
+    c = r.controller;
+    samples = r.samples.size();
   }
   state.SetLabel(qpConfigName(static_cast<int>(state.range(0))));
   state.counters["x_real_time"] =
       benchmark::Counter(T * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  controllerCounters(state, c, samples);
 }
-BENCHMARK(BM_PhysiologicalSaccade20deg)->Arg(0)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PhysiologicalSaccade20deg)
+    ->Arg(0)
+    ->Arg(3)
+    ->Arg(4)
+    ->Arg(5)
+    ->Unit(benchmark::kMillisecond);
 
 /// The 9-gaze SO-palsy Hess chart with physiological pulleys. Arg as BM_Hess3x3.
 static void BM_PhysiologicalHess3x3(benchmark::State& state) {

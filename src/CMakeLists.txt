@@ -29,7 +29,7 @@ target_include_directories(strabo_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 
 # optim: the one Ipopt set-up shared by control, strain and reconstruction, and the exact
 # active-set QP solver (Eigen).
-add_library(strabo_optim STATIC optim/ipopt_app.cpp optim/active_set_qp.cpp)
+add_library(strabo_optim STATIC optim/ipopt_app.cpp optim/active_set_qp.cpp optim/dense_kkt.cpp)
 add_library(strabo::optim ALIAS strabo_optim)
 target_link_libraries(strabo_optim PUBLIC strabo_core PkgConfig::IPOPT)
 strabo_layer(strabo_optim optim)

@@ -20,6 +20,7 @@
 #include "core/error.hpp"
 #include "model/urdf.hpp"
 #include "optim/active_set_qp.hpp"
+#include "optim/dense_kkt.hpp"
 #include "plant/plant.hpp"
 #include "strabo_test.hpp"
 
@@ -144,6 +145,96 @@ TEST(ActiveSetQp, RandomisedSuiteAgreesWithIpopt) {
   RecordProperty("max_abs_difference", std::to_string(worst_max));
   std::printf("randomised suite: largest difference %.3g (Q-norm), %.3g (max norm)\n", worst,
               worst_max);
+}
+
+TEST(DenseKkt, InertiaAndSolutionOfRandomIndefiniteMatrices) {
+  // Oracle: matrices built as V·diag(d)·Vᵀ with V orthogonal and d of known signs (Sylvester's
+  // law of inertia: exactly the negative entries of d are negative eigenvalues), entered as
+  // 1-based triplets from both triangles with some entries split into summed duplicates, as
+  // Ipopt hands them over. The solution's residual must be at rounding level.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::uniform_int_distribution<int> Ndist(1, 24);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = Ndist(rng);
+    Eigen::MatrixXd R(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) R(i, j) = U(rng);
+    const Eigen::MatrixXd V = Eigen::HouseholderQR<Eigen::MatrixXd>(R).householderQ();
+    Eigen::VectorXd d(n);
+    int negative = 0;
+    for (int i = 0; i < n; ++i) {
+      const double mag = std::pow(10.0, 6.0 * (U(rng) + 1.0) / 2.0 - 3.0);  // 1e-3 .. 1e3
+      d[i] = U(rng) < 0 ? -mag : mag;
+      if (d[i] < 0) ++negative;
+    }
+    const Eigen::MatrixXd M = V * d.asDiagonal() * V.transpose();
+    std::vector<int> irn, jcn;
+    std::vector<double> val;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) {
+        const bool upper = (i + j) % 2 == 1;  // either triangle
+        const int r = upper ? j : i, c = upper ? i : j;
+        if ((i * 7 + j) % 5 == 0) {  // a duplicate pair summing to the entry
+          irn.push_back(r + 1);
+          jcn.push_back(c + 1);
+          val.push_back(0.25 * M(i, j));
+          irn.push_back(c + 1);
+          jcn.push_back(r + 1);
+          val.push_back(0.75 * M(i, j));
+        } else {
+          irn.push_back(r + 1);
+          jcn.push_back(c + 1);
+          val.push_back(M(i, j));
+        }
+      }
+    Eigen::VectorXd rhs(n);
+    for (int i = 0; i < n; ++i) rhs[i] = U(rng);
+    Eigen::VectorXd x = rhs;
+    int neg = -1;
+    ASSERT_TRUE(optim::denseKktSolve(n, static_cast<int>(val.size()), irn.data(), jcn.data(),
+                                     val.data(), x.data(), neg))
+        << "trial " << trial;
+    EXPECT_EQ(neg, negative) << "trial " << trial << " n=" << n;
+    const double cond = d.cwiseAbs().maxCoeff() / d.cwiseAbs().minCoeff();
+    EXPECT_LT((M * x - rhs).norm(), 1e-13 * cond * (1.0 + rhs.norm())) << "trial " << trial;
+  }
+}
+
+TEST(DenseKkt, ReportsASingularMatrix) {
+  // [1 0; 0 0]: an exactly zero pivot; and an index out of range.
+  const int irn[] = {1, 2}, jcn[] = {1, 2};
+  const double v[] = {1.0, 0.0};
+  double rhs[] = {1.0, 1.0};
+  int neg = 0;
+  EXPECT_FALSE(optim::denseKktSolve(2, 2, irn, jcn, v, rhs, neg));
+  const int bad[] = {1, 3};
+  const double w[] = {1.0, 1.0};
+  EXPECT_FALSE(optim::denseKktSolve(2, 2, bad, jcn, w, rhs, neg));
+}
+
+TEST(DenseKkt, IpoptWithTheDenseSolverMatchesIpoptWithMumps) {
+  // The same Ipopt algorithm and options with its KKT systems solved by MUMPS or by the dense
+  // LDLᵀ: the iterates differ by rounding only, so the solutions agree far inside the QP
+  // tolerance (1e-8), on the random suite's problems (3-12 unknowns, equalities and
+  // inequalities).
+  std::mt19937 rng(99);
+  std::uniform_int_distribution<int> N(3, 12), M(0, 3), K(0, 6);
+  QpSolverOptions mumps_opt, dense_opt;
+  mumps_opt.dense_kkt = false;
+  dense_opt.dense_kkt = true;
+  QpSolver mumps(mumps_opt), dense(dense_opt);
+  double worst = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const int n = N(rng);
+    const QpProblem p = randomProblem(rng, n, std::min(M(rng), n - 1), K(rng));
+    const QpResult a = mumps.solve(p), b = dense.solve(p);
+    ASSERT_TRUE(a.converged && b.converged) << "trial " << trial;
+    EXPECT_EQ(a.iterations, b.iterations) << "trial " << trial;
+    worst = std::max(worst, (a.x - b.x).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-10);
+  std::printf("dense vs MUMPS KKT: largest difference %.3g (max norm)\n", worst);
 }
 
 TEST(ActiveSetQp, RejectsAnIndefiniteHessianAndBadDimensions) {

@@ -222,6 +222,7 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
   }
   Eigen::VectorXd a_lin = I.a_prev;
   QpResult r;
+  int solves = 0;
   for (int it = 0; it < 8; ++it) {
     if (it > 0) linearise(a_lin);
     // Normalise the objective so Ipopt's tolerances are scale-free.
@@ -230,6 +231,8 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
     p.c /= scale;
     r = I.qp.solve(p, &warm);
     ++I.stats.solves;
+    I.stats.iterations += r.iterations;
+    I.stats.max_solves_per_step = std::max(I.stats.max_solves_per_step, ++solves);
     I.stats.max_iterations = std::max(I.stats.max_iterations, r.iterations);
     if (!r.converged) break;
     const Eigen::VectorXd x = r.x.cwiseMax(p.lb).cwiseMin(p.ub);

@@ -70,6 +70,8 @@ struct ControllerStats {
   long solves = 0;
   long failures = 0;  ///< QPs Ipopt did not solve (the previous innervation is kept)
   int max_iterations = 0;
+  long iterations = 0;  ///< summed over the solves
+  int max_solves_per_step = 0;
 };
 
 class InnervationController {

@@ -202,14 +202,17 @@ QpResult QpSolver::Impl::ipopt(const QpProblem& p, const Eigen::VectorXd* warm) 
     s.max_iter = 200;
     s.constant_derivatives = true;
     s.mehrotra = true;
+    s.dense_kkt = opt.dense_kkt;
     app = optim::makeIpoptApplication(s, "QP");
     if (opt.tuned_options) {
       const Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();  // held: the app owns it
-      // A 6-12 variable dense QP: MUMPS's default workspace (mumps_mem_percent 1000, ten times
-      // its estimate) is allocated and page-faulted on every factorisation; the gradient-based
+      // A 6-12 variable dense QP: its KKT systems go to the dense LDLᵀ (dense_kkt; MUMPS's
+      // per-call overhead was over half of a default saccade). With MUMPS, its default workspace
+      // (mumps_mem_percent 1000, ten times its estimate) is allocated and page-faulted on every
+      // factorisation, so it is cut to 5 %. The gradient-based
       // scaling is unnecessary for a problem the callers already normalise; one solve per
       // step (no residual checks and iterative refinement) is enough for a convex QP.
-      o->SetIntegerValue("mumps_mem_percent", 5);
+      if (!opt.dense_kkt) o->SetIntegerValue("mumps_mem_percent", 5);
       o->SetStringValue("nlp_scaling_method", "none");
       o->SetStringValue("fast_step_computation", "yes");
       // The bounds as stated (Ipopt relaxes them by 1e-8 by default: a solution then lies up

@@ -33,6 +33,8 @@ struct QpSolverOptions {
   bool reuse_problem = true;  ///< one problem object, re-optimised while the dimensions stay
   bool warm_start = true;     ///< start from the last solution's multipliers
   bool tuned_options = true;  ///< Ipopt options for a small dense convex QP (see qp.cpp)
+  /// Ipopt's KKT systems by a dense LDLᵀ instead of MUMPS (optim/dense_kkt.hpp).
+  bool dense_kkt = true;
 };
 
 struct QpResult {

@@ -1,6 +1,7 @@
 #include "optim/ipopt_app.hpp"
 
 #include "core/error.hpp"
+#include "optim/dense_kkt.hpp"
 
 namespace strabo::optim {
 
@@ -10,7 +11,10 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> makeIpoptApplication(const IpoptSetting
   const Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();  // held: the app owns it
   o->SetIntegerValue("print_level", 0);
   o->SetStringValue("sb", "yes");
-  o->SetStringValue("linear_solver", "mumps");  // the only one in Debian's Ipopt
+  if (s.dense_kkt)
+    useDenseKktSolver(*o);
+  else
+    o->SetStringValue("linear_solver", "mumps");  // the only sparse one in Debian's Ipopt
   if (s.constant_derivatives) {
     o->SetStringValue("hessian_constant", "yes");
     o->SetStringValue("jac_c_constant", "yes");

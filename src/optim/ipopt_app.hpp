@@ -16,6 +16,9 @@ struct IpoptSettings {
   double constr_viol_tol = 0;  ///< 0: Ipopt's default (1e-4)
   bool adaptive_mu = false;    ///< mu_strategy adaptive (non-convex problems)
   bool mehrotra = false;       ///< Mehrotra's predictor-corrector (convex QPs)
+  /// The dense LDLᵀ (optim/dense_kkt.hpp) for the KKT systems instead of MUMPS: small dense
+  /// problems, where MUMPS's per-call overhead is most of the solve.
+  bool dense_kkt = false;
 };
 
 /// A silent, initialised application. @throws Error naming `who` if Ipopt cannot start.
