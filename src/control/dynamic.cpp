@@ -220,9 +220,18 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
       warm[ol] = std::min(1.0, std::max(warm[ol], warm[gl] + p.g_lb[k]));
     }
   }
+  // The fixed-point iteration a_lin ← x(a_lin): during a saccade the QP's solution barely
+  // depends on the linearisation point (∂x/∂a_lin ≈ −0.03 measured mid-movement), so the plain
+  // iteration converges in 2–3 solves, where the damped one (a_lin ← (a_lin + x)/2) contracts
+  // only by ½ per solve and ran into the 8-solve cap on every step of the movement (residual
+  // still 2e-4 there). The damping is kept for the directions where the plain iteration does
+  // not contract (the co-contraction mode of pursuit, whose least-effort point jumps with the
+  // linearisation): from the first solve whose change is not below half the previous one.
   Eigen::VectorXd a_lin = I.a_prev;
   QpResult r;
   int solves = 0;
+  bool damped = false;
+  double last_change = 0;
   for (int it = 0; it < 8; ++it) {
     if (it > 0) linearise(a_lin);
     // Normalise the objective so Ipopt's tolerances are scale-free.
@@ -237,8 +246,11 @@ void InnervationController::operator()(const PlantState& state, std::vector<doub
     if (!r.converged) break;
     const Eigen::VectorXd x = r.x.cwiseMax(p.lb).cwiseMin(p.ub);
     warm = x;
-    if ((x - a_lin).cwiseAbs().maxCoeff() < 1e-4) break;
-    a_lin = 0.5 * (a_lin + x);
+    const double change = (x - a_lin).cwiseAbs().maxCoeff();
+    if (change < 1e-4) break;
+    if (it > 0 && change > 0.5 * last_change) damped = true;
+    a_lin = damped ? Eigen::VectorXd(0.5 * (a_lin + x)) : x;
+    last_change = change;
   }
   if (r.converged) {
     I.a_prev = r.x.cwiseMax(p.lb).cwiseMin(p.ub);

@@ -92,9 +92,9 @@ void denseMa27ad(ipfint* N, ipfint* NZ, const ipfint* irn, const ipfint* icn, ip
   info[5] = std::max(1, n);      // integers: the pivot sequence
 }
 
-void denseMa27bd(ipfint* N, ipfint* NZ, const ipfint* irn, const ipfint* icn, double* A,
-                 ipfint* LA, ipfint* IW, ipfint* LIW, ipfint*, ipfint*, ipfint* maxfrt, ipfint*,
-                 ipfint*, double*, ipfint* info) {
+void denseMa27bd(ipfint* N, ipfint* NZ, const ipfint* irn, const ipfint* icn, double* A, ipfint* LA,
+                 ipfint* IW, ipfint* LIW, ipfint*, ipfint*, ipfint* maxfrt, ipfint*, ipfint*,
+                 double*, ipfint* info) {
   const int n = *N;
   std::fill(info, info + 20, 0);
   *maxfrt = std::max(1, n);
@@ -147,8 +147,8 @@ void useDenseKktSolver(Ipopt::OptionsList& options) {
   options.SetStringValue("linear_system_scaling", "none");  // MC19 (HSL) is not available
 }
 
-bool denseKktSolve(int n, int nz, const int* irn, const int* jcn, const double* values,
-                   double* rhs, int& negative_eigenvalues) {
+bool denseKktSolve(int n, int nz, const int* irn, const int* jcn, const double* values, double* rhs,
+                   int& negative_eigenvalues) {
   std::vector<double> L(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
   std::vector<int> ipiv(static_cast<std::size_t>(n));
   if (!assemble(n, nz, irn, jcn, values, L.data())) return false;

@@ -29,7 +29,7 @@ void useDenseKktSolver(Ipopt::OptionsList& options);
 /// The dense solver on a symmetric matrix given as 1-based triplets (either triangle, duplicates
 /// summed), for the tests: solves A x = rhs in place; returns false if A is singular.
 /// `negative_eigenvalues` receives the inertia's negative count.
-bool denseKktSolve(int n, int nz, const int* irn, const int* jcn, const double* values,
-                   double* rhs, int& negative_eigenvalues);
+bool denseKktSolve(int n, int nz, const int* irn, const int* jcn, const double* values, double* rhs,
+                   int& negative_eigenvalues);
 
 }  // namespace strabo::optim
