@@ -21,6 +21,7 @@
 #include "model/urdf.hpp"
 #include "optim/active_set_qp.hpp"
 #include "optim/dense_kkt.hpp"
+#include "optim/ipopt_app.hpp"
 #include "plant/plant.hpp"
 #include "strabo_test.hpp"
 
@@ -235,6 +236,20 @@ TEST(DenseKkt, IpoptWithTheDenseSolverMatchesIpoptWithMumps) {
   }
   EXPECT_LT(worst, 1e-10);
   std::printf("dense vs MUMPS KKT: largest difference %.3g (max norm)\n", worst);
+}
+
+TEST(IpoptTimers, IpoptReadsStraboClocksNotGetrusage) {
+  // strabo's definitions of Ipopt's clock functions take the place of libipopt's (symbol
+  // interposition, optim/ipopt_app.cpp): an Ipopt solve must call them, about twice per timed
+  // task. If libipopt were linked so that it bound its own clocks (e.g. -Bsymbolic), the count
+  // would stay put and Ipopt would be back to two getrusage system calls per clock reading.
+  std::mt19937 rng(3);
+  const QpProblem p = randomProblem(rng, 6, 1, 2);
+  QpSolver ipopt(QpMethod::Ipopt);
+  const long before = optim::ipoptClockCalls();
+  const QpResult r = ipopt.solve(p);
+  ASSERT_TRUE(r.converged);
+  EXPECT_GT(optim::ipoptClockCalls() - before, 10L * r.iterations);
 }
 
 TEST(ActiveSetQp, RejectsAnIndefiniteHessianAndBadDimensions) {

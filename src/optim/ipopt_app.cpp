@@ -1,5 +1,9 @@
 #include "optim/ipopt_app.hpp"
 
+#include <IpUtils.hpp>
+#include <atomic>
+#include <ctime>
+
 #include "core/error.hpp"
 #include "optim/dense_kkt.hpp"
 
@@ -54,3 +58,32 @@ const char* ipoptStatusText(Ipopt::ApplicationReturnStatus s) {
 }
 
 }  // namespace strabo::optim
+
+// Ipopt's clocks. Ipopt 3.11 times about twenty tasks of every iteration (TimedTask::Start and
+// End in IpTimedTask.hpp), each reading CpuTime() and SysTime() through two getrusage system
+// calls: 79 system calls per iteration of a 6-variable QP, 0.44 s of the 0.73 s a default 20°
+// saccade took (CPU, this VM), with no option to switch the timing off. strabo never reads
+// Ipopt's timing statistics and sets no max_cpu_time, so these definitions replace Ipopt's own
+// (the executable's definition takes precedence over libipopt's: ELF symbol interposition,
+// libipopt calls them through its procedure linkage table) with the monotonic clock, read in
+// user space (vDSO) without a system call. CpuTime() therefore measures wall time; SysTime() 0.
+// tests/test_qp.cpp (IpoptTimers) checks that Ipopt calls these.
+namespace {
+std::atomic<long> ipopt_clock_calls{0};
+double monotonicSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+}  // namespace
+
+long strabo::optim::ipoptClockCalls() { return ipopt_clock_calls.load(std::memory_order_relaxed); }
+
+namespace Ipopt {
+Number CpuTime() {
+  ipopt_clock_calls.fetch_add(1, std::memory_order_relaxed);
+  return monotonicSeconds();
+}
+Number SysTime() { return 0.0; }
+Number WallclockTime() { return monotonicSeconds(); }
+}  // namespace Ipopt

@@ -29,4 +29,9 @@ bool ipoptSucceeded(Ipopt::ApplicationReturnStatus status);
 /// Ipopt's return status in words ("solved", "infeasible", ...).
 const char* ipoptStatusText(Ipopt::ApplicationReturnStatus status);
 
+/// How often Ipopt has read its CPU clock in this process. strabo defines Ipopt's clock
+/// functions (CpuTime, SysTime, WallclockTime) itself, without system calls (ipopt_app.cpp):
+/// this count grows with every Ipopt iteration only while libipopt really calls them.
+long ipoptClockCalls();
+
 }  // namespace strabo::optim
