@@ -5,7 +5,9 @@
 //    evaluate() in ω (step 1e-5 rad/s), at moving states that shorten some muscles and
 //    lengthen others, for idealized, segmented and physiological pulleys;
 //  - ∂torque/∂a of the layered models (torqueAffine's closed form) against the difference of
-//    two evaluations (the torque is affine in a at a fixed pose: exact up to rounding).
+//    two evaluations (the torque is affine in a at a fixed pose: exact up to rounding);
+//  - the physiological pulleys' force Jacobian (built from the parts of the evaluation each
+//    pulley reaches) against central differences of complete evaluations.
 // Tolerances: relative to the matrix's largest entry, 1e-6 for central differences (their
 // truncation error ~h² times the third derivative, plus rounding ~1e-16/h; measured 1e-11 to
 // 1e-10 away from rest), 1e-10 for the affine map.
@@ -166,4 +168,59 @@ TEST(Derivatives, TorqueInnervationMapMatchesEvaluationDifferences) {
       EXPECT_LT((aff - tau).norm(), 1e-9 * std::max(1.0, tau.norm()));
     }
   }
+}
+
+TEST(Derivatives, PulleyForceJacobianMatchesFullEvaluationDifferences) {
+  // The physiological pulleys' force Jacobian in their displacements (the Newton balance's and
+  // the static torque map's), built from only the paths and elements each pulley reaches,
+  // against central differences (step 1e-5 mm) of complete evaluations: any element or path
+  // left out of a pulley's set (a suspension, a band, a coupling, the contact, the muscle
+  // through it) would leave its whole stiffness out of that pulley's columns. Balanced poses
+  // and poses with every pulley displaced 0.2 mm from its balance, at three gazes. Tolerance
+  // 1e-5 of the largest entry: the forward difference's truncation (step 1e-6 mm) against the
+  // suspensions' exponential stiffening.
+  const Model m = load("normal_physiological.urdf");
+  const OrbitMechanics mech(m);
+  std::vector<int> phys;
+  for (std::size_t i = 0; i < m.pulleys.size(); ++i)
+    if (m.pulleys[i].kind == PulleyKind::Physiological) phys.push_back(static_cast<int>(i));
+  ASSERT_FALSE(phys.empty());
+  const auto n = static_cast<Eigen::Index>(3 * phys.size());
+  const EvaluationOptions stat{false, false, false, false};
+  const OrbitRates rest;
+  auto stacked = [&](const OrbitPose& p, const std::vector<double>& a) {
+    const OrbitEvaluation ev = mech.evaluate(p, rest, a, stat);
+    Eigen::VectorXd g(n);
+    for (std::size_t k = 0; k < phys.size(); ++k)
+      g.segment<3>(static_cast<Eigen::Index>(3 * k)) =
+          ev.pulley_force_H_mN[static_cast<std::size_t>(phys[k])];
+    return g;
+  };
+  double worst = 0;
+  for (const auto& [h, v] : std::vector<std::pair<double, double>>{{0, 0}, {15, 8}, {-12, -10}}) {
+    const std::vector<double> a = spread(m);
+    for (const double offset : {0.0, 0.2}) {
+      OrbitPose pose = mech.staticPose(listingQuaternion(h, v, m.eye), a);
+      for (std::size_t k = 0; k < phys.size(); ++k)
+        pose.pulley_d_mm[static_cast<std::size_t>(phys[k])] +=
+            offset * Eigen::Vector3d(1.0, -0.5, 0.7).normalized();
+      const Eigen::MatrixXd J = mech.staticPulleyForceJacobian(pose, a);
+      Eigen::MatrixXd ref(n, n);
+      const double step = 1e-5;
+      for (Eigen::Index j = 0; j < n; ++j) {
+        OrbitPose p = pose, q = pose;
+        p.pulley_d_mm[static_cast<std::size_t>(phys[static_cast<std::size_t>(j / 3)])]
+                     [static_cast<int>(j % 3)] += step;
+        q.pulley_d_mm[static_cast<std::size_t>(phys[static_cast<std::size_t>(j / 3)])]
+                     [static_cast<int>(j % 3)] -= step;
+        ref.col(j) = (stacked(p, a) - stacked(q, a)) / (2 * step);
+      }
+      const double r = relative(J, ref);
+      worst = std::max(worst, r);
+      EXPECT_LT(r, 1e-5) << "gaze (" << h << ", " << v << "), offset " << offset << "\nJ =\n"
+                         << J << "\nref =\n"
+                         << ref;
+    }
+  }
+  std::printf("pulley force Jacobian: largest relative difference %.3g\n", worst);
 }

@@ -85,6 +85,11 @@ class ForceElement {
   /// Potential energy stored in the element (mN·mm = µJ); 0 for dissipative elements. With
   /// force-velocity and damping switched off, calcForce is minus its gradient.
   virtual double calcPotentialEnergy(const ElementInput& in) const = 0;
+  /// The muscle whose path the element reads and whose tension it adds to (invalid if none).
+  virtual MuscleIndex pathMuscle() const { return {}; }
+  /// True if the element reads pulley `p`'s position or puts a force on it directly (not
+  /// through a muscle path).
+  virtual bool actsOnPulley(PulleyIndex) const { return false; }
 };
 
 /// A contractile strand (Hill law, plant/muscle_law.hpp): the whole path to the globe, or —
@@ -100,6 +105,8 @@ class Strand final : public ForceElement {
   double calcPotentialEnergy(const ElementInput& in) const override;
   MuscleIndex muscle() const { return muscle_; }
   StrandIndex strand() const { return strand_; }
+  MuscleIndex pathMuscle() const override { return muscle_; }
+  bool actsOnPulley(PulleyIndex p) const override { return insertion_pulley_ == p; }
   /// A layer with its own relaxed length, or inserting on a pulley.
   bool hasOwnLength() const { return own_length_; }
   /// Tension along the path to the globe as slope·a + offset at fixed geometry and rate:
@@ -142,6 +149,10 @@ class ElasticLink final : public ForceElement {
   std::string name() const override { return name_; }
   void calcForce(const ElementInput& in, ElementForces& out) const override;
   double calcPotentialEnergy(const ElementInput& in) const override;
+  bool actsOnPulley(PulleyIndex p) const override {
+    return (a_.kind == ElasticEnd::Kind::Pulley && a_.pulley == p) ||
+           (b_.kind == ElasticEnd::Kind::Pulley && b_.pulley == p);
+  }
 
  private:
   struct End {
@@ -170,6 +181,8 @@ class LayerCoupling final : public ForceElement {
   std::string name() const override { return name_; }
   void calcForce(const ElementInput& in, ElementForces& out) const override;
   double calcPotentialEnergy(const ElementInput& in) const override;
+  MuscleIndex pathMuscle() const override { return muscle_; }
+  bool actsOnPulley(PulleyIndex p) const override { return pulley_ == p; }
 
  private:
   double length(const ElementInput& in) const;
@@ -193,6 +206,7 @@ class GlobeContact final : public ForceElement {
   std::string name() const override { return name_; }
   void calcForce(const ElementInput& in, ElementForces& out) const override;
   double calcPotentialEnergy(const ElementInput& in) const override;
+  bool actsOnPulley(PulleyIndex p) const override { return pulley_ == p; }
 
  private:
   std::string name_;
@@ -209,6 +223,7 @@ class PulleyDrag final : public ForceElement {
   std::string name() const override { return name_; }
   void calcForce(const ElementInput& in, ElementForces& out) const override;
   double calcPotentialEnergy(const ElementInput&) const override { return 0.0; }
+  bool actsOnPulley(PulleyIndex p) const override { return pulley_ == p; }
 
  private:
   std::string name_;

@@ -80,6 +80,28 @@ void OrbitMechanics::buildElements() {
     els->push_back(std::make_unique<PulleyDrag>(model_, PulleyIndex(static_cast<int>(i))));
   els->push_back(std::make_unique<OrbitalRestraint>(model_));
   elements_ = std::move(els);
+  // What each physiological pulley's position reaches: the muscles whose paths pass it, every
+  // element on those paths (their tensions are transmitted along the moved path) and every
+  // element that reads the pulley or pushes it directly (with the muscles they add tension to).
+  pulley_elements_.assign(phys_.size(), {});
+  pulley_muscles_.assign(phys_.size(), {});
+  for (std::size_t k = 0; k < phys_.size(); ++k) {
+    const PulleyIndex p(phys_[k]);
+    std::vector<bool> muscle(model_.muscles.size(), false);
+    for (std::size_t m = 0; m < model_.muscles.size(); ++m)
+      for (const int i : via_pulley_[m])
+        if (i == p.value()) muscle[m] = true;
+    const auto& all = *elements_;
+    for (std::size_t e = 0; e < all.size(); ++e) {
+      const MuscleIndex m = all[e]->pathMuscle();
+      if (all[e]->actsOnPulley(p) || (m.isValid() && muscle[m.k()])) {
+        pulley_elements_[k].push_back(e);
+        if (m.isValid()) muscle[m.k()] = true;
+      }
+    }
+    for (std::size_t m = 0; m < muscle.size(); ++m)
+      if (muscle[m]) pulley_muscles_[k].push_back(m);
+  }
 }
 
 const std::vector<std::unique_ptr<ForceElement>>& OrbitMechanics::elements() const {

@@ -174,6 +174,12 @@ class OrbitMechanics {
   Eigen::Matrix3d torqueRateJacobian(const OrbitPose& pose, const OrbitRates& rates,
                                      const EvaluationOptions& options,
                                      const std::vector<double>& a) const;
+  /// ∂(forces on the physiological pulleys)/∂(their displacements) at a static pose (f_v = 1,
+  /// no damping): 3·P × 3·P, forces and displacements stacked in Model::pulleys order of the
+  /// physiological pulleys (mN/mm). Forward differences (step 1e-6 mm) of only the paths and
+  /// elements each pulley touches (the Newton balance's Jacobian; for the tests).
+  Eigen::MatrixXd staticPulleyForceJacobian(const OrbitPose& pose,
+                                            const std::vector<double>& a) const;
   /// True if any muscle has serial segments (its torque is then only locally affine in a).
   bool hasSegments() const;
   /// True if the static torque is only locally affine in a (segments or physiological pulleys).
@@ -194,9 +200,12 @@ class OrbitMechanics {
   /// at `pose`) and `dtau`, also the globe torque's Jacobian from the same evaluations.
   Eigen::VectorXd stackPulleyForces(const OrbitEvaluation& ev) const;
   Eigen::MatrixXd pulleyForceJacobian(const OrbitPose& pose, const std::vector<double>& a,
-                                      const Eigen::VectorXd& g0,
-                                      const Eigen::Vector3d* tau0 = nullptr,
                                       Eigen::MatrixXd* dtau = nullptr) const;
+  /// The part of a static evaluation that moving physiological pulley phys_[k] changes: the
+  /// paths through it and the elements that read it or those paths, their forces on the
+  /// physiological pulleys (stacked) and their torque on the globe (`ev` is scratch).
+  void pulleyPartialForces(std::size_t k, const OrbitPose& pose, const std::vector<double>& a,
+                           OrbitEvaluation& ev, Eigen::VectorXd& g, Eigen::Vector3d& tau) const;
 
   void buildElements();
 
@@ -209,6 +218,9 @@ class OrbitMechanics {
   /// The elements (immutable, shared by copies) and the strands among them, in strand order.
   std::shared_ptr<const std::vector<std::unique_ptr<ForceElement>>> elements_;
   std::vector<const Strand*> strands_;
+  /// Per physiological pulley (phys_ order): the elements (indices into elements()) and the
+  /// muscles whose paths its position changes (pulleyPartialForces).
+  std::vector<std::vector<std::size_t>> pulley_elements_, pulley_muscles_;
 };
 
 }  // namespace strabo

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/rotation.hpp"
+#include "plant/elements.hpp"
 #include "plant/mechanics.hpp"
 
 namespace strabo {
@@ -117,28 +118,79 @@ Eigen::VectorXd OrbitMechanics::stackPulleyForces(const OrbitEvaluation& ev) con
   return g;
 }
 
+void OrbitMechanics::pulleyPartialForces(std::size_t k, const OrbitPose& pose,
+                                         const std::vector<double>& a, OrbitEvaluation& ev,
+                                         Eigen::VectorXd& g, Eigen::Vector3d& tau) const {
+  static const OrbitRates kAtRest;
+  static const EvaluationOptions kStatic{false, false, false, false};
+  const Eigen::Matrix3d R_HG = pose.q_HG.normalized().toRotationMatrix();
+  const std::size_t np = model_.pulleys.size();
+  ev.muscles.resize(model_.muscles.size());
+  for (const std::size_t m : pulley_muscles_[k]) musclePath(m, pose, &kAtRest, R_HG, ev.muscles[m]);
+  ev.pulley_position_H_mm.resize(np);
+  for (std::size_t i = 0; i < np; ++i)
+    ev.pulley_position_H_mm[i] = pulleyPosition(static_cast<int>(i), pose);
+  ev.pulley_force_H_mN.assign(np, Eigen::Vector3d::Zero());
+  ev.elastic_length_mm.assign(model_.elastics.size(), 0.0);
+  ev.elastic_tension_mN.assign(model_.elastics.size(), 0.0);
+  const ElementInput in{pose, kAtRest, a, kStatic, R_HG, ev.pulley_position_H_mm, ev.muscles};
+  ElementForces out{ev};
+  const auto& els = *elements_;
+  for (const std::size_t e : pulley_elements_[k]) els[e]->calcForce(in, out);
+  // The paths transmit the tension these elements put on them (as in evaluateImpl).
+  tau = out.globe_torque_H_mNmm;
+  for (const std::size_t m : pulley_muscles_[k]) {
+    const auto& st = ev.muscles[m];
+    const double T = st.active_mN + st.passive_mN + st.coupling_mN;
+    tau += T * st.wrap.tangent_point.cross(st.wrap.pull_direction);
+    const auto& vp = via_pulley_[m];
+    for (std::size_t j = 0; j < vp.size(); ++j) {
+      if (vp[j] < 0) continue;
+      const Eigen::Vector3d& q = st.points_mm[j + 1];
+      ev.pulley_force_H_mN[static_cast<std::size_t>(vp[j])] +=
+          T * ((st.points_mm[j] - q).normalized() + (st.points_mm[j + 2] - q).normalized());
+    }
+  }
+  g = stackPulleyForces(ev);
+}
+
 Eigen::MatrixXd OrbitMechanics::pulleyForceJacobian(const OrbitPose& pose,
                                                     const std::vector<double>& a,
-                                                    const Eigen::VectorXd& g0,
-                                                    const Eigen::Vector3d* tau0,
                                                     Eigen::MatrixXd* dtau) const {
-  const auto n = g0.size();
+  // Forward differences, each pulley's three columns from the part of the evaluation its
+  // position reaches (pulleyPartialForces: one or two muscle paths and a few elements instead
+  // of every path and element): the rest of the forces and torque does not change when it moves.
+  const auto n = static_cast<Eigen::Index>(3 * phys_.size());
   const double h = 1e-6;  // mm, finite-difference step
   Eigen::MatrixXd J(n, n);
   if (dtau) dtau->resize(3, n);
   OrbitPose p = pose;
-  OrbitEvaluation ev;  // reused: one allocation for the n evaluations
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double& x = p.pulley_d_mm[static_cast<std::size_t>(phys_[static_cast<std::size_t>(j / 3)])]
-                             [static_cast<int>(j % 3)];
-    const double x0 = x;
-    x += h;
-    evaluate(p, OrbitRates{}, a, EvaluationOptions{false, false, false, false}, ev);
-    x = x0;
-    J.col(j) = (stackPulleyForces(ev) - g0) / h;
-    if (dtau && tau0) dtau->col(j) = (ev.globe_torque_H_mNmm - *tau0) / h;
+  p.pulley_d_mm.resize(model_.pulleys.size(), Eigen::Vector3d::Zero());
+  OrbitEvaluation ev;  // scratch, reused
+  Eigen::VectorXd g0, g1;
+  Eigen::Vector3d t0, t1;
+  for (std::size_t k = 0; k < phys_.size(); ++k) {
+    pulleyPartialForces(k, p, a, ev, g0, t0);
+    for (int c = 0; c < 3; ++c) {
+      double& x = p.pulley_d_mm[static_cast<std::size_t>(phys_[k])][c];
+      const double x0 = x;
+      x += h;
+      pulleyPartialForces(k, p, a, ev, g1, t1);
+      x = x0;
+      const auto j = static_cast<Eigen::Index>(3 * k) + c;
+      J.col(j) = (g1 - g0) / h;
+      if (dtau) dtau->col(j) = (t1 - t0) / h;
+    }
   }
   return J;
+}
+
+Eigen::MatrixXd OrbitMechanics::staticPulleyForceJacobian(const OrbitPose& pose,
+                                                          const std::vector<double>& a) const {
+  if (static_cast<int>(a.size()) != strand_count_)
+    throw Error("internal: innervation has " + std::to_string(a.size()) + " values for " +
+                std::to_string(strand_count_) + " strands");
+  return pulleyForceJacobian(pose, a);
 }
 
 void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const {
@@ -165,7 +217,7 @@ void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>
   Eval cur = eval(pose);
   const double tol = 1e-7;  // mN
   for (int it = 0; it < 60 && cur.g.norm() > tol; ++it) {
-    const Eigen::MatrixXd J = pulleyForceJacobian(pose, a, cur.g);
+    const Eigen::MatrixXd J = pulleyForceJacobian(pose, a);
     // J = -Hessian of U. Newton step on the force; steepest descent if not a descent direction.
     Eigen::VectorXd step = J.fullPivLu().solve(-cur.g);
     if (!step.allFinite() || cur.g.dot(step) <= 0) step = cur.g / std::max(J.norm(), 1e-9);
@@ -211,7 +263,7 @@ void OrbitMechanics::quasiStaticPulleys(OrbitPose& pose, OrbitRates& rates,
     return stackPulleyForces(ev);
   };
   const Eigen::VectorXd g0 = forces(pose);
-  const Eigen::MatrixXd J = pulleyForceJacobian(pose, a, g0);
+  const Eigen::MatrixXd J = pulleyForceJacobian(pose, a);
   const Eigen::Index n = g0.size();
   const double h = 1e-6;  // rad, along ω
   // ∂g/∂φ·ω by one directional difference along the rotation the globe makes in a step.
@@ -263,7 +315,7 @@ void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& 
   const Eigen::VectorXd g0 = stackPulleyForces(ev0);
   const Eigen::Index n = g0.size();
   Eigen::MatrixXd Td;
-  const Eigen::MatrixXd Gd = pulleyForceJacobian(p0, a0, g0, &tau0, &Td);
+  const Eigen::MatrixXd Gd = pulleyForceJacobian(p0, a0, &Td);
   Eigen::MatrixXd Ga(n, strand_count_), Ta(3, strand_count_);
   std::vector<double> aj = a0;
   OrbitEvaluation ev;
