@@ -16,6 +16,9 @@ struct IpoptSettings {
   double constr_viol_tol = 0;  ///< 0: Ipopt's default (1e-4)
   bool adaptive_mu = false;    ///< mu_strategy adaptive (non-convex problems)
   bool mehrotra = false;       ///< Mehrotra's predictor-corrector (convex QPs)
+  /// The dense LDLᵀ (optim/dense_kkt.hpp) for the KKT systems instead of MUMPS: small dense
+  /// problems, where MUMPS's per-call overhead is most of the solve.
+  bool dense_kkt = false;
 };
 
 /// A silent, initialised application. @throws Error naming `who` if Ipopt cannot start.
@@ -25,5 +28,10 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> makeIpoptApplication(const IpoptSetting
 bool ipoptSucceeded(Ipopt::ApplicationReturnStatus status);
 /// Ipopt's return status in words ("solved", "infeasible", ...).
 const char* ipoptStatusText(Ipopt::ApplicationReturnStatus status);
+
+/// How often Ipopt has read its CPU clock in this process. strabo defines Ipopt's clock
+/// functions (CpuTime, SysTime, WallclockTime) itself, without system calls (ipopt_app.cpp):
+/// this count grows with every Ipopt iteration only while libipopt really calls them.
+long ipoptClockCalls();
 
 }  // namespace strabo::optim
