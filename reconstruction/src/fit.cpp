@@ -201,6 +201,73 @@ std::vector<double> learnTexturePrior(const FitContext& ctx,
   return ctx.kde.density(kept.empty() ? vals : kept);
 }
 
+// ------------------------------------------------------------------ the globe's boundary
+
+std::vector<GlobeEdge> classifyGlobeEdges(const FitContext& ctx, const GlobeEdgeTest& t) {
+  std::vector<GlobeEdge> out(ctx.edges.size(), GlobeEdge::Other);
+  if (!(t.tolerance_mm > 0) || !(t.radius_mm > 0)) return out;
+  const Volume& v = *ctx.volume;
+  const Eigen::Vector3d n = ctx.stack.normal(v);
+  const int W = ctx.stack.width, H = ctx.stack.height;
+  if (W < 2 || H < 2) return out;
+  auto bilinear = [&](const std::vector<float>& img, double x, double y) {
+    const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, W - 2),
+              y0 = std::clamp(static_cast<int>(std::floor(y)), 0, H - 2);
+    const double fx = std::clamp(x - x0, 0.0, 1.0), fy = std::clamp(y - y0, 0.0, 1.0);
+    const size_t i = static_cast<size_t>(y0) * W + x0;
+    return (1 - fy) * ((1 - fx) * img[i] + fx * img[i + 1]) +
+           fy * ((1 - fx) * img[i + W] + fx * img[i + W + 1]);
+  };
+  for (size_t e = 0; e < ctx.edges.size(); ++e) {
+    const EdgePoint& ep = ctx.edges[e];
+    if (std::abs((ep.p_world - t.center_mm).norm() - t.radius_mm) > t.tolerance_mm) continue;
+    // the radial direction of the globe's section in this slice
+    const Eigen::Vector3d cs = t.center_mm - (t.center_mm - ep.p_world).dot(n) * n;
+    const Eigen::Vector3d d = ep.p_world - cs;
+    if (d.norm() < 1e-6) continue;
+    const Eigen::Vector3d u = d / d.norm();
+    const Eigen::Vector3d qi = ctx.stack.pixel(v, ep.p_world - t.probe_mm * u),
+                          qo = ctx.stack.pixel(v, ep.p_world + t.probe_mm * u);
+    const auto& img = ctx.images[ep.slice];
+    if (!(bilinear(img, qi.x(), qi.y()) < t.dark_below)) continue;
+    const double outside = bilinear(img, qo.x(), qo.y());
+    out[e] = outside > t.fat_above    ? GlobeEdge::GlobeFat
+             : outside > t.dark_below ? GlobeEdge::Interface
+                                      : GlobeEdge::Other;
+  }
+  return out;
+}
+
+std::pair<size_t, size_t> applyGlobeEdges(FitContext& ctx, const GlobeEdgeTest& t) {
+  const std::vector<GlobeEdge> cls = classifyGlobeEdges(ctx, t);
+  const Eigen::Vector3d n = ctx.stack.normal(*ctx.volume);
+  const double R = t.radius_mm;
+  std::vector<EdgePoint> kept;
+  kept.reserve(ctx.edges.size());
+  size_t removed = 0, moved = 0;
+  for (size_t e = 0; e < ctx.edges.size(); ++e) {
+    if (cls[e] == GlobeEdge::GlobeFat) {
+      ++removed;
+      continue;
+    }
+    EdgePoint ep = ctx.edges[e];
+    if (cls[e] == GlobeEdge::Interface) {
+      // onto the sphere's section in the point's slice plane, along its radial direction
+      const double h = (ep.p_world - t.center_mm).dot(n);
+      const Eigen::Vector3d cs = t.center_mm + h * n, d = ep.p_world - cs;
+      if (std::abs(h) < R && d.norm() > 1e-6) {
+        ep.p_world = cs + std::sqrt(R * R - h * h) * d.normalized();
+        const Eigen::Vector3d q = ctx.stack.pixel(*ctx.volume, ep.p_world);
+        ep.x = static_cast<float>(q.x()), ep.y = static_cast<float>(q.y());
+        ++moved;
+      }
+    }
+    kept.push_back(ep);
+  }
+  ctx.edges = std::move(kept);
+  return {removed, moved};
+}
+
 // ------------------------------------------------------------------ Algorithm 1
 
 namespace {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/bspline.hpp"
@@ -51,6 +52,18 @@ struct FitParams {
   /// 0.04 in segment strain (tests/pipeline_test.cpp allows 5 % and 0.02); scaling α with the
   /// point count still gave strains up to 0.06.
   bool smooth_from_template = false;
+  /// The globe's boundary among the edge points (classifyGlobeEdges): points within this
+  /// distance (mm) of the fitted sphere are tested; ≤ 0 disables the test. CHOSEN 1 mm: the
+  /// sphere's own residual is ≤ 0.1 mm on the phantom, and through a 2 mm quasi-coronal slice
+  /// the visible boundary of a part of the globe oblique to the slice lies up to ~0.5 mm off
+  /// the sphere's section in the slice's mid-plane (measured on the phantom: the muscle/globe
+  /// interface edges of the LR 6–8 mm behind the globe centre, 0.4–0.5 mm inside it).
+  double globe_edge_tolerance_mm = 1.0;
+  /// Distance (mm) of the two probes on either side of such a point, along the globe's radial
+  /// direction in the slice. CHOSEN 0.8 mm: beyond a blurred edge's partial-volume ramp on the
+  /// phantom (0.3125 mm pixels, Canny σ 0.8 px) and less than an atrophied rectus's thickness
+  /// beside the globe (~1.5 mm), so the outer probe of an interface point lands in the muscle.
+  double globe_probe_mm = 0.8;
 };
 
 /// Kernel density of intensities (Eqs 3.4–3.5) on fixed bins over [lo, hi].
@@ -92,6 +105,38 @@ std::vector<double> learnTexturePrior(const FitContext& ctx,
                                       const Eigen::Vector3d& anterior, double fat_intensity,
                                       double depth_near_mm, double depth_far_mm,
                                       size_t* pixels = nullptr);
+
+/// What an edge point near the globe is (classifyGlobeEdges).
+enum class GlobeEdge : unsigned char {
+  Other,      ///< not on the globe's boundary, or not decided: left as it is
+  GlobeFat,   ///< the globe's own boundary against orbital fat: no structure's edge
+  Interface,  ///< a structure lying on the globe (muscle, nerve) against the sclera
+};
+
+/// Intensities and geometry for classifyGlobeEdges.
+struct GlobeEdgeTest {
+  Eigen::Vector3d center_mm = Eigen::Vector3d::Zero();
+  double radius_mm = 0;
+  double dark_below = 0;  ///< inner probe below this: the inside is the globe (sclera, vitreous)
+  double fat_above = 0;   ///< outer probe above this: the outside is fat
+  double tolerance_mm = 1.0, probe_mm = 0.8;  ///< FitParams::globe_edge_tolerance_mm, _probe_mm
+};
+
+/// Classifies the edge points within tolerance_mm of the fitted sphere by two probes probe_mm
+/// inside and outside the point along the radial direction of the globe's section in the
+/// point's slice (bilinear in the slice image): inside darker than dark_below and outside
+/// brighter than fat_above is the sclera against fat (GlobeFat); inside dark and outside
+/// between the two thresholds is a structure lying on the globe (Interface); anything else,
+/// including the outer face of a tendon thinner than the probe, is Other.
+std::vector<GlobeEdge> classifyGlobeEdges(const FitContext& ctx, const GlobeEdgeTest& test);
+
+/// Applies classifyGlobeEdges to ctx.edges: GlobeFat points are removed (Algorithm 1 offers
+/// every edge point to its nearest structure, and the globe is none, so the sclera's boundary
+/// beside a muscle lying on the globe was taken as that muscle's), Interface points are moved
+/// in their slice onto the sphere's section (the interface between a muscle and the globe is
+/// the globe's surface, known from hundreds of points, whereas its edge through a slice oblique
+/// to it is displaced by partial volume). Returns {removed, moved}.
+std::pair<size_t, size_t> applyGlobeEdges(FitContext& ctx, const GlobeEdgeTest& test);
 
 struct StructureFitResult {
   BSplineSurface surface;

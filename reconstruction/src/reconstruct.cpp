@@ -347,11 +347,10 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
             " pixels; using the EOM prior for the optic nerve");
     on_prior = eom_prior;
   }
-  // Orbital-wall model (fat.hpp): the orbital fat is what is brighter than halfway between
-  // the EOM prior's median and the retro-bulbar fat, connected to the retro-bulbar fat; its
-  // closed envelope is the orbit's content up to the wall.
-  if (opt.fit.wall_margin_mm > 0) {
-    double cum = 0, muscle = ctx.kde.lo;
+  // the EOM prior's median intensity
+  double muscle = ctx.kde.lo;
+  {
+    double cum = 0;
     for (size_t b = 0; b < eom_prior.size(); ++b) {
       cum += eom_prior[b];
       if (cum >= 0.5) {
@@ -359,6 +358,44 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
         break;
       }
     }
+  }
+  // The globe's boundary among the edges (fit.hpp, applyGlobeEdges): the sclera against fat is
+  // no structure's edge, and a muscle's interface with the globe is the sphere. Thresholds
+  // halfway between the vitreous (median inside half the radius) and the EOM prior's median,
+  // and halfway between that and the retro-bulbar fat (as the wall model's); only where the
+  // image orders them vitreous < muscle < fat (T1).
+  if (opt.fit.globe_edge_tolerance_mm > 0) {
+    std::vector<float> inner;
+    for (const Eigen::Vector3d& d : fibonacciSphere(200)) {
+      const double val =
+          volume.sampleWorld(rec.globe.center_mm + 0.5 * rec.globe.radius_mm * d, std::nan(""));
+      if (!std::isnan(val)) inner.push_back(static_cast<float>(val));
+    }
+    const double vitreous = medianOf(inner);
+    if (!inner.empty() && vitreous < muscle && muscle < fat) {
+      GlobeEdgeTest gt;
+      gt.center_mm = rec.globe.center_mm;
+      gt.radius_mm = rec.globe.radius_mm;
+      gt.dark_below = 0.5 * (vitreous + muscle);
+      gt.fat_above = 0.5 * (muscle + fat);
+      gt.tolerance_mm = opt.fit.globe_edge_tolerance_mm;
+      gt.probe_mm = opt.fit.globe_probe_mm;
+      const auto [removed, moved] = applyGlobeEdges(ctx, gt);
+      logInfo("reconstruct: the globe's boundary: " + std::to_string(removed) +
+              " edge points of sclera against fat removed, " + std::to_string(moved) +
+              " of structures against the sclera moved onto the sphere (vitreous " +
+              std::to_string(vitreous) + ", muscle " + std::to_string(muscle) + ", fat " +
+              std::to_string(fat) + ")");
+    } else {
+      logInfo(
+          "reconstruct: vitreous, muscle and fat are not ordered as in T1; the globe's "
+          "boundary is not classified");
+    }
+  }
+  // Orbital-wall model (fat.hpp): the orbital fat is what is brighter than halfway between
+  // the EOM prior's median and the retro-bulbar fat, connected to the retro-bulbar fat; its
+  // closed envelope is the orbit's content up to the wall.
+  if (opt.fit.wall_margin_mm > 0) {
     if (fat > muscle) {
       try {
         ctx.fat = segmentOrbitalFat(volume, rec.stack, ctx.images, 0.5 * (muscle + fat),

@@ -106,15 +106,11 @@ TEST(ReconPathology, SaggingLateralRectusFiveMillimetresInferior) {
   check("LR sag", withRectusPulleyShift(subject(), "LR", {0, 0, -5}), "LR", {0, 0, -5});
 }
 
-// DISABLED: misses Dice 0.85 on one eye's thinnest sections (figures in the reconstruction
-// README); run with --gtest_also_run_disabled_tests.
-TEST(ReconPathology, DISABLED_SuperiorRectusThreeMillimetresTemporal) {
+TEST(ReconPathology, SuperiorRectusThreeMillimetresTemporal) {
   check("SR temporal", withRectusPulleyShift(subject(), "SR", {3, 0, 0}), "SR", {3, 0, 0});
 }
 
-// DISABLED: misses Dice 0.85 on one eye's thinnest sections (figures in the reconstruction
-// README); run with --gtest_also_run_disabled_tests.
-TEST(ReconPathology, DISABLED_HeterotopicRectiInHighMyopia) {
+TEST(ReconPathology, HeterotopicRectiInHighMyopia) {
   OrbitAnatomy a = subject();
   a.globe_radius_mm = 13.5;
   for (auto& s : a.structures)
@@ -126,8 +122,4 @@ TEST(ReconPathology, DISABLED_HeterotopicRectiInHighMyopia) {
 
 TEST(ReconPathology, EnlargedRecti) { check("enlarged x2", withRectusAreas(subject(), 2.0)); }
 
-// DISABLED: misses Dice 0.85 on one eye's thinnest sections (figures in the reconstruction
-// README); run with --gtest_also_run_disabled_tests.
-TEST(ReconPathology, DISABLED_AtrophiedRecti) {
-  check("atrophied x0.5", withRectusAreas(subject(), 0.5));
-}
+TEST(ReconPathology, AtrophiedRecti) { check("atrophied x0.5", withRectusAreas(subject(), 0.5)); }

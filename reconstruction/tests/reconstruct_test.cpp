@@ -223,3 +223,66 @@ TEST(ReconGlobeContact, FrontPartLeavesTheGlobeAndTheBellyStays) {
   EXPECT_EQ(none.rounds, 0);
   EXPECT_EQ(far.controlPoints(), before.controlPoints());
 }
+
+// The globe's boundary among the edge points, on a drawn slice (0.25 mm pixels, one slice
+// through the centre of a 6 mm globe: vitreous 25 inside, fat 220 outside, a muscle of 90,
+// 3 mm wide and 1.5 mm thick, lying on top of it). Oracle: the drawing. The sclera against fat
+// (6 mm lateral) is GlobeFat and removed; the muscle's inner face, drawn on the sphere and
+// 0.4 mm inside it (an edge displaced by partial volume), is Interface and moved onto the
+// sphere; the muscle's outer face (1.5 mm out, beyond the 1 mm tolerance) and a point in the
+// fat far from the globe are Other and kept as they are.
+TEST(ReconGlobeEdges, ScleraAgainstFatIsDroppedAndAMuscleOnTheGlobeIsMovedOntoTheSphere) {
+  strabo::Volume v;
+  v.nx = 81, v.ny = 81, v.nz = 1;
+  v.voxel_to_world = Eigen::Matrix4d::Zero();
+  v.voxel_to_world(0, 0) = 0.25;  // i → x
+  v.voxel_to_world(2, 1) = 0.25;  // j → z
+  v.voxel_to_world(1, 2) = 1.0;   // k → y (the slice normal: anterior)
+  v.voxel_to_world(0, 3) = v.voxel_to_world(2, 3) = -10.0;
+  v.voxel_to_world(3, 3) = 1.0;
+  v.data.resize(v.size());
+  const double R = 6.0;
+  for (int j = 0; j < v.ny; ++j)
+    for (int i = 0; i < v.nx; ++i) {
+      const Eigen::Vector3d p = v.worldFromVoxel({double(i), double(j), 0.0});
+      const bool muscle =
+          std::abs(p.x()) <= 1.5 && p.z() > 0 && p.norm() >= R && p.norm() <= R + 1.5;
+      v.at(i, j, 0) = p.norm() < R ? 25.f : muscle ? 90.f : 220.f;
+    }
+  FitContext ctx;
+  ctx.volume = &v;
+  ctx.stack = makeSliceStack(v, Eigen::Vector3d::UnitY());
+  ASSERT_EQ(ctx.stack.count, 1);
+  ctx.images.push_back(ctx.stack.image(v, 0));
+  auto edge = [&](double x, double z) {
+    EdgePoint e;
+    e.slice = 0;
+    e.p_world = Eigen::Vector3d(x, 0, z);
+    const Eigen::Vector3d q = ctx.stack.pixel(v, e.p_world);
+    e.x = static_cast<float>(q.x()), e.y = static_cast<float>(q.y());
+    return e;
+  };
+  ctx.edges = {edge(R, 0), edge(0, R), edge(0, R - 0.4), edge(0, R + 1.5), edge(-9, 0)};
+  GlobeEdgeTest t;
+  t.radius_mm = R;
+  t.dark_below = 0.5 * (25 + 90);
+  t.fat_above = 0.5 * (90 + 220);
+  const std::vector<GlobeEdge> c = classifyGlobeEdges(ctx, t);
+  ASSERT_EQ(c.size(), 5u);
+  EXPECT_EQ(c[0], GlobeEdge::GlobeFat);
+  EXPECT_EQ(c[1], GlobeEdge::Interface);
+  EXPECT_EQ(c[2], GlobeEdge::Interface);
+  EXPECT_EQ(c[3], GlobeEdge::Other);
+  EXPECT_EQ(c[4], GlobeEdge::Other);
+  const auto [removed, moved] = applyGlobeEdges(ctx, t);
+  EXPECT_EQ(removed, 1u);
+  EXPECT_EQ(moved, 2u);
+  ASSERT_EQ(ctx.edges.size(), 4u);
+  for (int k : {0, 1}) {
+    EXPECT_NEAR((ctx.edges[k].p_world - Eigen::Vector3d(0, 0, R)).norm(), 0.0, 1e-9);
+    const Eigen::Vector3d q = ctx.stack.pixel(v, ctx.edges[k].p_world);
+    EXPECT_NEAR(ctx.edges[k].y, q.y(), 1e-4);
+  }
+  EXPECT_EQ(ctx.edges[2].p_world, Eigen::Vector3d(0, 0, R + 1.5));
+  EXPECT_EQ(ctx.edges[3].p_world, Eigen::Vector3d(-9, 0, 0));
+}
