@@ -138,6 +138,28 @@ TEST(Volume, TrilinearSamplingIsExactForLinearFields) {
   EXPECT_EQ(v.sampleWorld(v.worldFromVoxel({-1, 0, 0}), -7.0), -7.0);
 }
 
+// voxelFromWorld keeps the inverse of the last matrix it saw (per thread). Oracle: the round
+// trip through worldFromVoxel, on two volumes used alternately, after one is moved in place,
+// and a singular matrix still throws.
+TEST(Volume, VoxelFromWorldFollowsEveryChangeOfTheMatrix) {
+  strabo::Volume a = obliqueVolume(false), b = a;
+  b.voxel_to_world.topLeftCorner<3, 3>() *= 1.7;
+  b.voxel_to_world(0, 3) += 3.0;
+  const Eigen::Vector3d ijk(3.3, 4.7, 1.2);
+  for (int round = 0; round < 3; ++round) {
+    EXPECT_LT((a.voxelFromWorld(a.worldFromVoxel(ijk)) - ijk).norm(), 1e-12);
+    EXPECT_LT((b.voxelFromWorld(b.worldFromVoxel(ijk)) - ijk).norm(), 1e-12);
+    a.voxel_to_world.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+        a.voxel_to_world.topLeftCorner<3, 3>();
+    a.voxel_to_world(1, 3) -= 2.5;
+  }
+  strabo::Volume s = a;
+  s.voxel_to_world.col(2).setZero();
+  EXPECT_THROW(s.voxelFromWorld(Eigen::Vector3d::Zero()), strabo::Error);
+  EXPECT_LT((a.voxelFromWorld(a.worldFromVoxel(ijk)) - ijk).norm(), 1e-12);
+}
+
 TEST(Volume, BadInputThrowsNamingTheFile) {
   const fs::path dir = tempDir("bad");
   try {

@@ -14,10 +14,26 @@ Eigen::Vector3d Volume::worldFromVoxel(const Eigen::Vector3d& ijk) const {
 }
 
 Eigen::Vector3d Volume::voxelFromWorld(const Eigen::Vector3d& p_mm) const {
-  const Eigen::Matrix3d A = voxel_to_world.topLeftCorner<3, 3>();
-  Eigen::FullPivLU<Eigen::Matrix3d> lu(A);
-  if (!lu.isInvertible()) throw Error("volume: voxel_to_world is singular");
-  return lu.solve(p_mm - voxel_to_world.topRightCorner<3, 1>());
+  // The inverse of the 3×3 part is kept per thread for the last matrix seen: reconstruction
+  // calls this millions of times on one volume, and a full-pivoting LU decomposition and solve
+  // per call were most of its time (Colin27: 63 % of the CPU). thread_local keeps it free of
+  // races under OpenMP; comparing the 4×4 detects a changed voxel_to_world. The product with
+  // the inverse differs from the LU solve by rounding only (~1e-16 relative).
+  struct Cache {
+    Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+    Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
+    bool valid = false, invertible = false;
+  };
+  thread_local Cache cache;
+  if (!cache.valid || cache.m != voxel_to_world) {
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(voxel_to_world.topLeftCorner<3, 3>());
+    cache.m = voxel_to_world;
+    cache.invertible = lu.isInvertible();
+    if (cache.invertible) cache.inverse = lu.inverse();
+    cache.valid = true;
+  }
+  if (!cache.invertible) throw Error("volume: voxel_to_world is singular");
+  return cache.inverse * (p_mm - voxel_to_world.topRightCorner<3, 1>());
 }
 
 Eigen::Vector3d Volume::spacing_mm() const {
