@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -115,14 +116,31 @@ std::vector<Eigen::Vector3d> coarseGlobeCandidates(const Volume& v, EyeSide eye,
     for (double y = lo.y(); y <= hi.y(); y += step)
       for (double x = lo.x(); x <= hi.x(); x += step) {
         const Eigen::Vector3d c(x, y, zs[iz]);
+        // each radius's shell mean once per position (the three trial radii share 6 of their 18
+        // shells; the radii are exact in binary, so equal ones compare equal): the same numbers
+        // as recomputing them
+        std::array<double, 18> radius, mean;
+        std::array<int, 18> count;
+        size_t n_cached = 0;
+        auto shellMean = [&](double r, int& inside) {
+          for (size_t q = 0; q < n_cached; ++q)
+            if (radius[q] == r) {
+              inside += count[q];
+              return mean[q];
+            }
+          int n = 0;
+          const double m = meanAt(v, c, r, shell.dirs, n);
+          radius[n_cached] = r, mean[n_cached] = m, count[n_cached] = n, ++n_cached;
+          inside += n;
+          return m;
+        };
         double best = -1e300;
         for (double R : {11.0, 12.0, 13.0}) {
           int in_ball = 0, in_shell = 0;
           double ball = 0;
-          for (double r : {0.0, 3.0, R - 3.0}) ball += meanAt(v, c, r, shell.dirs, in_ball) / 3.0;
+          for (double r : {0.0, 3.0, R - 3.0}) ball += shellMean(r, in_ball) / 3.0;
           double sh = 0;
-          for (double r : {R + 0.5, R + 1.5, R + 3.0})
-            sh += meanAt(v, c, r, shell.dirs, in_shell) / 3.0;
+          for (double r : {R + 0.5, R + 1.5, R + 3.0}) sh += shellMean(r, in_shell) / 3.0;
           if (in_ball < 0.9 * 3 * 60 || in_shell < 0.7 * 3 * 60) continue;
           best = std::max(best, sh - ball);
         }

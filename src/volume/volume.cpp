@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -25,7 +26,7 @@ Eigen::Vector3d Volume::voxelFromWorld(const Eigen::Vector3d& p_mm) const {
     bool valid = false, invertible = false;
   };
   thread_local Cache cache;
-  if (!cache.valid || cache.m != voxel_to_world) {
+  if (!cache.valid || std::memcmp(cache.m.data(), voxel_to_world.data(), sizeof(cache.m)) != 0) {
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(voxel_to_world.topLeftCorner<3, 3>());
     cache.m = voxel_to_world;
     cache.invertible = lu.isInvertible();
