@@ -46,10 +46,14 @@ Eigen::MatrixXd solveThinPlateNormalEquations(const Eigen::MatrixXd& AtA,
   const Eigen::MatrixXd M = AtA + alpha * K + beta * Eigen::MatrixXd::Identity(n, n);
   Eigen::MatrixXd rhs = AtR;
   if (P_ref) rhs -= alpha * K * (P0 - *P_ref);
-  // CHOSEN: JacobiSVD up to 128 control points (the orbit's surfaces, 72–96: unchanged), the
-  // divide-and-conquer BDCSVD above (the eyeball's hundreds: ~10× faster, the same solution to
-  // rounding; M is symmetric positive definite for β > 0).
+  // CHOSEN: up to 128 control points (the orbit's surfaces, 72–96) a Cholesky factorisation:
+  // M is symmetric positive definite for β > 0, so it gives the SVD's solution to rounding, and
+  // the JacobiSVD it replaces was a fifth of a phantom orbit's reconstruction (callgrind); the
+  // SVD remains the fallback if the factorisation fails. The divide-and-conquer BDCSVD above
+  // (the eyeball's hundreds of control points, β down to 1e-9).
   if (n <= 128) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(M);
+    if (llt.info() == Eigen::Success) return llt.solve(rhs);
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
     svd.setThreshold(1e-12);
     return svd.solve(rhs);
