@@ -550,7 +550,7 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
       }
       f.accepted = std::move(acc);
       f.accepted_uv = std::move(acc_uv);
-      // Step 18 (Eqs 3.6–3.8): least squares with thin-plate smoothness, solved by SVD. The
+      // Step 18 (Eqs 3.6–3.8): least squares with thin-plate smoothness (bspline_lsq.hpp). The
       // smoothness acts on the update D = P − P_prev (CHOSEN: on P itself it shrinks a closed
       // cylinder), or with smooth_from_template on the deformation from the registered
       // template P − P_template; β‖D‖² pins control points no data reaches.

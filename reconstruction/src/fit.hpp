@@ -2,7 +2,7 @@
 // edge points by point-to-surface distance, per-slice texture selection by Kullback–Leibler
 // distance between kernel-density intensity distributions and a learned prior (Eqs 3.3–3.5),
 // triplet bootstrapping and convex-hull acceptance, interior-point removal, least-squares
-// B-spline fit with thin-plate smoothness (Eqs 3.6–3.8) solved by SVD, damped update (Eq 3.9).
+// B-spline fit with thin-plate smoothness (Eqs 3.6–3.8; bspline_lsq.hpp), damped update (Eq 3.9).
 #pragma once
 #include <Eigen/Core>
 

@@ -59,8 +59,8 @@ double area(const Reconstruction& r, const std::string& name, double depth_mm) {
 
 }  // namespace
 
-// Tolerance: the test allows 2.5× above and 2× below (measured: at most 2.24×, the right LR at
-// the posterior-globe plane, and the SR 2.17× of SR + levator; all others ≤ 1.8×; without the
+// Tolerance: the test allows 2.5× above and 2× below (measured: at most 2.21×, the right LR at
+// the posterior-globe plane, and the SR 2.08× of SR + levator; all others ≤ 1.86×; without the
 // orbital-wall model up to 3.1×, so the test fails on that fit). The globe: its radius within
 // 11–13 mm (CHOSEN: ±1 mm about the model radii 12.43 mm, Volkmann, and 11.99 mm, Miller &
 // Demer, docs/reference/anatomy.md §1.2, §1.5; measured 12.48 / 12.29 mm; the slice-wise Canny
@@ -90,7 +90,8 @@ TEST(ReconColin27, RectusCrossSectionsAreWithinAboutTwiceThePublishedValues) {
 // Oracle: the mirror image. The two orbits of one head are near mirror images, so each rectus's
 // areas in the two eyes agree within 35 % of their mean (CHOSEN: the published left–right
 // differences are a few per cent; the tolerance allows for the fit's own scatter: measured
-// ≤ 29 % (LR at the globe plane; LR 7 mm behind 23 %), 31 % before the radial globe fit and
+// ≤ 27 % (LR at the globe plane; SR 7 mm behind 26 %, LR 7 mm behind 23 %; 29 % before the
+// globe's boundary was classified), 31 % before the radial globe fit and
 // the orbit-scale registration, so this catches a failed eye, not the fit's asymmetry).
 TEST(ReconColin27, TheTwoOrbitsAreMirrorPlausible) {
   if (!std::filesystem::exists(kColin)) GTEST_SKIP() << "mricron-data not installed";
@@ -115,8 +116,8 @@ TEST(ReconColin27, TheTwoOrbitsAreMirrorPlausible) {
 
 // Oracle: the mirror image, for the paths. Each muscle's oculocentric centroid path (21 points,
 // each eye in its own estimated head frame) and the other eye's mirrored (x → −x) agree on
-// average within 1.5 mm and everywhere within 4.5 mm (CHOSEN; measured: mean ≤ 1.26 mm, the
-// SR; max 3.6 mm (SR) and 3.2 mm (SO) at a path end, the others ≤ 2.3 mm). The optic nerve is
+// average within 1.5 mm and everywhere within 4.5 mm (CHOSEN; measured: mean ≤ 1.41 mm, the
+// SR; max 3.96 mm (SR) and 3.62 mm (SO) at a path end, the others ≤ 2.5 mm). The optic nerve is
 // left out: its apex end differs by 6 mm, where it leaves the orbit's fat.
 TEST(ReconColin27, TheTwoOrbitsPathsAreMirrorImages) {
   if (!std::filesystem::exists(kColin)) GTEST_SKIP() << "mricron-data not installed";

@@ -88,18 +88,18 @@ TEST(ReconLevator, SuperiorRectusStopsAtTheLevatorItTouches) {
               dice_a, dice_b);
 
   // Measured (seed 3, right eye): truth SR 18.1 / 15.8, LPS 10.6 / 9.2 mm²; without the levator
-  // the SR is 26.2 / 22.5 (1.45 / 1.43×) and its min Dice 0.620; with it SR 22.2 / 21.8 (1.22 /
-  // 1.38×), LPS 5.5 / 4.6 (0.52 / 0.50×), SR + LPS 27.7 / 26.4 against 28.7 / 25.0, SR min Dice
+  // the SR is 26.1 / 22.6 (1.44 / 1.43×) and its min Dice 0.635; with it SR 22.1 / 21.8 (1.22 /
+  // 1.38×), LPS 5.5 / 4.6 (0.52 / 0.50×), SR + LPS 27.6 / 26.4 against 28.7 / 25.0, SR min Dice
   // 0.804. So the SR stops nearer the interface at the posterior-globe plane but not 7 mm
   // behind, and the LPS is fitted too thin: where the two touch no edge marks the interface,
   // and the SR takes the band's side edges at the levator's height (a known miss, in the
   // README). Tolerances: margins of ~0.05–0.1 on those figures, each failing without the
   // option where the option matters.
   EXPECT_TRUE(b.fits.back().fitted);
-  EXPECT_LT(b_sr.pg / t_sr.pg, 1.3);  // without: 1.45
+  EXPECT_LT(b_sr.pg / t_sr.pg, 1.3);  // without: 1.44
   EXPECT_GT(b_sr.pg / t_sr.pg, 0.8);
   EXPECT_LT(b_sr.b7 / t_sr.b7, 1.45);  // without: 1.43 (no gain there)
-  EXPECT_GE(dice_b, 0.75);             // without: 0.620
+  EXPECT_GE(dice_b, 0.75);             // without: 0.635
   EXPECT_GT(dice_b, dice_a + 0.1);
   EXPECT_NEAR((b_sr.pg + b_lps.pg) / (t_sr.pg + t_lps.pg), 1.0, 0.15);  // the band as a whole
   EXPECT_NEAR((b_sr.b7 + b_lps.b7) / (t_sr.b7 + t_lps.b7), 1.0, 0.15);
