@@ -27,13 +27,18 @@ std::vector<double> IntensityDensity::density(const std::vector<float>& values) 
   }
   // Eqs 3.4–3.5: f(x) = 1/M Σ N(x; p_j, σ), evaluated at bin centres (values binned first).
   const int reach = static_cast<int>(std::ceil(4 * sigma / w));
+  // the kernel's weight per bin offset, once (the same expression as per term: bit-identical)
+  std::vector<double> kernel(2 * static_cast<size_t>(reach) + 1);
+  for (int k = -reach; k <= reach; ++k) {
+    const double d = k * w / sigma;
+    kernel[k + reach] = std::exp(-0.5 * d * d);
+  }
   double total = 0;
   for (int i = 0; i < bins; ++i) {
     double s = 0;
     for (int j = std::max(0, i - reach); j <= std::min(bins - 1, i + reach); ++j) {
       if (hist[j] == 0) continue;
-      const double d = (i - j) * w / sigma;
-      s += hist[j] * std::exp(-0.5 * d * d);
+      s += hist[j] * kernel[i - j + reach];
     }
     f[i] = s;
     total += s;
