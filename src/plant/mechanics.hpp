@@ -197,6 +197,10 @@ class OrbitMechanics {
                                       const Eigen::VectorXd& g0,
                                       const Eigen::Vector3d* tau0 = nullptr,
                                       Eigen::MatrixXd* dtau = nullptr) const;
+  /// Replaces the globe contact's share of column j of a forward-difference pulley Jacobian
+  /// (step h) by its exact derivative where the step crosses the contact's kink.
+  void correctContactColumn(const OrbitPose& pose, Eigen::Index j, double h,
+                            Eigen::MatrixXd& J) const;
 
   void buildElements();
 

@@ -2,6 +2,7 @@
 // physiological pulleys where the forces on them balance (Newton on the potential energy),
 // their quasi-static velocities by the implicit function theorem, and the static torque map
 // with the pulleys re-equilibrated. Split from mechanics.cpp (the evaluation itself).
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -9,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "core/rotation.hpp"
+#include "plant/elements.hpp"
 #include "plant/mechanics.hpp"
 
 namespace strabo {
@@ -137,8 +139,44 @@ Eigen::MatrixXd OrbitMechanics::pulleyForceJacobian(const OrbitPose& pose,
     x = x0;
     J.col(j) = (stackPulleyForces(ev) - g0) / h;
     if (dtau && tau0) dtau->col(j) = (ev.globe_torque_H_mNmm - *tau0) / h;
+    correctContactColumn(pose, j, h, J);
   }
   return J;
+}
+
+void OrbitMechanics::correctContactColumn(const OrbitPose& pose, Eigen::Index j, double h,
+                                          Eigen::MatrixXd& J) const {
+  // The globe contact (GlobeContact: K·pen·x̂ for pen = R + c − |x| > 0) has a kink at pen = 0:
+  // a forward difference whose step crosses it sees a fraction pen/h of the contact stiffness
+  // (between 0 and 1e4 mN/mm). Through the implicit function theorem that spurious stiffness
+  // gave the quasi-static pulley a velocity of several mm/s for as long as the pulley sat
+  // within h of the surface — a jump in the OL's strain rate, hence in the torque, that
+  // Simbody's error control could not step across (a 40° generator saccade on the
+  // physiological plant stopped at 0.054 s). Where the step crosses the kink, the contact's
+  // share of the column is replaced by its exact one-sided derivative at the pose; elsewhere
+  // the difference is left as it is (O(h) from the derivative, as every other element's).
+  const std::size_t k = static_cast<std::size_t>(j / 3);
+  const auto i = static_cast<std::size_t>(phys_[k]);
+  const auto axis = static_cast<int>(j % 3);
+  const double R = model_.globe.radius_mm + GlobeContact::kClearance_mm;
+  const double K = GlobeContact::kStiffness_mN_per_mm;
+  const Eigen::Vector3d x0 = pulleyPosition(static_cast<int>(i), pose);
+  Eigen::Vector3d x1 = x0;
+  x1[axis] += h;
+  const double pen0 = R - x0.norm(), pen1 = R - x1.norm();
+  if ((pen0 > 0) == (pen1 > 0)) return;
+  auto force = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {
+    const double pen = R - x.norm();
+    return pen > 0 ? Eigen::Vector3d(K * pen * x.normalized()) : Eigen::Vector3d::Zero();
+  };
+  const Eigen::Vector3d fd = (force(x1) - force(x0)) / h;
+  Eigen::Vector3d exact = Eigen::Vector3d::Zero();
+  if (pen0 > 0) {
+    const Eigen::Vector3d u = x0.normalized();
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - u * u.transpose();
+    exact = K * (-u * u[axis] + pen0 / x0.norm() * P.col(axis));
+  }
+  J.col(j).segment<3>(static_cast<Eigen::Index>(3 * k)) += exact - fd;
 }
 
 void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const {
@@ -192,7 +230,46 @@ void OrbitMechanics::equilibrateNodes(OrbitPose& pose, const std::vector<double>
     }
     if (!moved) break;
   }
+  // Newton stalled (its step no descent and the steepest-descent fallback too short: seen
+  // right after an innervation jump, e.g. the antagonists' pause switching the MR off, the
+  // pulleys far from their new balance): Levenberg–Marquardt on U, (H + μI)·step = g with
+  // H = −J the Hessian, μ raised until the step lowers U and relaxed after each success.
+  // Only reached where Newton alone failed, so every balance it found stays as it was.
+  bool lm_used = false;
   if (!(cur.g.norm() <= 1e-5)) {
+    lm_used = true;
+    Eigen::MatrixXd J = pulleyForceJacobian(pose, a, cur.g);
+    double mu = 1e-3 * std::max(J.norm(), 1e-9);
+    for (int it = 0; it < 200 && cur.g.norm() > tol; ++it) {
+      const Eigen::MatrixXd H = -0.5 * (J + J.transpose());
+      Eigen::VectorXd step = (H + mu * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(cur.g);
+      const double maxStep = 2.0;  // mm
+      if (!step.allFinite()) step = cur.g / std::max(J.norm(), 1e-9);
+      if (step.norm() > maxStep) step *= maxStep / step.norm();
+      const OrbitPose trial = shifted(pose, step);
+      Eval nx;
+      bool ok = true;
+      try {
+        nx = eval(trial);
+      } catch (const Error&) {
+        ok = false;
+      }
+      if (ok && (nx.U < cur.U || nx.g.norm() < cur.g.norm())) {
+        pose = trial;
+        cur = nx;
+        mu = std::max(mu / 3.0, 1e-12);
+        J = pulleyForceJacobian(pose, a, cur.g);
+      } else {
+        mu *= 4.0;
+        if (mu > 1e12) break;
+      }
+    }
+  }
+  // Accepted: 1e-5 mN; or, where only Levenberg–Marquardt got there, 1e-3 mN (1 µN against
+  // muscle forces of 10–700 mN: a pulley whose muscle and suspensions have gone slack, e.g.
+  // the IO's under a paused IO in depression, floats on an almost flat energy; CHOSEN).
+  const double accept = lm_used ? 1e-3 : 1e-5;
+  if (!(cur.g.norm() <= accept)) {
     std::ostringstream os;
     os << "physiological pulleys found no equilibrium: residual force " << cur.g.norm()
        << " mN (the suspensions cannot hold the muscle paths at this gaze and innervation)";
