@@ -8,7 +8,7 @@ strabo_add_test(NAME test_mechanics SOURCES test_mechanics.cpp LIBS strabo_contr
 strabo_add_test(NAME test_physiology SOURCES test_physiology.cpp LIBS strabo_control LABELS fast QP_CROSSCHECK)
 strabo_add_test(NAME test_cli SOURCES test_cli.cpp LIBS strabo_core LABELS slow)
 add_dependencies(test_cli strabo)
-strabo_add_test(NAME test_control SOURCES test_control.cpp LIBS strabo_control LABELS slow QP_CROSSCHECK)
+strabo_add_test(NAME test_control SOURCES test_control.cpp LIBS strabo_control strabo_pulleys LABELS slow QP_CROSSCHECK)
 strabo_add_test(NAME test_clinic SOURCES test_clinic.cpp LIBS strabo_clinic LABELS slow QP_CROSSCHECK)
 # Cross-check of the closed-form wrap against Simbody's CablePath (the one test that uses it).
 strabo_add_test(NAME test_cablepath SOURCES test_cablepath.cpp LIBS strabo_plant LABELS fast)

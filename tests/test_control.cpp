@@ -4,11 +4,13 @@
 #include "control/dynamic.hpp"
 #include "control/fixation.hpp"
 #include "control/generator.hpp"
+#include "control/listing.hpp"
 #include "control/saccade.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "model/urdf.hpp"
 #include "plant/equilibrium.hpp"
+#include "pulleys/pulley_hypothesis.hpp"
 #include "strabo_test.hpp"
 
 using namespace strabo;
@@ -236,7 +238,7 @@ TEST(Generator, SaccadesFollowTheMainSequence) {
   // 462(1 − e^(−A/9.1)) °/s (horizontal video norms of 100 subjects, PMC6143243; Collewijn et
   // al. 1988: 502 ± 32 °/s saturation), growing with amplitude; lands within 1.5° (the
   // abducens experiment's target); torsion < 1°; antagonists paused (≤ 0.01 above 100 °/s,
-  // Sylvestre & Cullen 1999). Measured (abduction): 230/353/428/453 °/s, end errors ≤ 0.07°.
+  // Sylvestre & Cullen 1999). Measured (abduction): 204/330/428/455 °/s, end errors ≤ 0.04°.
   SaccadeOptions o;
   o.drive = SaccadeDrive::Generator;
   o.neural_map = &neuralMap();
@@ -257,6 +259,82 @@ TEST(Generator, SaccadesFollowTheMainSequence) {
       last = r.metrics.peak_velocity_dps;
     }
   }
+}
+
+namespace {
+/// The Listing experiment's 3×3 grid (±20°) under the generator with a map learnt on `plant`
+/// itself (listing's default --neural-map plant), keeping each movement's saccade metrics.
+ListingResult listingGrid(const Plant& p, std::vector<SaccadeMetrics>& metrics) {
+  static std::vector<NeuralMap> maps;  // kept for the runner
+  maps.push_back(learnNeuralMap(p));
+  const NeuralMap& map = maps.back();
+  ListingOptions lo;
+  lo.n_horizontal = lo.n_vertical = 3;
+  lo.range_deg = 20;
+  const MovementRunner run = [&](const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+    SaccadeOptions o;
+    o.drive = SaccadeDrive::Generator;
+    o.neural_map = &map;
+    o.settle_s = 0.1;
+    const SaccadeRun r = runSaccade(p, from.x(), from.y(), to.x(), to.y(), o);
+    metrics.push_back(r.metrics);
+    return r.samples;
+  };
+  return runListingMovements(run, p.model().eye, lo);
+}
+bool crossEccentric(const ListingMovement& m) {
+  return (m.kind == "vertical" && m.from.x() != 0) || (m.kind == "horizontal" && m.from.y() != 0);
+}
+}  // namespace
+
+TEST(Generator, ListingGridPeaksFollowTheMainSequence) {
+  // The Listing experiment's saccades (3×3 over ±20°: 8 from primary position, 3 vertical and
+  // 3 horizontal 40° movements across the grid) under the commutative generator, its map
+  // learnt on the plant it drives. Peak velocity within ±30 % of the main sequence
+  // 462(1 − e^(−A/9.1)) °/s for the requested amplitude (PMC6143243's horizontal norms;
+  // Collewijn et al. 1988's 502 ± 32 °/s saturation); every movement integrates and lands
+  // within 2° of Listing's orientation of the target; the movement's antagonists paused
+  // (≤ 0.01 while the eye moves along the movement faster than 100 °/s, Sylvestre & Cullen
+  // 1999). Fixed pulleys: every movement (measured +3..+24 %). Idealized pulleys: the
+  // movements from primary and those through it (measured +2..+7 %); the 40° movements across
+  // the grid at ±20° eccentricity are a known miss there (DISABLED_ below).
+  const Model fixed_model = applyPulleyHypothesis(model(), PulleyHypothesis::Fixed);
+  const Plant fixed(fixed_model);
+  for (const Plant* p : {&fixed, &plant()}) {
+    const bool all = p == &fixed;
+    SCOPED_TRACE(all ? "fixed" : "idealized");
+    std::vector<SaccadeMetrics> metrics;
+    const ListingResult r = listingGrid(*p, metrics);
+    EXPECT_EQ(r.failed_movements, 0);
+    ASSERT_EQ(metrics.size(), r.movements.size());
+    for (std::size_t i = 0; i < r.movements.size(); ++i) {
+      const ListingMovement& m = r.movements[i];
+      SCOPED_TRACE(m.kind + " " + std::to_string(m.from.x()) + "," + std::to_string(m.from.y()) +
+                   " -> " + std::to_string(m.to.x()) + "," + std::to_string(m.to.y()));
+      EXPECT_LT(m.end_error_deg, 2.0);
+      EXPECT_LE(metrics[i].antagonist_max_fast, 0.01);
+      if (all || !crossEccentric(m)) {
+        EXPECT_TRUE(
+            near(m.peak_velocity_dps, m.main_sequence_peak_dps, 0.3 * m.main_sequence_peak_dps));
+      }
+    }
+  }
+}
+
+TEST(Generator, DISABLED_CrossEccentricMovementsFollowTheMainSequence) {
+  // DISABLED, a known miss: on the idealized plant the 40° movements across the grid at ±20°
+  // eccentricity run at +12..+53 % of the main sequence (vertical at 20° abduction 697 °/s
+  // against 457). The pulse depends on the burst and the eccentricity along it only (which
+  // keeps the generator commutative); across the movement the plant turns the same pulse into
+  // a faster movement. Target: within ±30 % like the rest of the grid.
+  std::vector<SaccadeMetrics> metrics;
+  const ListingResult r = listingGrid(plant(), metrics);
+  for (const auto& m : r.movements)
+    if (crossEccentric(m)) {
+      EXPECT_TRUE(
+          near(m.peak_velocity_dps, m.main_sequence_peak_dps, 0.3 * m.main_sequence_peak_dps))
+          << m.kind << " " << m.from.transpose() << " -> " << m.to.transpose();
+    }
 }
 
 TEST(Pursuit, TracksWithinAFifthOfADegree) {

@@ -25,8 +25,10 @@ int runComparePulleys(int argc, char** argv) {
       "Listing's torsion, the torsion the least effort chooses (--torsion free) and its "
       "spread — the thickness of Listing's plane (SD of the rotation vector's torsional "
       "component) — and the pulley positions; and the Listing's-law experiment of strabo "
-      "listing on the same grid (the commutative saccade generator with one neural map, "
-      "learnt on the model file's own pulleys, for all three): plane thickness, largest "
+      "listing on the same grid (the commutative saccade generator; --neural-map plant, the "
+      "default: each hypothesis drives its plant with a map learnt on that plant by the same "
+      "procedure; model: one map learnt on the model file's own pulleys for all three): "
+      "plane thickness, largest "
       "torsion and half-angle tilt ratios of the generator's saccades and of the static "
       "least-effort fixations. The table goes to standard error.",
       "strabo compare-pulleys");
@@ -42,6 +44,12 @@ int runComparePulleys(int argc, char** argv) {
   addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
   addOutputOption(app, "--plot", plot,
                   "PNG/SVG: effort and free torsion per gaze for each hypothesis", {"png", "svg"});
+  std::string map_from = "plant";
+  app.add_option("--neural-map", map_from,
+                 "plant: learn the generator's map on each hypothesis's plant | model: one map "
+                 "learnt on the model file's own pulleys for all three")
+      ->default_val("plant")
+      ->check(oneOf({"plant", "model"}));
   bool no_listing = false;
   app.add_flag("--no-listing", no_listing,
                "skip the Listing's-law saccade experiment (the slow part)");
@@ -54,7 +62,7 @@ int runComparePulleys(int argc, char** argv) {
     const auto gazes = gazeGrid(nh, nv, range);
     std::unique_ptr<Plant> base_plant;
     NeuralMap map;
-    if (!no_listing) {
+    if (!no_listing && map_from == "model") {
       base_plant = std::make_unique<Plant>(base);
       map = learnNeuralMap(*base_plant);
     }
@@ -70,7 +78,8 @@ int runComparePulleys(int argc, char** argv) {
           << std::setw(20) << "max |torsion| deg"
           << (no_listing
                   ? ""
-                  : "saccades: thickness  max torsion  tilt H  tilt V | static tilt H  tilt V");
+                  : "saccades: thickness  max torsion  tilt H  tilt V  max end error | static "
+                    "tilt H  tilt V");
     summary(table.str());
     plot::Panel pe{"fixation effort (Listing torsion)", "gaze index", "sum a^2", {}},
         pt{"least-effort torsion (free)", "gaze index", "Listing torsion (deg)", {}};
@@ -96,19 +105,25 @@ int runComparePulleys(int argc, char** argv) {
           << roundTo(c.free_torsion.max_abs_deg, 3);
       if (!no_listing) {
         const Plant plant(c.model);
+        NeuralMap own_map;
+        if (map_from == "plant") own_map = learnNeuralMap(plant);
+        const NeuralMap& used = map_from == "plant" ? own_map : map;
         ListingOptions lo;
         lo.n_horizontal = nh;
         lo.n_vertical = nv;
         lo.range_deg = range;
-        ListingResult lr = runListingMovements(generatorRunner(plant, map), c.model.eye, lo);
+        ListingResult lr = runListingMovements(generatorRunner(plant, used), c.model.eye, lo);
         addStaticListing(plant.mechanics(), lo, lr);
         Json lj = listingResultJson(lr);
-        lj["neural_map_time_constant_s"] = roundTo(map.tau_s, 5);
+        lj["neural_map_time_constant_s"] = roundTo(used.tau_s, 5);
+        lj["neural_map_learnt_on"] =
+            map_from == "plant" ? "this hypothesis's plant" : "model file's own pulleys";
         hj["listing"] = lj;
         row << std::setw(21) << roundTo(lr.dynamic.plane_thickness_deg, 3) << std::setw(13)
             << roundTo(lr.dynamic.max_listing_torsion_deg, 3) << std::setw(8)
             << roundTo(lr.dynamic.tilt_ratio_horizontal, 3) << std::setw(8)
-            << roundTo(lr.dynamic.tilt_ratio_vertical, 3) << "| " << std::setw(14)
+            << roundTo(lr.dynamic.tilt_ratio_vertical, 3) << std::setw(15)
+            << roundTo(lr.max_end_error_deg, 3) << "| " << std::setw(14)
             << roundTo(lr.statics_summary.tilt_ratio_horizontal, 3)
             << roundTo(lr.statics_summary.tilt_ratio_vertical, 3);
       }

@@ -2,6 +2,7 @@
 // saccade generator.
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
@@ -23,10 +24,12 @@ int runListing(int argc, char** argv) {
       "The Listing's-law experiment (Tweed & Vilis 1990; Raphan 1998; Quaia & Optican 1998). "
       "A commutative saccade generator - burst generator and neural integrator on a "
       "torsion-free eye-velocity command, with no Listing correction - drives the plant "
-      "through a fixed neural map learnt once on the model file's own pulleys (the static "
-      "inverse tabulated over gaze, and a pulse from the plant's dynamic inverse along radial "
-      "movements, depending on the burst and the eccentricity along it only), so "
-      "that every --pulleys hypothesis receives the same controller. Saccades go from "
+      "through a fixed neural map (the static inverse tabulated over gaze, and a pulse from "
+      "the plant's dynamic inverse along radial movements, depending on the burst and the "
+      "eccentricity along it only). --neural-map plant (default): the map is learnt on the "
+      "plant it drives, by the same procedure for every --pulleys hypothesis (a brain "
+      "calibrates its saccades to its plant); model: one map learnt on the model file's own "
+      "pulleys drives every hypothesis. Saccades go from "
       "primary position to each grid target, vertically across the grid at every horizontal "
       "eccentricity and horizontally at every vertical one. Reported: the thickness of "
       "Listing's plane (SD of the torsional component of the rotation vectors at the "
@@ -37,7 +40,13 @@ int runListing(int argc, char** argv) {
   ModelArgs margs;
   std::string grid = "5x5", out, plot;
   double range = 20;
+  std::string map_from = "plant";
   addModelArgs(app, margs);
+  app.add_option("--neural-map", map_from,
+                 "plant: learn the map on the plant it drives (each hypothesis its own, by the "
+                 "same procedure) | model: one map learnt on the model file's own pulleys")
+      ->default_val("plant")
+      ->check(oneOf({"plant", "model"}));
   app.add_option("--grid", grid, "NxM targets (horizontal x vertical), 2..9 each")
       ->default_val("5x5");
   app.add_option("--range", range, "the grid spans +-range degrees (H and V)")->default_val(20);
@@ -47,7 +56,8 @@ int runListing(int argc, char** argv) {
                   {"png", "svg"});
   app.footer(
       "Example:\n  strabo listing models/normal_idealized.urdf --pulleys fixed --grid 5x5 --range "
-      "20 --out L.json --plot L.png");
+      "20 --out L.json --plot L.png\n  strabo listing models/normal_idealized.urdf --pulleys "
+      "physiological --neural-map model --grid 3x3 --out L.json");
   return runApp(app, argc, argv, [&] {
     const auto x = grid.find('x');
     const int nh = x == std::string::npos ? 0 : std::atoi(grid.substr(0, x).c_str());
@@ -58,13 +68,16 @@ int runListing(int argc, char** argv) {
     ModelArgs plain = margs;
     plain.pulleys.clear();
     const Model base = loadModel(plain);
-    const Plant base_plant(base);
-    logInfo("learning the neural map on the model's own pulleys");
-    const NeuralMap map = learnNeuralMap(base_plant);
     const Model model = margs.pulleys.empty()
                             ? base
                             : applyPulleyHypothesis(base, parsePulleyHypothesis(margs.pulleys));
     const Plant plant(model);
+    const bool own = map_from == "plant" || margs.pulleys.empty();
+    std::unique_ptr<Plant> base_plant;
+    if (!own) base_plant = std::make_unique<Plant>(base);
+    logInfo(own ? "learning the neural map on the plant it drives"
+                : "learning the neural map on the model file's own pulleys");
+    const NeuralMap map = learnNeuralMap(own ? plant : *base_plant);
     ListingOptions lo;
     lo.n_horizontal = nh;
     lo.n_vertical = nv;
@@ -77,7 +90,8 @@ int runListing(int argc, char** argv) {
     j["pulleys"] = margs.pulleys.empty() ? std::string("model") : margs.pulleys;
     j["grid"] = grid;
     j["range_deg"] = range;
-    j["neural_map"] = {{"learnt_on", "model file's own pulleys"},
+    j["neural_map"] = {{"learnt_on", own ? "the plant it drives" : "model file's own pulleys"},
+                       {"option", map_from},
                        {"time_constant_s", roundTo(map.tau_s, 5)}};
     const Json body = listingResultJson(r);
     for (auto it = body.begin(); it != body.end(); ++it) j[it.key()] = it.value();
@@ -121,7 +135,11 @@ int runListing(int argc, char** argv) {
               << " (static: " << roundTo(r.statics_summary.plane_thickness_deg, 3) << ", "
               << roundTo(r.statics_summary.max_listing_torsion_deg, 3) << ", "
               << roundTo(r.statics_summary.tilt_ratio_horizontal, 3) << ", "
-              << roundTo(r.statics_summary.tilt_ratio_vertical, 3) << ")\n";
+              << roundTo(r.statics_summary.tilt_ratio_vertical, 3) << "); landing within "
+              << roundTo(r.max_end_error_deg, 3) << " deg (mean "
+              << roundTo(r.mean_end_error_deg, 3) << "), peaks " << roundTo(r.min_peak_ratio, 3)
+              << "-" << roundTo(r.max_peak_ratio, 3) << " x the main sequence, "
+              << r.failed_movements << " failed\n";
     writeOrPrint(out, j.dump(2) + "\n");
     return 0;
   });

@@ -204,11 +204,11 @@ NeuralMap learnNeuralMap(const Plant& plant) {
       (quaternionToRotationVector(tp.target_q).y() - quaternionToRotationVector(tm.target_q).y());
   // Pulse table: the dynamic inverse along radial movements.
   map.n_dir = 16;
-  map.n_speed = 25;
-  map.speed_step_dps = 25.0;
+  map.n_speed = 13;
+  map.speed_step_dps = 50.0;
   map.ecc_range_deg = 40.0;
-  map.ecc_step_deg = 10.0;
-  map.n_ecc = 9;
+  map.ecc_step_deg = 2.5;
+  map.n_ecc = 33;
   const auto ns = map.nodes.front().size();
   map.pulse.assign(static_cast<std::size_t>(map.n_dir * map.n_speed * map.n_ecc),
                    Eigen::VectorXd::Zero(ns));

@@ -26,9 +26,17 @@
 //      eccentricity e = P·û, the innervation with which the learning plant, held at the
 //      Listing orientation exp(e·û), moves at angular velocity Ṗ (the per-step inverse of
 //      control/dynamic.hpp at that state, antagonists paused), minus m(e·û). Tabulated over
-//      16 directions, speeds 0–600 °/s (25 °/s steps) and e in [−40°, 40°] (10° steps),
+//      16 directions, speeds 0–600 °/s (50 °/s steps) and e in [−40°, 40°] (2.5° steps),
 //      trilinear interpolation, clamped at the table's edges (CHOSEN: the main sequence
-//      saturates near 500 °/s and the experiments stay within ±30°). Radial movements are
+//      saturates near 500 °/s and the experiments stay within ±30°). The eye's speed is
+//      steeply sensitive to the innervation (0.006 of LR innervation is 100 °/s at primary
+//      position) and the static inverse has kinks where a muscle reaches its floor: with e 10°
+//      apart (and 25 °/s) the interpolated pulse drove the learning plant, between nodes, at
+//      up to 2.2× the burst's speed (its settled velocity under m(P) + u, 5° below primary at
+//      a commanded 200 °/s: 436 °/s) and a 40° vertical saccade through primary position
+//      peaked at 573 °/s (main sequence 456); 2.5° apart, within 8 % except at one kink 3.75°
+//      below primary (+44 % at 200 °/s, +3 % at 450), and that saccade 490 °/s.
+//      Radial movements are
 //      the ones on which a commutative command and Listing's kinematics agree (the axis of a
 //      rotation from primary is fixed): the pulse depends on the burst and on the integrator's
 //      component along it only, never on the eccentricity across it — how the pulse's torque
@@ -41,10 +49,19 @@
 //      none: their targets are Listing's) gets the first-order pulse τ·∂m/∂P_y·Ṗ_y.
 //   τ: the plant's time constant: the time the eye takes to cover 63.2 % of a 10° horizontal
 //      step when the innervation steps from m(0) to m(P(10°)), forward-simulated.
-// The map is a property of the brain, not of the plant: learn it on one model and apply it to
-// every pulley hypothesis, so that only the plant differs. It holds no velocity-dependent
-// Listing correction: the torsion the eye shows after a movement between eccentric targets is
-// the plant's doing.
+// The map is learnt by one procedure and fixed thereafter; it holds no velocity-dependent
+// Listing correction, so the torsion and the velocity axes the eye shows in movements between
+// eccentric targets are the plant's doing. `strabo listing` learns it on the plant it drives
+// (its default, --neural-map plant: the brain calibrates its saccades to its plant, Optican &
+// Robinson 1980), so every pulley hypothesis gets the same controller adapted to it; or once
+// on the model file's pulleys for all (--neural-map model: a map that does not fit the plant).
+// Across the movement (the integrator's eccentricity perpendicular to the burst) the pulse is
+// not adapted: the 40° movements across the Listing grid at ±20° run at up to +53 % of the
+// main sequence on the idealized plant (+24 % fixed). A scalar gain on the pulse learnt at
+// cross-eccentric states (g such that the learning plant settles at the burst's speed under
+// m(P) + g·u, on a 5° grid) was tried and dropped: between its nodes the learning plant still
+// moved at 2–13× a commanded 200 °/s at 20° cross eccentricity, and the 40° movements got
+// faster (up to 1,001 °/s).
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -126,6 +126,8 @@ ListingResult runListingMovements(const MovementRunner& run, EyeSide eye, const 
     m.end = quaternionToFick(s.back().q_HG, eye);
     m.end_listing_torsion_deg = listingTorsionDeg(s.back().q_HG, eye);
     m.end_error_deg = angleBetweenDeg(s.back().q_HG, listingQuaternion(to.x(), to.y(), eye));
+    m.main_sequence_peak_dps = MainSequence::peakVelocityDps(angleBetweenDeg(
+        listingQuaternion(from.x(), from.y(), eye), listingQuaternion(to.x(), to.y(), eye)));
     for (const auto& x : s) {
       m.peak_velocity_dps = std::max(m.peak_velocity_dps, units::radToDeg(x.w_HG_H.norm()));
       m.max_listing_torsion_deg =
@@ -141,11 +143,18 @@ ListingResult runListingMovements(const MovementRunner& run, EyeSide eye, const 
   for (double h : hs) record("vertical", {h, -o.range_deg}, {h, o.range_deg});
   for (double v : vs) record("horizontal", {-o.range_deg, v}, {o.range_deg, v});
   std::vector<double> ends, eh, th, ev, tv;
+  int ok = 0;
   for (const auto& m : res.movements) {
     if (!m.failure.empty()) {
       ++res.failed_movements;
       continue;
     }
+    const double ratio = m.peak_velocity_dps / m.main_sequence_peak_dps;
+    res.min_peak_ratio = ok ? std::min(res.min_peak_ratio, ratio) : ratio;
+    res.max_peak_ratio = ok ? std::max(res.max_peak_ratio, ratio) : ratio;
+    res.max_end_error_deg = std::max(res.max_end_error_deg, m.end_error_deg);
+    res.mean_end_error_deg += m.end_error_deg;
+    ++ok;
     ends.push_back(m.end_listing_torsion_deg);
     res.dynamic.max_listing_torsion_deg =
         std::max(res.dynamic.max_listing_torsion_deg, std::abs(m.end_listing_torsion_deg));
@@ -159,6 +168,7 @@ ListingResult runListingMovements(const MovementRunner& run, EyeSide eye, const 
       tv.push_back(m.axis_tilt_deg);
     }
   }
+  if (ok) res.mean_end_error_deg /= ok;
   res.dynamic.plane_thickness_deg = sd(ends);
   res.dynamic.tilt_ratio_horizontal = tiltRatio(eh, th);
   res.dynamic.tilt_ratio_vertical = tiltRatio(ev, tv);
@@ -228,6 +238,10 @@ Json listingResultJson(const ListingResult& r) {
   Json d = listingSummaryJson(r.dynamic);
   d["max_transient_torsion_deg"] = roundTo(r.max_transient_torsion_deg, 4);
   d["failed_movements"] = r.failed_movements;
+  d["max_end_error_deg"] = roundTo(r.max_end_error_deg, 4);
+  d["mean_end_error_deg"] = roundTo(r.mean_end_error_deg, 4);
+  d["peak_over_main_sequence"] = {{"min", roundTo(r.min_peak_ratio, 4)},
+                                  {"max", roundTo(r.max_peak_ratio, 4)}};
   Json mv = Json::array();
   for (const auto& m : r.movements) {
     Json x;
@@ -245,6 +259,7 @@ Json listingResultJson(const ListingResult& r) {
     x["end_listing_torsion_deg"] = roundTo(m.end_listing_torsion_deg, 4);
     x["end_error_deg"] = roundTo(m.end_error_deg, 4);
     x["peak_velocity_dps"] = roundTo(m.peak_velocity_dps, 2);
+    x["main_sequence_peak_dps"] = roundTo(m.main_sequence_peak_dps, 2);
     x["max_listing_torsion_deg"] = roundTo(m.max_listing_torsion_deg, 4);
     if (m.kind != "from-primary") {
       x["eccentricity_deg"] = roundTo(m.eccentricity_deg, 4);

@@ -43,6 +43,9 @@ struct ListingMovement {
   double end_listing_torsion_deg = 0;
   double end_error_deg = 0;  ///< end orientation vs Listing's orientation of the target
   double peak_velocity_dps = 0;
+  /// The main sequence's peak (MainSequence::peakVelocityDps) for the requested amplitude
+  /// (the angle between Listing's orientations of the two gazes).
+  double main_sequence_peak_dps = 0;
   double max_listing_torsion_deg = 0;  ///< during the movement
   double eccentricity_deg = 0;         ///< θ (vertical/horizontal movements only)
   double axis_tilt_deg = 0;            ///< φ
@@ -67,6 +70,11 @@ struct ListingResult {
   std::vector<ListingMovement> movements;
   ListingSummary dynamic;  ///< movement ends; max torsion also during the movements
   double max_transient_torsion_deg = 0;
+  double max_end_error_deg =
+      0;  ///< landing: end orientation vs Listing's orientation of the target
+  double mean_end_error_deg = 0;
+  /// Peak velocity over the main sequence's for the requested amplitude, lowest and highest.
+  double min_peak_ratio = 0, max_peak_ratio = 0;
   int failed_movements = 0;  ///< excluded from the summaries (see ListingMovement::failure)
   std::vector<ListingStaticPoint> statics;
   ListingSummary statics_summary;  ///< tilts from successive least-effort fixations
