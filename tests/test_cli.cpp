@@ -283,6 +283,8 @@ TEST(Cli, UsageErrorsExitTwoForEveryCommand) {
        "must end in .obj, .vtp or .pvd"},
       {"compare-pulleys " + M + " --grid 3", "--grid"},
       {"compare-pulleys " + M + " --range 0", "--range"},
+      {"compare-pulleys " + M + " --neural-map brain", "--neural-map"},
+      {"listing " + M + " --neural-map brain", "--neural-map"},
       {"saccade " + M + " --to 10,0 --drive foo", "--drive"},
       {"saccade " + M + " --to 10,0 --onset 1e308", "--onset"},
       {"saccade " + M + " --to 10,0 --settle -1", "--settle"},
