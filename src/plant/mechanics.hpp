@@ -206,6 +206,10 @@ class OrbitMechanics {
   /// physiological pulleys (stacked) and their torque on the globe (`ev` is scratch).
   void pulleyPartialForces(std::size_t k, const OrbitPose& pose, const std::vector<double>& a,
                            OrbitEvaluation& ev, Eigen::VectorXd& g, Eigen::Vector3d& tau) const;
+  /// Replaces the globe contact's share of column j of a forward-difference pulley Jacobian
+  /// (step h) by its exact derivative where the step crosses the contact's kink.
+  void correctContactColumn(const OrbitPose& pose, Eigen::Index j, double h,
+                            Eigen::MatrixXd& J) const;
 
   void buildElements();
 
