@@ -609,9 +609,10 @@ TEST(Cli, SaccadeRecordsTheCommandModeAndTheRequestedAmplitude) {
 }
 
 TEST(Cli, ProgressIsReportedOnLongRunsWithoutATerminal) {
-  // Pursuit of 1 s simulated takes well over 2 s (about 1000 QPs): plain progress lines on a
-  // non-terminal stderr.
-  const FullRun r = runFull("pursuit " + kModel + " --period 1 --cycles 1 --out " +
+  // Pursuit of 4 s simulated takes well over 2 s (4000 control steps, Ipopt's per-step QPs;
+  // 1 s took ~1.5 s once the QP's KKT systems left MUMPS — under the 2 s after which progress
+  // is shown): plain progress lines on a non-terminal stderr.
+  const FullRun r = runFull("pursuit " + kModel + " --period 1 --cycles 4 --out " +
                             tmp("p.csv").string() + " --summary " + tmp("p.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("pursuit: "), std::string::npos) << r.err;
