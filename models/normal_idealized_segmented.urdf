@@ -57,17 +57,21 @@
        behind the globe centre, 13 mm off the antero-posterior axis). The axis of each is the
        muscle's tangent at the pulley in primary position, d ∝ û(next) - û(origin)
        (docs/reference/modeling.md; checked by tests/test_model_files.cpp to 0.5°).
-       Pulley mass 1 mg and damping 0.0005 N·s/m: CHOSEN. The idealized pulley is massless in
-       Wei's model; a Simbody Slider needs a mass. With these values the ring settles in
-       ~2 ms (m/c = 2 ms), far faster than a saccade; tests/test_mechanics.cpp checks that
-       10x lighter, 10x less damped pulleys change a movement by < 0.02°.
+       Pulley mass 1 mg and damping 0.03 N·s/m: CHOSEN. The idealized pulley is massless in
+       Wei's model; a Simbody Slider needs a mass. Each ring is held along its rod by its
+       suspension (stiffness_gf_per_mm below, 10-20 gf/mm): the damping makes that 1 mg
+       mass-spring critically damped (MR/IR, 2 sqrt(k m) = 0.028 N·s/m) or over-damped
+       (LR/SR), so the ring follows its balance within ~0.3 ms instead of ringing at 2 kHz
+       (the earlier 0.0005 N·s/m, chosen for a free ring, left it 2 % damped and made the
+       integrators crawl); tests/test_mechanics.cpp checks that 10x lighter, 10x less damped
+       pulleys change a movement by < 0.02°.
        The limits are required by URDF for prismatic joints; strabo does not use them. -->
   <joint name="pulley_LR" type="prismatic">
     <parent link="head"/><child link="pulley_LR"/>
     <origin xyz="0.013 -0.006 0.0003" rpy="0 0 0"/>
     <axis xyz="0.32460 0.94583 0.00659"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.0005"/>
+    <dynamics damping="0.03"/>
   </joint>
   <link name="pulley_LR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -76,7 +80,7 @@
     <origin xyz="-0.013 -0.006 0.0001" rpy="0 0 0"/>
     <axis xyz="0.12567 0.99184 -0.02150"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.0005"/>
+    <dynamics damping="0.03"/>
   </joint>
   <link name="pulley_MR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -85,7 +89,7 @@
     <origin xyz="-0.0045 -0.006 0.013" rpy="0 0 0"/>
     <axis xyz="0.40058 0.90829 0.12062"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.0005"/>
+    <dynamics damping="0.03"/>
   </joint>
   <link name="pulley_SR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -94,7 +98,7 @@
     <origin xyz="-0.0045 -0.006 -0.013" rpy="0 0 0"/>
     <axis xyz="0.41623 0.89946 -0.13315"/>
     <limit lower="-0.01" upper="0.01" effort="1" velocity="1"/>
-    <dynamics damping="0.0005"/>
+    <dynamics damping="0.03"/>
   </joint>
   <link name="pulley_IR"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
 
@@ -135,10 +139,19 @@
                 passive_slope="0.42" passive_toe_strain="0.01"
                 leash_strain="0.2" leash_exponent="15" hill_a="0.25" eccentric_max="1.5"/>
 
-    <pulley name="pulley_LR" joint="pulley_LR" kind="idealized"/>
-    <pulley name="pulley_MR" joint="pulley_MR" kind="idealized"/>
-    <pulley name="pulley_SR" joint="pulley_SR" kind="idealized"/>
-    <pulley name="pulley_IR" joint="pulley_IR" kind="idealized"/>
+    <!-- Ring suspension: each ring is held along its rod by a linear spring about its
+         primary-position equilibrium (so primary position is unchanged), stiffness_gf_per_mm
+         = Orbit_Norm's pulley stiffness MR 20, LR 10, SR 10, IR 20 gf/mm [Orbit,
+         docs/reference/anatomy.md §1.3]. Orbit applies it to the pulley's displacement; strabo
+         applies it along the rod, the ring's one freedom (CHOSEN). Without it (the attribute
+         absent, its default 0) the ring is Wei's frictionless ring on a rod, with no axial
+         equilibrium but the shortest path: the MR ring then slid 16.5 mm back along its rod at
+         (10, 20) deg, where MRI shows rectus pulleys moving a few millimetres at most (Kono,
+         Clark & Demer 2002; Clark & Demer 2006: < 2 mm). -->
+    <pulley name="pulley_LR" joint="pulley_LR" kind="idealized" stiffness_gf_per_mm="10"/>
+    <pulley name="pulley_MR" joint="pulley_MR" kind="idealized" stiffness_gf_per_mm="20"/>
+    <pulley name="pulley_SR" joint="pulley_SR" kind="idealized" stiffness_gf_per_mm="10"/>
+    <pulley name="pulley_IR" joint="pulley_IR" kind="idealized" stiffness_gf_per_mm="20"/>
 
     <!-- Muscles. origin_mm, pulley and L0/tendon: [Orbit]. insertion_mm: the Orbit_Norm
          insertion direction projected radially onto the 12.43 mm globe [X] (Orbit_Norm stores

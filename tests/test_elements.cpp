@@ -51,6 +51,7 @@ const ElementCase kConservativeCases[] = {
     {"LayerCoupling", "normal_physiological.urdf", ElementKind::LayerCoupling},
     {"GlobeContact", "normal_physiological.urdf", ElementKind::GlobeContact},
     {"OrbitalRestraint", "normal_idealized.urdf", ElementKind::OrbitalRestraint},
+    {"RingSuspension", "normal_idealized.urdf", ElementKind::RingSuspension},
 };
 
 std::vector<std::size_t> elementsOfKind(const OrbitMechanics& mech, ElementKind kind) {
@@ -291,7 +292,8 @@ TEST(Elements, EveryTissueIsAnElementOfItsType) {
   // restraint; names carry the tissue.
   const Model m = loadModel("normal_physiological.urdf");
   const OrbitMechanics mech(m);
-  std::size_t strands = 0, links = 0, couplings = 0, contacts = 0, drags = 0, restraints = 0;
+  std::size_t strands = 0, links = 0, couplings = 0, contacts = 0, drags = 0, rings = 0,
+              restraints = 0;
   for (const auto& e : mech.elements()) switch (e->kind()) {
       case ElementKind::Strand:
         ++strands;
@@ -308,6 +310,9 @@ TEST(Elements, EveryTissueIsAnElementOfItsType) {
       case ElementKind::PulleyDrag:
         ++drags;
         break;
+      case ElementKind::RingSuspension:
+        ++rings;
+        break;
       case ElementKind::OrbitalRestraint:
         ++restraints;
         break;
@@ -321,6 +326,7 @@ TEST(Elements, EveryTissueIsAnElementOfItsType) {
   EXPECT_EQ(contacts, nphys);
   EXPECT_EQ(drags, m.pulleys.size());
   EXPECT_EQ(restraints, 1u);
+  EXPECT_EQ(rings, 0u);  // physiological pulleys are held by their suspensions, not sprung rings
   EXPECT_EQ(mech.elements().front()->name(), m.strandNames().front());
 }
 

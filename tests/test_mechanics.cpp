@@ -146,8 +146,10 @@ TEST(Mechanics, DynamicsSettlesAtTheStaticEquilibrium) {
 TEST(Mechanics, PulleyMassAndDampingDoNotChangeTheMovement) {
   // The idealized pulley is massless in Wei's model; ours has 1 mg and damping (model file).
   // Oracle: the same movement with pulleys 10x lighter and 10x less damped (closer to the
-  // massless ideal) differs by < 0.02°, and the rings stay within 0.1 mm of their geometric
-  // equilibrium (the path length is stationary there, so the lag acts only to second order).
+  // massless ideal) differs by < 0.02°, and the rings stay within 0.1 mm of their static
+  // equilibrium at the sample's orientation (where the strand's axial pull balances the
+  // ring's suspension; the path length is stationary there, so the lag acts only to second
+  // order).
   const Model m = defaultModel();
   Model light = m;
   for (auto& p : light.pulleys) {
@@ -166,7 +168,9 @@ TEST(Mechanics, PulleyMassAndDampingDoNotChangeTheMovement) {
   double worst_lag = 0, worst_diff = 0;
   for (std::size_t k = 0; k < r.samples.size(); ++k) {
     const auto& smp = r.samples[k];
-    const auto s = plant.mechanics().equilibratePulleys(smp.q_HG, smp.pulley_s_mm);
+    OrbitPose hint;
+    hint.pulley_s_mm = smp.pulley_s_mm;
+    const auto s = plant.mechanics().staticPose(smp.q_HG, a, &hint).pulley_s_mm;
     for (std::size_t i = 0; i < 4; ++i)
       worst_lag = std::max(worst_lag, std::abs(s[i] - smp.pulley_s_mm[i]));
     worst_diff = std::max(worst_diff, angleBetweenDeg(smp.q_HG, rl.samples[k].q_HG));

@@ -16,9 +16,16 @@
 
 using namespace strabo;
 
+namespace {
+Model physiological_file() {
+  return readModel(test::sourcePath("models/normal_physiological.urdf"));
+}
+}  // namespace
+
 TEST(Pulleys, FixedPulleysStayPutAndIdealizedOnesSlide) {
   // Closed form: a fixed pulley is a point of the orbit (displacement 0 in every gaze); an
-  // idealized one slides to where the path's two halves make equal angles with its rod, so in
+  // idealized one slides along its rod until the strand's axial pull balances its suspension
+  // (a free ring: to where the path's two halves make equal angles with its rod), so in
   // vertical gaze the horizontal recti's rings move (docs/reference/modeling.md).
   const Model base = readModel(test::sourcePath("models/normal_idealized.urdf"));
   FixationTarget t;
@@ -32,12 +39,119 @@ TEST(Pulleys, FixedPulleysStayPutAndIdealizedOnesSlide) {
   double moved = 0;
   for (double s : ri.achieved.pose.pulley_s_mm) moved = std::max(moved, std::abs(s));
   EXPECT_GT(moved, 0.01);
-  // The hypotheses give different least-effort innervations on the same anatomy.
-  double diff = 0;
-  for (std::size_t m = 0; m < 6; ++m)
+  // The hypotheses give different least-effort innervations on the same anatomy; the ring's
+  // suspension (Orbit_Norm's stiffness) holds it near its primary place, so the sprung ring
+  // lies between the fixed pulley and the free ring (Wei's frictionless ring on a rod).
+  Model free = applyPulleyHypothesis(base, PulleyHypothesis::Idealized);
+  for (auto& p : free.pulleys) p.stiffness_mN_per_mm = 0;
+  const auto rr = solveFixation(OrbitMechanics(free), t);
+  EXPECT_LT(rr.error_deg, 0.1);
+  double diff = 0, diff_free = 0;
+  for (std::size_t m = 0; m < 6; ++m) {
     diff += std::abs(rf.muscle_innervation[m] - ri.muscle_innervation[m]);
-  EXPECT_GT(diff, 1e-3);
+    diff_free += std::abs(rf.muscle_innervation[m] - rr.muscle_innervation[m]);
+  }
+  EXPECT_GT(diff_free, 1e-3);
+  EXPECT_GT(diff, 1e-5);
+  EXPECT_LT(diff, diff_free);
+  std::cout << "sum |innervation - fixed|: sprung ring " << diff << ", free ring " << diff_free
+            << "\n";
   EXPECT_THROW(parsePulleyHypothesis("spring"), Error);
+}
+
+TEST(Pulleys, SprungRingsTravelNoFurtherThanRectusPulleysOnMri) {
+  // Published data: rectus pulleys move a few millimetres at most with gaze (Kono, Clark &
+  // Demer 2002, IOVS 43:2179; Clark & Demer 2006, IOVS 47:188: < 2 mm after recession or
+  // resection). Without its suspension the MR ring slid 16.5 mm back along its rod at
+  // (10, 20) deg; with Orbit_Norm's pulley stiffness (model file) every ring stays within
+  // 2 mm of its primary-position place over the 7x7 +-30 deg field, and there the strand's
+  // axial pull balances the suspension (the static place: axial force 0 to 1e-6 mN).
+  const Model m = readModel(test::sourcePath("models/normal_idealized.urdf"));
+  const OrbitMechanics mech(m);
+  ASSERT_TRUE(mech.hasSprungRings());
+  const OrbitPose p0 = mech.staticPose(Eigen::Quaterniond::Identity(), m.tonicInnervation());
+  double worst = 0;
+  std::string where;
+  for (double h = -30; h <= 30; h += 10)
+    for (double v = -30; v <= 30; v += 10) {
+      FixationTarget t;
+      t.horizontal_deg = h;
+      t.vertical_deg = v;
+      const auto r = solveFixation(mech, t);
+      ASSERT_LT(r.error_deg, 0.01) << h << "," << v;
+      const auto& pose = r.achieved.pose;
+      const auto ev = mech.evaluate(pose, OrbitRates{}, r.strand_innervation,
+                                    EvaluationOptions{false, false, false});
+      for (std::size_t i = 0; i < m.pulleys.size(); ++i) {
+        EXPECT_LT(std::abs(ev.pulley_axial_force_mN[i]), 1e-6) << m.pulleys[i].name;
+        const double d = std::abs(pose.pulley_s_mm[i] - p0.pulley_s_mm[i]);
+        if (d > worst) {
+          worst = d;
+          where = m.pulleys[i].name + " at (" + std::to_string(h) + ", " + std::to_string(v) + ")";
+        }
+      }
+    }
+  std::cout << "largest ring travel " << worst << " mm (" << where << ")\n";
+  EXPECT_LT(worst, 2.0) << where;
+  // The free ring (no suspension) does not: the comparison has teeth.
+  Model free = m;
+  for (auto& p : free.pulleys) p.stiffness_mN_per_mm = 0;
+  const OrbitMechanics fm(free);
+  EXPECT_FALSE(fm.hasSprungRings());
+  FixationTarget t;
+  t.horizontal_deg = 10;
+  t.vertical_deg = 20;
+  const auto rf = solveFixation(fm, t);
+  EXPECT_GT(std::abs(rf.achieved.pose.pulley_s_mm[1]), 10.0);
+}
+
+TEST(Pulleys, SprungRingTorqueMapIsTheRebalancedDerivative) {
+  // staticTorqueAffine takes dτ/da through the implicit function theorem at the rings'
+  // balance. Oracle: central differences of the torque with the rings re-balanced
+  // (staticPose) for every strand, h = 1e-4; within 1e-5 relative to the column, and
+  // A·a + b = τ(a).
+  const OrbitMechanics mech(readModel(test::sourcePath("models/normal_idealized.urdf")));
+  const auto q = listingQuaternion(15, 20, EyeSide::Right);
+  std::vector<double> a = mech.model().tonicInnervation();
+  for (std::size_t k = 0; k < a.size(); ++k) a[k] += 0.03 * static_cast<double>(k % 3);
+  const EvaluationOptions stat{false, false, false};
+  const OrbitPose p0 = mech.staticPose(q, a);
+  Eigen::MatrixXd A;
+  Eigen::Vector3d b;
+  mech.staticTorqueAffine(p0, A, b, &a);
+  const Eigen::Vector3d tau0 = mech.evaluate(p0, OrbitRates{}, a, stat).globe_torque_H_mNmm;
+  EXPECT_LT((A * Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size())) +
+             b - tau0)
+                .norm(),
+            1e-9 * (1 + tau0.norm()));
+  const double h = 1e-4;
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    std::vector<double> ap = a, am = a;
+    ap[j] += h, am[j] -= h;
+    const OrbitPose pp = mech.staticPose(q, ap, &p0), pm = mech.staticPose(q, am, &p0);
+    const Eigen::Vector3d d = (mech.evaluate(pp, OrbitRates{}, ap, stat).globe_torque_H_mNmm -
+                               mech.evaluate(pm, OrbitRates{}, am, stat).globe_torque_H_mNmm) /
+                              (2 * h);
+    EXPECT_LT((A.col(static_cast<Eigen::Index>(j)) - d).norm() / std::max(1.0, d.norm()), 1e-5)
+        << "strand " << j;
+  }
+}
+
+TEST(Pulleys, RingStiffnessIsAFieldOfTheModelFile) {
+  // Written and read back; absent = 0 (a free ring); refused on a physiological pulley.
+  const Model m = readModel(test::sourcePath("models/normal_idealized.urdf"));
+  EXPECT_NEAR(m.pulley("pulley_MR").stiffness_mN_per_mm, units::gfToMilliNewton(20), 1e-9);
+  EXPECT_NEAR(m.pulley("pulley_LR").stiffness_mN_per_mm, units::gfToMilliNewton(10), 1e-9);
+  const Model back = readModelFromString(writeModelToString(m), "round trip");
+  for (std::size_t i = 0; i < m.pulleys.size(); ++i)
+    EXPECT_NEAR(back.pulleys[i].stiffness_mN_per_mm, m.pulleys[i].stiffness_mN_per_mm, 1e-9);
+  Model phys = applyPulleyHypothesis(m, PulleyHypothesis::Physiological);
+  for (const auto& p : phys.pulleys) EXPECT_EQ(p.stiffness_mN_per_mm, 0.0);
+  phys.pulleys.front().stiffness_mN_per_mm = 10;
+  EXPECT_THROW(validateModel(phys), Error);
+  // A physiological model's pulleys made rings get Orbit_Norm's stiffness.
+  const Model ring = applyPulleyHypothesis(physiological_file(), PulleyHypothesis::Idealized);
+  EXPECT_NEAR(ring.pulley("pulley_IR").stiffness_mN_per_mm, units::gfToMilliNewton(20), 1e-9);
 }
 
 // ------------------------------------------------------------ physiological pulley model

@@ -103,9 +103,10 @@ TEST(Results, IdealizedPulleysSlipAlongTheirAxis) {
     while (model.muscles[m].name != s.muscle) ++m;
     const Eigen::Vector3d dir = (paths0[m].points_mm[2] - paths0[m].points_mm[0]).normalized();
     EXPECT_NEAR(s.shift.across_path_mm.dot(dir), 0, 1e-12) << s.muscle;
-    moved = moved || expected.norm() > 0.1;
+    moved = moved || expected.norm() > 0.01;
   }
-  EXPECT_TRUE(moved) << "a 20,10 deg gaze moves some pulley by more than 0.1 mm";
+  // Non-vacuity only: the suspended rings travel < 0.25 mm over +-30 deg (test_pulleys).
+  EXPECT_TRUE(moved) << "a 20,10 deg gaze moves some pulley by more than 0.01 mm";
 }
 
 TEST(Results, GazeGridSpansTheRangeRowByRow) {

@@ -235,12 +235,15 @@ NeuralMap learnNeuralMap(const Plant& plant) {
         InnervationController ctl(mech, traj, co);
         PlantState sk = st;
         sk.rates.w_HG_H = w;
-        // The rings move with the globe (idealized pulleys sit where their path is shortest).
+        // The rings move with the globe (free idealized rings sit where their path is
+        // shortest, sprung ones where the strand's pull balances their suspension).
         const double dt = 1e-4;
-        const auto sp = mech.equilibratePulleys(rotationVectorToQuaternion(w * dt) * sk.pose.q_HG,
-                                                sk.pose.pulley_s_mm);
-        const auto sm = mech.equilibratePulleys(rotationVectorToQuaternion(-w * dt) * sk.pose.q_HG,
-                                                sk.pose.pulley_s_mm);
+        auto rings = [&](const Eigen::Quaterniond& q) {
+          return mech.hasSprungRings() ? mech.staticPose(q, mP, &sk.pose).pulley_s_mm
+                                       : mech.equilibratePulleys(q, sk.pose.pulley_s_mm);
+        };
+        const auto sp = rings(rotationVectorToQuaternion(w * dt) * sk.pose.q_HG);
+        const auto sm = rings(rotationVectorToQuaternion(-w * dt) * sk.pose.q_HG);
         sk.rates.pulley_v_mm_s.assign(sk.pose.pulley_s_mm.size(), 0.0);
         for (std::size_t i = 0; i < sp.size() && i < sm.size() && i < sk.rates.pulley_v_mm_s.size();
              ++i)

@@ -94,7 +94,12 @@ std::string modelToMjcf(const Model& m) {
         mass * 1e-6;  // a point ring: CHOSEN tiny rotational inertia (it cannot rotate)
     x << "    <body name=\"" << p.name << "\" pos=\"" << vec(p.position_mm) << "\">\n";
     x << "      <joint name=\"" << p.name << "\" type=\"slide\" axis=\"" << vec(p.axis)
-      << "\" damping=\"" << p.damping_mNs_per_mm << "\"/>\n";
+      << "\" damping=\"" << p.damping_mNs_per_mm << "\"";
+    // The ring's axial suspension: a spring about the pulley's place in the file (strabo's rest
+    // is the ring's free equilibrium in primary position, which the pulley's axis puts there).
+    if (p.stiffness_mN_per_mm > 0)
+      x << " stiffness=\"" << p.stiffness_mN_per_mm << "\" springref=\"0\"";
+    x << "/>\n";
     x << "      <inertial pos=\"0 0 0\" mass=\"" << mass << "\" diaginertia=\"" << ip << ' ' << ip
       << ' ' << ip << "\"/>\n";
     x << "      <site name=\"" << p.name << "\" pos=\"0 0 0\"/>\n";

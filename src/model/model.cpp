@@ -127,6 +127,8 @@ constexpr Range kPassiveFactor{0, 100, true,
 constexpr Range kPulleyMass{0, 1e-3, true,
                             "a pulley ring weighs milligrams (1 mg shipped); CHOSEN <= 1 g"};
 constexpr Range kPulleyDamping{0, 10, true, "0.0005-0.02 mN s/mm shipped; CHOSEN <= 10"};
+constexpr Range kPulleyStiffness{
+    0, 1e4, false, "Orbit_Norm's rectus pulleys 10-20 gf/mm (98-196 mN/mm); CHOSEN <= 10 N/mm"};
 constexpr Range kElasticRest{1e-3, 100, false,
                              "CHOSEN: 1 um to 100 mm (the orbit is < 50 mm deep)"};
 constexpr Range kElasticScaleGf{
@@ -255,6 +257,11 @@ void validateModel(const Model& m) {
       requireRange(m, el, "mass_kg", p.mass_kg, kPulleyMass);
       requireRange(m, el, "damping_mNs_per_mm", p.damping_mNs_per_mm, kPulleyDamping);
     }
+    requireRange(m, el, "stiffness_mN_per_mm", p.stiffness_mN_per_mm, kPulleyStiffness);
+    if (p.kind != PulleyKind::Idealized && p.stiffness_mN_per_mm != 0)
+      throw Error(where(m, el) +
+                  ": only an idealized ring has an axial suspension stiffness (a fixed pulley does "
+                  "not move; a physiological one is held by its suspensions)");
   }
 
   std::vector<std::string> seen;

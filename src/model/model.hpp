@@ -111,6 +111,9 @@ struct PulleySpec {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitY();        ///< unit, head frame
   double mass_kg = 0;
   double damping_mNs_per_mm = 0;  ///< viscous damping along the axis (isotropic if physiological)
+  /// Idealized ring only: the axial stiffness of its suspension, a linear spring along the rod
+  /// about the ring's primary-position equilibrium (0: a free ring, Wei's idealized pulley).
+  double stiffness_mN_per_mm = 0;
 };
 
 /// One end of a passive elastic strand.

@@ -416,7 +416,7 @@ Model readModelFromString(const std::string& xml, const std::string& source,
       m.law.hill_a = r.num(el, "hill_a");
       m.law.eccentric_max = r.num(el, "eccentric_max");
     } else if (tag == "pulley") {
-      r.checkAttributes(el, {"name", "joint", "kind", "axis"});
+      r.checkAttributes(el, {"name", "joint", "kind", "axis", "stiffness_gf_per_mm"});
       PulleySpec p;
       p.name = r.str(el, "name");
       const std::string kind = r.str(el, "kind", false, "idealized");
@@ -457,6 +457,10 @@ Model readModelFromString(const std::string& xml, const std::string& source,
       if (const auto child = urdf_model->getLink(joint->child_link_name); child && child->inertial)
         p.mass_kg = child->inertial->mass;
       p.damping_mNs_per_mm = joint->dynamics ? joint->dynamics->damping : 0.0;  // N·s/m == mN·s/mm
+      // The ring's axial suspension; absent: 0, a free ring (files before this field).
+      p.stiffness_mN_per_mm = units::gfToMilliNewton(r.num(el, "stiffness_gf_per_mm", false, 0.0));
+      if (p.stiffness_mN_per_mm != 0 && p.kind != PulleyKind::Idealized)
+        r.fail(Reader::label(el), "stiffness_gf_per_mm belongs to an idealized pulley only");
       if (m.pulleyIndex(p.name) >= 0) r.fail(Reader::label(el), "pulley defined twice");
       m.pulleys.push_back(p);
     } else if (tag == "muscle") {
@@ -667,6 +671,8 @@ std::string writeModelToString(const Model& m) {
                                           : "physiological")
       << "\"";
     if (p.kind == PulleyKind::Physiological) o << " axis=\"" << fmt3(p.axis) << "\"";
+    if (p.stiffness_mN_per_mm > 0)
+      o << " stiffness_gf_per_mm=\"" << fmt(units::milliNewtonToGf(p.stiffness_mN_per_mm)) << "\"";
     o << "/>\n";
   }
   for (const auto& mu : m.muscles) {

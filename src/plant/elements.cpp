@@ -20,6 +20,8 @@ const char* elementKindName(ElementKind kind) {
       return "globe contact";
     case ElementKind::PulleyDrag:
       return "pulley drag";
+    case ElementKind::RingSuspension:
+      return "ring suspension";
     case ElementKind::OrbitalRestraint:
       return "orbital restraint";
   }
@@ -307,6 +309,29 @@ void PulleyDrag::calcForce(const ElementInput& in, ElementForces& out) const {
   } else if (i < in.rates.pulley_v_mm_s.size()) {
     out.ev.pulley_force_H_mN[i] -= damping_mNs_per_mm_ * in.rates.pulley_v_mm_s[i] * axis_;
   }
+}
+
+// ---- RingSuspension ---------------------------------------------------------------------
+
+RingSuspension::RingSuspension(const Model& model, PulleyIndex pulley, double rest_mm)
+    : name_("suspension " + model.pulleys[pulley.k()].name),
+      pulley_(pulley),
+      axis_(model.pulleys[pulley.k()].axis),
+      k_mN_per_mm_(model.pulleys[pulley.k()].stiffness_mN_per_mm),
+      rest_mm_(rest_mm) {}
+
+double RingSuspension::stretch(const ElementInput& in) const {
+  const std::size_t i = pulley_.k();
+  return (i < in.pose.pulley_s_mm.size() ? in.pose.pulley_s_mm[i] : 0.0) - rest_mm_;
+}
+
+void RingSuspension::calcForce(const ElementInput& in, ElementForces& out) const {
+  out.ev.pulley_force_H_mN[pulley_.k()] -= k_mN_per_mm_ * stretch(in) * axis_;
+}
+
+double RingSuspension::calcPotentialEnergy(const ElementInput& in) const {
+  const double x = stretch(in);
+  return 0.5 * k_mN_per_mm_ * x * x;
 }
 
 // ---- OrbitalRestraint -------------------------------------------------------------------

@@ -67,6 +67,7 @@ enum class ElementKind {
   LayerCoupling,
   GlobeContact,
   PulleyDrag,
+  RingSuspension,
   OrbitalRestraint
 };
 const char* elementKindName(ElementKind kind);
@@ -216,6 +217,29 @@ class PulleyDrag final : public ForceElement {
   bool physiological_ = false;
   Eigen::Vector3d axis_ = Eigen::Vector3d::UnitY();
   double damping_mNs_per_mm_ = 0;
+};
+
+/// The suspension of an idealized ring along its rod: a linear spring about the ring's
+/// primary-position equilibrium, F = −k (s − s_rest) along the axis, U = ½ k (s − s_rest)².
+class RingSuspension final : public ForceElement {
+ public:
+  /// @param rest_mm the ring's equilibrium along its rod in primary position (its free
+  /// equilibrium: the spring is unloaded there, so primary position is unchanged).
+  RingSuspension(const Model& model, PulleyIndex pulley, double rest_mm);
+  ElementKind kind() const override { return ElementKind::RingSuspension; }
+  std::string name() const override { return name_; }
+  void calcForce(const ElementInput& in, ElementForces& out) const override;
+  double calcPotentialEnergy(const ElementInput& in) const override;
+  PulleyIndex pulley() const { return pulley_; }
+  double stiffness_mN_per_mm() const { return k_mN_per_mm_; }
+  double rest_mm() const { return rest_mm_; }
+
+ private:
+  double stretch(const ElementInput& in) const;
+  std::string name_;
+  PulleyIndex pulley_;
+  Eigen::Vector3d axis_ = Eigen::Vector3d::UnitY();
+  double k_mN_per_mm_ = 0, rest_mm_ = 0;
 };
 
 /// The passive orbital restraint of the globe: torque = -k·θ - b·ω (θ the rotation vector).

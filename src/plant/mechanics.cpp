@@ -78,6 +78,18 @@ void OrbitMechanics::buildElements() {
   for (int i : phys_) els->push_back(std::make_unique<GlobeContact>(model_, PulleyIndex(i)));
   for (std::size_t i = 0; i < model_.pulleys.size(); ++i)
     els->push_back(std::make_unique<PulleyDrag>(model_, PulleyIndex(static_cast<int>(i))));
+  // Ring suspensions about each sprung ring's free equilibrium in primary position.
+  sprung_.clear();
+  for (std::size_t i = 0; i < model_.pulleys.size(); ++i)
+    if (model_.pulleys[i].kind == PulleyKind::Idealized &&
+        model_.pulleys[i].stiffness_mN_per_mm > 0)
+      sprung_.push_back(static_cast<int>(i));
+  if (!sprung_.empty()) {
+    ring_rest_mm_ = equilibratePulleys(Eigen::Quaterniond::Identity());
+    for (int i : sprung_)
+      els->push_back(std::make_unique<RingSuspension>(model_, PulleyIndex(i),
+                                                      ring_rest_mm_[static_cast<std::size_t>(i)]));
+  }
   els->push_back(std::make_unique<OrbitalRestraint>(model_));
   elements_ = std::move(els);
 }

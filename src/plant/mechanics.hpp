@@ -119,7 +119,8 @@ class OrbitMechanics {
                 OrbitEvaluation& out) const;
 
   /// The force elements, in evaluation order: strands (strandNames() order), elastic strands
-  /// and couplings (Model::elastics order), globe contacts, pulley drags, the orbital restraint.
+  /// and couplings (Model::elastics order), globe contacts, pulley drags, ring suspensions,
+  /// the orbital restraint.
   const std::vector<std::unique_ptr<ForceElement>>& elements() const;
   /// An evaluation with only the listed elements (indices into elements()) acting; the paths
   /// transmit their tension as usual. For the element property tests.
@@ -135,8 +136,9 @@ class OrbitMechanics {
   std::vector<double> equilibratePulleys(const Eigen::Quaterniond& q_HG,
                                          const std::vector<double>& initial_s_mm = {}) const;
 
-  /// The static pose at globe orientation q for innervation a: idealized rings where their
-  /// path is shortest along the rod (equilibratePulleys) and physiological pulleys where the
+  /// The static pose at globe orientation q for innervation a: free idealized rings where
+  /// their path is shortest along the rod (equilibratePulleys), sprung rings where the strand's
+  /// axial pull balances their suspension, and physiological pulleys where the
   /// forces on them balance (Newton on the potential energy; f_v = 1, no damping). `hint`
   /// warm-starts. @throws Error if a physiological pulley finds no equilibrium.
   OrbitPose staticPose(const Eigen::Quaterniond& q, const std::vector<double>& a,
@@ -177,7 +179,12 @@ class OrbitMechanics {
   /// True if any muscle has serial segments (its torque is then only locally affine in a).
   bool hasSegments() const;
   /// True if the static torque is only locally affine in a (segments or physiological pulleys).
-  bool staticTorqueIsNonAffine() const { return hasSegments() || !phys_.empty(); }
+  bool staticTorqueIsNonAffine() const {
+    return hasSegments() || !phys_.empty() || !sprung_.empty();
+  }
+  /// True if any idealized ring has an axial suspension (its static place then depends on the
+  /// muscle's tension, not on the geometry alone).
+  bool hasSprungRings() const { return !sprung_.empty(); }
 
  private:
   void evaluateImpl(const OrbitPose& pose, const OrbitRates& rates, const std::vector<double>& a,
@@ -189,6 +196,13 @@ class OrbitMechanics {
   double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q,
                              OrbitPose& scratch_pose, MusclePathState& scratch_path) const;
   void equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const;
+  /// Places every sprung ring where the axial force on it (strand pull + suspension) vanishes,
+  /// between its rest place and its free (shortest-path) place; each ring's balance involves
+  /// only its own coordinate (a pulley carries one muscle), so the rings are solved together.
+  void sprungRingTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A, Eigen::Vector3d& b,
+                              const std::vector<double>* a_ref) const;
+  void balanceSprungRings(OrbitPose& pose, const std::vector<double>& free_s_mm,
+                          const std::vector<double>& a) const;
   /// Forces on the physiological pulleys, stacked (phys_ order), and their finite-difference
   /// Jacobian in the pulleys' displacements (static evaluation); with `tau0` (the globe torque
   /// at `pose`) and `dtau`, also the globe torque's Jacobian from the same evaluations.
@@ -203,7 +217,9 @@ class OrbitMechanics {
   Model model_;
   int strand_count_ = 0;
   std::vector<int> strand_muscle_;
-  std::vector<int> phys_;  ///< indices of physiological pulleys
+  std::vector<int> phys_;             ///< indices of physiological pulleys
+  std::vector<int> sprung_;           ///< indices of idealized rings with an axial suspension
+  std::vector<double> ring_rest_mm_;  ///< their rest places along the rod (every pulley)
   /// Per muscle, per via point: its pulley's index, or -1 for a fixed point (resolved once).
   std::vector<std::vector<int>> via_pulley_;
   /// The elements (immutable, shared by copies) and the strands among them, in strand order.

@@ -229,11 +229,74 @@ void OrbitMechanics::quasiStaticPulleys(OrbitPose& pose, OrbitRates& rates,
         v.segment<3>(static_cast<Eigen::Index>(3 * k));
 }
 
+void OrbitMechanics::balanceSprungRings(OrbitPose& pose, const std::vector<double>& free_s,
+                                        const std::vector<double>& a) const {
+  if (sprung_.empty()) return;
+  const std::size_t n = sprung_.size();
+  // F_i(s_i) = (strand pull along the rod) − k_i (s_i − rest_i): positive at the rest place
+  // if the free place lies ahead of it, negative at the free place (the strand's pull vanishes
+  // there and the spring pulls back) — a bracket [rest, free] that always holds, since the
+  // tension is never negative. Safeguarded Newton inside it; one evaluation gives every ring's
+  // force and, with every ring moved by h at once, every ring's own slope (ring i's force
+  // depends only on s_i: a pulley carries one muscle, and no elastic holds an idealized ring).
+  std::vector<double> lo(n), hi(n), x(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(sprung_[k]);
+    lo[k] = std::min(ring_rest_mm_[i], free_s[i]);
+    hi[k] = std::max(ring_rest_mm_[i], free_s[i]);
+    const double s0 = i < pose.pulley_s_mm.size() ? pose.pulley_s_mm[i] : ring_rest_mm_[i];
+    x[k] = (s0 > lo[k] && s0 < hi[k]) ? s0 : 0.5 * (lo[k] + hi[k]);
+  }
+  pose.pulley_s_mm.resize(model_.pulleys.size(), 0.0);
+  const EvaluationOptions stat{false, false, false, false};
+  OrbitEvaluation ev;
+  std::vector<double> f(n), fh(n);
+  auto forces = [&](const std::vector<double>& s, std::vector<double>& out) {
+    for (std::size_t k = 0; k < n; ++k)
+      pose.pulley_s_mm[static_cast<std::size_t>(sprung_[k])] = s[k];
+    evaluate(pose, OrbitRates{}, a, stat, ev);
+    for (std::size_t k = 0; k < n; ++k)
+      out[k] = ev.pulley_axial_force_mN[static_cast<std::size_t>(sprung_[k])];
+  };
+  const double h = 1e-7;  // mm
+  std::vector<double> xh(n);
+  for (int it = 0; it < 60; ++it) {
+    forces(x, f);
+    bool done = true;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double tol =
+          1e-10 * (1.0 + model_.pulleys[static_cast<std::size_t>(sprung_[k])].stiffness_mN_per_mm);
+      if (std::abs(f[k]) > tol && hi[k] - lo[k] > 1e-12) done = false;
+    }
+    if (done) break;
+    for (std::size_t k = 0; k < n; ++k) xh[k] = x[k] + h;
+    forces(xh, fh);
+    for (std::size_t k = 0; k < n; ++k) {
+      // F decreases in s: F > 0 means the balance lies ahead.
+      if (f[k] > 0)
+        lo[k] = x[k];
+      else
+        hi[k] = x[k];
+      const double df = (fh[k] - f[k]) / h;
+      double xn = df < 0 ? x[k] - f[k] / df : 0.5 * (lo[k] + hi[k]);
+      if (!(xn > lo[k] && xn < hi[k])) xn = 0.5 * (lo[k] + hi[k]);
+      x[k] = xn;
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) pose.pulley_s_mm[static_cast<std::size_t>(sprung_[k])] = x[k];
+}
+
 OrbitPose OrbitMechanics::staticPose(const Eigen::Quaterniond& q, const std::vector<double>& a,
                                      const OrbitPose* hint) const {
   OrbitPose pose;
   pose.q_HG = q;
   pose.pulley_s_mm = equilibratePulleys(q, hint ? hint->pulley_s_mm : std::vector<double>{});
+  if (!sprung_.empty()) {
+    // Sprung rings: their free places (above) bracket the balance with their rest places.
+    const std::vector<double> free_s = pose.pulley_s_mm;
+    if (hint && hint->pulley_s_mm.size() == free_s.size()) pose.pulley_s_mm = hint->pulley_s_mm;
+    balanceSprungRings(pose, free_s, a);
+  }
   if (hint) pose.pulley_d_mm = hint->pulley_d_mm;
   equilibrateNodes(pose, a);
   return pose;
@@ -244,10 +307,16 @@ void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& 
                                         const std::vector<double>* a_ref) const {
   OrbitRates rates;
   rates.pulley_v_mm_s.assign(model_.pulleys.size(), 0.0);
-  if (phys_.empty()) {
+  if (phys_.empty() && sprung_.empty()) {
     torqueAffine(pose, rates, EvaluationOptions{false, false, false}, A, b, a_ref);
     return;
   }
+  if (phys_.empty()) {
+    sprungRingTorqueAffine(pose, A, b, a_ref);
+    return;
+  }
+  if (!sprung_.empty())
+    throw Error("internal: a model with both physiological pulleys and sprung rings");
   // Physiological pulleys move with the innervation: differentiate the torque with the
   // pulleys re-equilibrated. Implicit function theorem at the balance g(d, a) = 0:
   //   dτ/da = ∂τ/∂a + ∂τ/∂d · dd/da,   dd/da = −(∂g/∂d)⁻¹ ∂g/∂a,
@@ -282,6 +351,58 @@ void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& 
         "physiological pulleys: the force balance is singular at this pose (no unique pulley "
         "response)");
   A = Ta - Td * lu.solve(Ga);
+  b = tau0 - A * Eigen::Map<const Eigen::VectorXd>(a0.data(), strand_count_);
+}
+
+void OrbitMechanics::sprungRingTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A,
+                                            Eigen::Vector3d& b,
+                                            const std::vector<double>* a_ref) const {
+  // Sprung rings move with the tension: differentiate the torque with the rings
+  // re-balanced (implicit function theorem at F(s, a) = 0, F the axial forces on the rings):
+  //   dτ/da = ∂τ/∂a + ∂τ/∂s · ds/da,   ds/da = −(∂F/∂s)⁻¹ ∂F/∂a,
+  // ∂F/∂s diagonal (each ring's force depends on its own place only); the partials at fixed
+  // places by forward differences at the balanced pose (rings + strands evaluations).
+  const EvaluationOptions stat{false, false, false, false};
+  const std::vector<double> a0 =
+      a_ref ? *a_ref : std::vector<double>(static_cast<std::size_t>(strand_count_), 0.0);
+  OrbitPose p0 = staticPose(pose.q_HG, a0, &pose);
+  OrbitRates rates;
+  rates.pulley_v_mm_s.assign(model_.pulleys.size(), 0.0);
+  OrbitEvaluation ev;
+  evaluate(p0, rates, a0, stat, ev);
+  const Eigen::Vector3d tau0 = ev.globe_torque_H_mNmm;
+  const std::size_t n = sprung_.size();
+  std::vector<double> F0(n), dFds(n);
+  for (std::size_t k = 0; k < n; ++k)
+    F0[k] = ev.pulley_axial_force_mN[static_cast<std::size_t>(sprung_[k])];
+  Eigen::MatrixXd Ts(3, static_cast<Eigen::Index>(n));
+  const double hs = 1e-6;  // mm
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(sprung_[k]);
+    const double s0 = p0.pulley_s_mm[i];
+    p0.pulley_s_mm[i] = s0 + hs;
+    evaluate(p0, rates, a0, stat, ev);
+    p0.pulley_s_mm[i] = s0;
+    dFds[k] = (ev.pulley_axial_force_mN[i] - F0[k]) / hs;
+    if (!(dFds[k] < 0))
+      throw Error("internal: sprung ring '" + model_.pulleys[i].name +
+                  "' has no stable balance along its rod at this pose");
+    Ts.col(static_cast<Eigen::Index>(k)) = (ev.globe_torque_H_mNmm - tau0) / hs;
+  }
+  Eigen::MatrixXd Ta(3, strand_count_), Sa(static_cast<Eigen::Index>(n), strand_count_);
+  std::vector<double> aj = a0;
+  for (int j = 0; j < strand_count_; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    const double h = aj[jj] + 1e-5 <= 1.0 ? 1e-5 : -1e-5;
+    aj[jj] += h;
+    evaluate(p0, rates, aj, stat, ev);
+    aj[jj] = a0[jj];
+    Ta.col(j) = (ev.globe_torque_H_mNmm - tau0) / h;
+    for (std::size_t k = 0; k < n; ++k)  // ds_k/da_j = −(∂F_k/∂a_j) / (∂F_k/∂s_k)
+      Sa(static_cast<Eigen::Index>(k), j) =
+          -((ev.pulley_axial_force_mN[static_cast<std::size_t>(sprung_[k])] - F0[k]) / h) / dFds[k];
+  }
+  A = Ta + Ts * Sa;
   b = tau0 - A * Eigen::Map<const Eigen::VectorXd>(a0.data(), strand_count_);
 }
 

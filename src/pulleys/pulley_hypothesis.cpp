@@ -1,11 +1,13 @@
 #include "pulleys/pulley_hypothesis.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "control/fixation.hpp"
 #include "control/qp.hpp"
 #include "core/error.hpp"
+#include "core/units.hpp"
 #include "plant/mechanics.hpp"
 
 namespace strabo {
@@ -17,6 +19,18 @@ std::string fmtNumber(double v) {
   os << v;
   return os.str();
 }
+
+}  // namespace
+
+double ringSuspensionStiffness_mN_per_mm(const std::string& muscle) {
+  // Orbit_Norm's pulley stiffness (Miller's Orbit 1.8 normal eye, as decoded from the SEE++
+  // example files, docs/reference/anatomy.md §1.3): MR 20, LR 10, SR 10, IR 20 gf/mm.
+  if (muscle == "MR" || muscle == "IR") return units::gfToMilliNewton(20.0);
+  if (muscle == "LR" || muscle == "SR") return units::gfToMilliNewton(10.0);
+  return 0.0;
+}
+
+namespace {
 
 /// Fixed or idealized pulleys, one layer, no elastic elements (see applyPulleyHypothesis).
 Model withOneLayer(const Model& model, PulleyKind kind) {
@@ -38,9 +52,23 @@ Model withOneLayer(const Model& model, PulleyKind kind) {
     }
   }
   for (auto& p : m.pulleys) {
+    const bool was_ring = p.kind == PulleyKind::Idealized;
     p.kind = kind;
     if (kind == PulleyKind::Idealized && !(p.mass_kg > 0)) p.mass_kg = 1e-6;
     if (kind == PulleyKind::Idealized && !(p.damping_mNs_per_mm > 0)) p.damping_mNs_per_mm = 5e-4;
+    // A ring made from another kind of pulley gets the suspension of Orbit_Norm's pulley for
+    // its muscle (ringSuspensionStiffness); a ring already in the model keeps its own.
+    if (kind != PulleyKind::Idealized)
+      p.stiffness_mN_per_mm = 0;
+    else if (!was_ring)
+      for (const auto& mu : m.muscles)
+        for (const auto& v : mu.via)
+          if (v.is_pulley && v.name == p.name)
+            p.stiffness_mN_per_mm = ringSuspensionStiffness_mN_per_mm(mu.name);
+    // A sprung ring at least critically damped (2·sqrt(k·m), as the shipped model's 0.03).
+    if (kind == PulleyKind::Idealized && !was_ring && p.stiffness_mN_per_mm > 0)
+      p.damping_mNs_per_mm =
+          std::max(p.damping_mNs_per_mm, 2.0 * std::sqrt(p.stiffness_mN_per_mm * p.mass_kg));
   }
   // One layer: every strand runs to the globe with the muscle's relaxed length, in equal
   // parts; the strength is the GL's (the part that reached the globe).
@@ -199,6 +227,7 @@ Model makePhysiologicalModel(const Model& in, const PhysiologicalOptions& o) {
     mu.strands[1].relaxed_length_mm = primary[k].pre_pulley_length_mm / (1.0 + e);
     auto& p = m.pulleys[static_cast<std::size_t>(m.pulleyIndex(mu.via.front().name))];
     p.kind = PulleyKind::Physiological;
+    p.stiffness_mN_per_mm = 0;  // held by its suspensions instead
     p.mass_kg = o.pulley_mass_kg;
     p.damping_mNs_per_mm = o.pulley_damping_mNs_per_mm;
   }

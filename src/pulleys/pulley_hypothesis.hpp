@@ -47,14 +47,20 @@ struct PhysiologicalOptions {
   double tonic_level = 0.08;
 };
 
+/// The axial suspension stiffness a ring gets when a model's pulleys become idealized rings
+/// (mN/mm): Orbit_Norm's pulley stiffness for the muscle (MR and IR 20 gf/mm, LR and SR 10 gf/mm;
+/// Miller's Orbit 1.8, docs/reference/anatomy.md §1.3); 0 for other muscles.
+double ringSuspensionStiffness_mN_per_mm(const std::string& muscle);
+
 /// Sets one option by name ("suspension_tension_gf", ...). @throws Error for unknown names,
 /// listing the known ones, or a non-positive value.
 void setPhysiologicalOption(PhysiologicalOptions& options, const std::string& name, double value);
 
 /// A pulley hypothesis on the same anatomy.
 ///  Fixed / Idealized: idealized pulleys need a mass and damping (a model whose pulleys were
-///    fixed gets 1 mg and 0.5 mN·s/mm, the shipped model's values); a physiological model
-///    becomes a one-layer model: every strand runs to the globe, the elastic elements are
+///    fixed gets 1 mg and 0.5 mN·s/mm, the shipped model's values) and a ring that was another
+///    kind of pulley gets ringSuspensionStiffness_mN_per_mm (rings keep theirs); a physiological
+///    model becomes a one-layer model: every strand runs to the globe, the elastic elements are
 ///    dropped, the pulleys keep their primary-position place and axis.
 ///  Physiological: a model that already has physiological pulleys is returned as it is,
 ///    unless `options` are given (then it is rebuilt from its one-layer anatomy with them).
