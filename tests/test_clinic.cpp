@@ -345,13 +345,15 @@ TEST(Clinic, ThreeStepTestNamesEachCycloverticalMuscle) {
   // Parks' three-step test (Parks 1958): each of the eight cyclovertical muscles, paralysed
   // completely in its eye with the other eye fixing. Steps 1 (which eye is higher) and 3
   // (worse on which tilt) are right for all eight; the whole test names only the SO palsies.
-  // Known miss (README, three-step): with the rings held by their suspensions this plant's
-  // vertical deviation is larger in adduction for every vertical-rectus and IO palsy (RSR:
-  // 19.4 Δ LHT in left gaze vs 14.8 Δ in right; RIR 19.0 vs 18.1 Δ RHT; RIO 4.5 Δ in left vs
-  // 5.4 Δ in right gaze), where the clinical rule has the SR and IR palsies worse in abduction
-  // and the IO palsy in adduction. The eye's vertical stiffness is smaller in adduction: a
-  // property of the plant, not of the read-out, which is not tuned to hide it. (With the free
-  // rings of the earlier model the IO and IR palsies were named, by margins of 0.2 and 0.07 Δ.)
+  // Known miss (README, three-step): with the rings held by their suspensions this plant has
+  // the vertical-rectus palsies larger in adduction (RSR: 19.4 Δ LHT in left gaze vs 14.8 Δ
+  // in right; RIR 19.0 vs 18.1 Δ RHT) and the IO palsy larger in abduction (RIO 5.4 Δ in right
+  // vs 4.5 Δ in left gaze), where the clinical rule has the SR and IR palsies worse in
+  // abduction and the IO palsy in adduction. The SR's lost torque is smaller in adduction
+  // (773 vs 849 mN·mm) but the eye's vertical stiffness smaller still (68 vs 90 mN·mm/°, the
+  // vertical recti's arms entering squared): a property of the plant, not of the read-out,
+  // which is not tuned to hide it. (With the free rings of the earlier model the IO and IR
+  // palsies were named, by margins of 0.2 and 0.07 Δ.)
   for (const EyeSide eye : {EyeSide::Right, EyeSide::Left})
     for (const std::string mu : {"SO", "IO", "SR", "IR"}) {
       BinocularSetup s;
