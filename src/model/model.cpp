@@ -126,7 +126,7 @@ constexpr Range kPassiveFactor{0, 100, true,
 // Pulleys and elastic strands.
 constexpr Range kPulleyMass{0, 1e-3, true,
                             "a pulley ring weighs milligrams (1 mg shipped); CHOSEN <= 1 g"};
-constexpr Range kPulleyDamping{0, 10, true, "0.0005-0.02 mN s/mm shipped; CHOSEN <= 10"};
+constexpr Range kPulleyDamping{0, 10, true, "0.02-0.03 mN s/mm shipped; CHOSEN <= 10"};
 constexpr Range kPulleyStiffness{
     0, 1e4, false, "Orbit_Norm's rectus pulleys 10-20 gf/mm (98-196 mN/mm); CHOSEN <= 10 N/mm"};
 constexpr Range kElasticRest{1e-3, 100, false,

@@ -58,10 +58,11 @@ void setPhysiologicalOption(PhysiologicalOptions& options, const std::string& na
 
 /// A pulley hypothesis on the same anatomy.
 ///  Fixed / Idealized: idealized pulleys need a mass and damping (a model whose pulleys were
-///    fixed gets 1 mg and 0.5 mN·s/mm, the shipped model's values) and a ring that was another
-///    kind of pulley gets ringSuspensionStiffness_mN_per_mm (rings keep theirs); a physiological
-///    model becomes a one-layer model: every strand runs to the globe, the elastic elements are
-///    dropped, the pulleys keep their primary-position place and axis.
+///    fixed gets 1 mg), and a ring that was another kind of pulley gets
+///    ringSuspensionStiffness_mN_per_mm and at least critical damping 2·sqrt(k·m) (the shipped
+///    model's 0.03 mN·s/mm is that; rings keep their own values); a physiological model becomes a
+///    one-layer model: every strand runs to the globe, the elastic elements are dropped, the
+///    pulleys keep their primary-position place and axis.
 ///  Physiological: a model that already has physiological pulleys is returned as it is,
 ///    unless `options` are given (then it is rebuilt from its one-layer anatomy with them).
 ///    On another model: each rectus pulley becomes a point free
