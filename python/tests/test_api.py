@@ -140,7 +140,9 @@ def test_derive_and_save(model, tmp_path):
     ref = tmp_path / "cli.urdf"
     cli("derive-model", MODEL, "--palsy", "SO=0", "--out", str(ref))
     assert saved.read_text() == ref.read_text()
-    assert palsy.fixate(gaze=(-15, -15)) == cli_json(tmp_path, "fixate", MODEL, "--palsy", "SO=0", "--gaze", "-15,-15")
+    # (15, -15): depression in abduction. In adduction-depression the SO-less eye cannot hold
+    # Listing's torsion with the rings' suspension (it excyclotorts; fixate says unreachable).
+    assert palsy.fixate(gaze=(15, -15)) == cli_json(tmp_path, "fixate", MODEL, "--palsy", "SO=0", "--gaze", "15,-15")
 
 
 def test_derive_surgery_and_stiff(model, tmp_path):
