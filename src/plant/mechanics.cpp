@@ -85,7 +85,15 @@ void OrbitMechanics::buildElements() {
         model_.pulleys[i].stiffness_mN_per_mm > 0)
       sprung_.push_back(static_cast<int>(i));
   if (!sprung_.empty()) {
-    ring_rest_mm_ = equilibratePulleys(Eigen::Quaterniond::Identity());
+    // The free ring's place in primary position (0 to 1e-3 mm for a rod along the path's
+    // tangent, as the shipped files and build-model make it). A model whose rod does not cross
+    // its path near the pulley (an intermediate of build-model, before its axes are set) has no
+    // free place there: the ring then rests at its place in the file.
+    try {
+      ring_rest_mm_ = equilibratePulleys(Eigen::Quaterniond::Identity());
+    } catch (const Error&) {
+      ring_rest_mm_.assign(model_.pulleys.size(), 0.0);
+    }
     for (int i : sprung_)
       els->push_back(std::make_unique<RingSuspension>(model_, PulleyIndex(i),
                                                       ring_rest_mm_[static_cast<std::size_t>(i)]));
