@@ -11,6 +11,7 @@
 #include "plant/elements.hpp"
 #include "plant/mechanics.hpp"
 #include "plant/muscle_law.hpp"
+#include "sprung_rings.hpp"
 #include "strabo_test.hpp"
 
 using namespace strabo;
@@ -33,7 +34,12 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
-Model loadModel(const std::string& file) { return readModel(test::sourcePath("models/" + file)); }
+/// "FILE+sprung": FILE with its rings given an axial suspension (support/sprung_rings.hpp).
+Model loadModel(const std::string& file) {
+  const auto plus = file.find("+sprung");
+  if (plus != std::string::npos) return test::sprungRingModel(file.substr(0, plus));
+  return readModel(test::sourcePath("models/" + file));
+}
 
 /// One element type on one model: the case the generic suite runs.
 struct ElementCase {
@@ -51,6 +57,7 @@ const ElementCase kConservativeCases[] = {
     {"LayerCoupling", "normal_physiological.urdf", ElementKind::LayerCoupling},
     {"GlobeContact", "normal_physiological.urdf", ElementKind::GlobeContact},
     {"OrbitalRestraint", "normal_idealized.urdf", ElementKind::OrbitalRestraint},
+    {"RingSuspension", "normal_idealized.urdf+sprung", ElementKind::RingSuspension},
 };
 
 std::vector<std::size_t> elementsOfKind(const OrbitMechanics& mech, ElementKind kind) {
@@ -291,7 +298,8 @@ TEST(Elements, EveryTissueIsAnElementOfItsType) {
   // restraint; names carry the tissue.
   const Model m = loadModel("normal_physiological.urdf");
   const OrbitMechanics mech(m);
-  std::size_t strands = 0, links = 0, couplings = 0, contacts = 0, drags = 0, restraints = 0;
+  std::size_t strands = 0, links = 0, couplings = 0, contacts = 0, drags = 0, rings = 0,
+              restraints = 0;
   for (const auto& e : mech.elements()) switch (e->kind()) {
       case ElementKind::Strand:
         ++strands;
@@ -308,6 +316,9 @@ TEST(Elements, EveryTissueIsAnElementOfItsType) {
       case ElementKind::PulleyDrag:
         ++drags;
         break;
+      case ElementKind::RingSuspension:
+        ++rings;
+        break;
       case ElementKind::OrbitalRestraint:
         ++restraints;
         break;
@@ -321,6 +332,7 @@ TEST(Elements, EveryTissueIsAnElementOfItsType) {
   EXPECT_EQ(contacts, nphys);
   EXPECT_EQ(drags, m.pulleys.size());
   EXPECT_EQ(restraints, 1u);
+  EXPECT_EQ(rings, 0u);  // physiological pulleys are held by their suspensions, not sprung rings
   EXPECT_EQ(mech.elements().front()->name(), m.strandNames().front());
 }
 

@@ -39,6 +39,8 @@ Model withOneLayer(const Model& model, PulleyKind kind) {
   }
   for (auto& p : m.pulleys) {
     p.kind = kind;
+    // Only an idealized ring can have an axial suspension; a ring keeps its own.
+    if (kind != PulleyKind::Idealized) p.stiffness_mN_per_mm = 0;
     if (kind == PulleyKind::Idealized && !(p.mass_kg > 0)) p.mass_kg = 1e-6;
     if (kind == PulleyKind::Idealized && !(p.damping_mNs_per_mm > 0)) p.damping_mNs_per_mm = 5e-4;
   }
@@ -199,6 +201,7 @@ Model makePhysiologicalModel(const Model& in, const PhysiologicalOptions& o) {
     mu.strands[1].relaxed_length_mm = primary[k].pre_pulley_length_mm / (1.0 + e);
     auto& p = m.pulleys[static_cast<std::size_t>(m.pulleyIndex(mu.via.front().name))];
     p.kind = PulleyKind::Physiological;
+    p.stiffness_mN_per_mm = 0;  // held by its suspensions instead
     p.mass_kg = o.pulley_mass_kg;
     p.damping_mNs_per_mm = o.pulley_damping_mNs_per_mm;
   }
