@@ -3,7 +3,6 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -18,15 +17,16 @@ Eigen::Vector3d Volume::voxelFromWorld(const Eigen::Vector3d& p_mm) const {
   // The inverse of the 3×3 part is kept per thread for the last matrix seen: reconstruction
   // calls this millions of times on one volume, and a full-pivoting LU decomposition and solve
   // per call were most of its time (Colin27: 63 % of the CPU). thread_local keeps it free of
-  // races under OpenMP; comparing the 4×4 detects a changed voxel_to_world. The product with
-  // the inverse differs from the LU solve by rounding only (~1e-16 relative).
+  // races under OpenMP; comparing the 4×4 coefficient by coefficient (exactly; a NaN never
+  // matches, so such a matrix is decomposed on every call) detects a changed voxel_to_world. The
+  // product with the inverse differs from the LU solve by rounding only (~1e-16 relative).
   struct Cache {
     Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
     Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
     bool valid = false, invertible = false;
   };
   thread_local Cache cache;
-  if (!cache.valid || std::memcmp(cache.m.data(), voxel_to_world.data(), sizeof(cache.m)) != 0) {
+  if (!cache.valid || cache.m != voxel_to_world) {
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(voxel_to_world.topLeftCorner<3, 3>());
     cache.m = voxel_to_world;
     cache.invertible = lu.isInvertible();
