@@ -91,6 +91,50 @@ TEST(Pulleys, SprungRingsTravelNoFurtherThanRectusPulleysOnMri) {
   EXPECT_GT(std::abs(rf.achieved.pose.pulley_s_mm[1]), 10.0);
 }
 
+namespace {
+/// The static torque map (staticTorqueAffine, the implicit function theorem at the pulleys'
+/// balance) against its oracle: A·a + b = τ(a) within 1e-9, and each column within 1e-5
+/// (relative to its size) of central differences of the torque with the pulleys re-balanced
+/// by staticPose, h = 1e-4. At an innervation off the tonic one; returns the worst column.
+struct TorqueMapCheck {
+  Eigen::MatrixXd A;
+  std::vector<double> a;
+  OrbitPose p0;
+  double worst = 0;
+};
+TorqueMapCheck checkRebalancedTorqueMap(const OrbitMechanics& mech, const Eigen::Quaterniond& q) {
+  TorqueMapCheck c;
+  c.a = mech.model().tonicInnervation();
+  std::vector<double>& a = c.a;
+  for (std::size_t k = 0; k < a.size(); ++k) a[k] += 0.03 * static_cast<double>(k % 3);
+  const EvaluationOptions stat{false, false, false};
+  c.p0 = mech.staticPose(q, a);
+  Eigen::Vector3d b;
+  mech.staticTorqueAffine(c.p0, c.A, b, &a);
+  EXPECT_EQ(c.A.cols(), static_cast<Eigen::Index>(a.size()));
+  if (c.A.cols() != static_cast<Eigen::Index>(a.size())) return c;
+  const Eigen::Vector3d tau0 = mech.evaluate(c.p0, OrbitRates{}, a, stat).globe_torque_H_mNmm;
+  EXPECT_LT(
+      (c.A * Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size())) + b -
+       tau0)
+          .norm(),
+      1e-9 * (1 + tau0.norm()));
+  const double h = 1e-4;
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    std::vector<double> ap = a, am = a;
+    ap[j] += h, am[j] -= h;
+    const OrbitPose pp = mech.staticPose(q, ap, &c.p0), pm = mech.staticPose(q, am, &c.p0);
+    const Eigen::Vector3d d = (mech.evaluate(pp, OrbitRates{}, ap, stat).globe_torque_H_mNmm -
+                               mech.evaluate(pm, OrbitRates{}, am, stat).globe_torque_H_mNmm) /
+                              (2 * h);
+    const double err = (c.A.col(static_cast<Eigen::Index>(j)) - d).norm() / std::max(1.0, d.norm());
+    c.worst = std::max(c.worst, err);
+    EXPECT_LT(err, 1e-5) << "strand " << j;
+  }
+  return c;
+}
+}  // namespace
+
 TEST(Pulleys, SprungRingTorqueMapIsTheRebalancedDerivative) {
   // staticTorqueAffine takes dτ/da through the implicit function theorem at the rings'
   // balance. Oracle: central differences of the torque with the rings re-balanced
@@ -98,30 +142,7 @@ TEST(Pulleys, SprungRingTorqueMapIsTheRebalancedDerivative) {
   // A·a + b = τ(a).
   const OrbitMechanics mech(sprungRingModel());
   ASSERT_TRUE(mech.hasSprungRings());
-  const auto q = listingQuaternion(15, 20, EyeSide::Right);
-  std::vector<double> a = mech.model().tonicInnervation();
-  for (std::size_t k = 0; k < a.size(); ++k) a[k] += 0.03 * static_cast<double>(k % 3);
-  const EvaluationOptions stat{false, false, false};
-  const OrbitPose p0 = mech.staticPose(q, a);
-  Eigen::MatrixXd A;
-  Eigen::Vector3d b;
-  mech.staticTorqueAffine(p0, A, b, &a);
-  const Eigen::Vector3d tau0 = mech.evaluate(p0, OrbitRates{}, a, stat).globe_torque_H_mNmm;
-  EXPECT_LT((A * Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size())) +
-             b - tau0)
-                .norm(),
-            1e-9 * (1 + tau0.norm()));
-  const double h = 1e-4;
-  for (std::size_t j = 0; j < a.size(); ++j) {
-    std::vector<double> ap = a, am = a;
-    ap[j] += h, am[j] -= h;
-    const OrbitPose pp = mech.staticPose(q, ap, &p0), pm = mech.staticPose(q, am, &p0);
-    const Eigen::Vector3d d = (mech.evaluate(pp, OrbitRates{}, ap, stat).globe_torque_H_mNmm -
-                               mech.evaluate(pm, OrbitRates{}, am, stat).globe_torque_H_mNmm) /
-                              (2 * h);
-    EXPECT_LT((A.col(static_cast<Eigen::Index>(j)) - d).norm() / std::max(1.0, d.norm()), 1e-5)
-        << "strand " << j;
-  }
+  checkRebalancedTorqueMap(mech, listingQuaternion(15, 20, EyeSide::Right));
 }
 
 TEST(Pulleys, RingStiffnessIsAFieldOfTheModelFile) {
@@ -259,37 +280,15 @@ TEST(PhysiologicalPulleys, StaticTorqueMapIsTheReequilibratedDerivative) {
   // size (measured 2.8e-7; the two differ by O(h²) and the 1e-5 / 1e-6 forward steps), and
   // A·a + b = τ(a). The held-pulley map differs by 25 % of |A|, so the check has teeth.
   const OrbitMechanics mech(physiological());
-  const auto q = listingQuaternion(15, -10, EyeSide::Right);
-  std::vector<double> a = mech.model().tonicInnervation();
-  for (std::size_t k = 0; k < a.size(); ++k) a[k] += 0.03 * static_cast<double>(k % 3);
+  const TorqueMapCheck c =
+      checkRebalancedTorqueMap(mech, listingQuaternion(15, -10, EyeSide::Right));
+  const Eigen::MatrixXd& A = c.A;
+  const double worst = c.worst;
   const EvaluationOptions stat{false, false, false};
-  const OrbitPose p0 = mech.staticPose(q, a);
-  Eigen::MatrixXd A;
-  Eigen::Vector3d b;
-  mech.staticTorqueAffine(p0, A, b, &a);
-  ASSERT_EQ(A.cols(), static_cast<Eigen::Index>(a.size()));
-  const Eigen::Vector3d tau0 = mech.evaluate(p0, OrbitRates{}, a, stat).globe_torque_H_mNmm;
-  EXPECT_LT((A * Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size())) +
-             b - tau0)
-                .norm(),
-            1e-9 * (1 + tau0.norm()));
-  const double h = 1e-4;
-  double worst = 0;
-  for (std::size_t j = 0; j < a.size(); ++j) {
-    std::vector<double> ap = a, am = a;
-    ap[j] += h, am[j] -= h;
-    const OrbitPose pp = mech.staticPose(q, ap, &p0), pm = mech.staticPose(q, am, &p0);
-    const Eigen::Vector3d d = (mech.evaluate(pp, OrbitRates{}, ap, stat).globe_torque_H_mNmm -
-                               mech.evaluate(pm, OrbitRates{}, am, stat).globe_torque_H_mNmm) /
-                              (2 * h);
-    const double err = (A.col(static_cast<Eigen::Index>(j)) - d).norm() / std::max(1.0, d.norm());
-    worst = std::max(worst, err);
-    EXPECT_LT(err, 1e-5) << "strand " << j;
-  }
   // the pulleys' motion matters: the held-pulley map differs from the re-equilibrated one
   Eigen::MatrixXd Ah;
   Eigen::Vector3d bh;
-  mech.torqueAffine(p0, OrbitRates{}, stat, Ah, bh, &a);
+  mech.torqueAffine(c.p0, OrbitRates{}, stat, Ah, bh, &c.a);
   EXPECT_GT((Ah - A).norm(), 100 * worst * A.norm());
   std::cout << "re-equilibrated map vs central differences: worst " << worst
             << "; held map differs by " << (Ah - A).norm() / A.norm() << " of |A|\n";

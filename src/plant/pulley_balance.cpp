@@ -19,6 +19,22 @@ namespace {
 double sAt(const std::vector<double>& s, int i) {
   return static_cast<std::size_t>(i) < s.size() ? s[static_cast<std::size_t>(i)] : 0.0;
 }
+
+/// Forward differences in each strand's innervation at a fixed pose: fn(j, h, ev) with ev the
+/// evaluation at a0 + h·e_j (h = 1e-5, or −1e-5 where +1e-5 would pass the bound 1).
+template <class Fn>
+void strandSteps(const OrbitMechanics& mech, const OrbitPose& pose, const OrbitRates& rates,
+                 const std::vector<double>& a0, const EvaluationOptions& opt, Fn fn) {
+  std::vector<double> aj = a0;
+  OrbitEvaluation ev;
+  for (std::size_t k = 0; k < a0.size(); ++k) {
+    const double h = aj[k] + 1e-5 <= 1.0 ? 1e-5 : -1e-5;
+    aj[k] += h;
+    mech.evaluate(pose, rates, aj, opt, ev);
+    aj[k] = a0[k];
+    fn(static_cast<Eigen::Index>(k), h, ev);
+  }
+}
 }  // namespace
 
 double OrbitMechanics::pulleyAxialResidual(int muscle, int pulley, double s,
@@ -462,17 +478,10 @@ void OrbitMechanics::staticTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& 
   Eigen::MatrixXd Td;
   const Eigen::MatrixXd Gd = pulleyForceJacobian(p0, a0, &Td);
   Eigen::MatrixXd Ga(n, strand_count_), Ta(3, strand_count_);
-  std::vector<double> aj = a0;
-  OrbitEvaluation ev;
-  for (int j = 0; j < strand_count_; ++j) {
-    const auto k = static_cast<std::size_t>(j);
-    const double h = aj[k] + 1e-5 <= 1.0 ? 1e-5 : -1e-5;
-    aj[k] += h;
-    evaluate(p0, rates, aj, stat, ev);
-    aj[k] = a0[k];
+  strandSteps(*this, p0, rates, a0, stat, [&](Eigen::Index j, double h, const OrbitEvaluation& ev) {
     Ga.col(j) = (stackPulleyForces(ev) - g0) / h;
     Ta.col(j) = (ev.globe_torque_H_mNmm - tau0) / h;
-  }
+  });
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(Gd);
   if (!lu.isInvertible())
     throw Error(
@@ -518,18 +527,14 @@ void OrbitMechanics::sprungRingTorqueAffine(const OrbitPose& pose, Eigen::Matrix
     Ts.col(static_cast<Eigen::Index>(k)) = (ev.globe_torque_H_mNmm - tau0) / hs;
   }
   Eigen::MatrixXd Ta(3, strand_count_), Sa(static_cast<Eigen::Index>(n), strand_count_);
-  std::vector<double> aj = a0;
-  for (int j = 0; j < strand_count_; ++j) {
-    const auto jj = static_cast<std::size_t>(j);
-    const double h = aj[jj] + 1e-5 <= 1.0 ? 1e-5 : -1e-5;
-    aj[jj] += h;
-    evaluate(p0, rates, aj, stat, ev);
-    aj[jj] = a0[jj];
-    Ta.col(j) = (ev.globe_torque_H_mNmm - tau0) / h;
-    for (std::size_t k = 0; k < n; ++k)  // ds_k/da_j = −(∂F_k/∂a_j) / (∂F_k/∂s_k)
-      Sa(static_cast<Eigen::Index>(k), j) =
-          -((ev.pulley_axial_force_mN[static_cast<std::size_t>(sprung_[k])] - F0[k]) / h) / dFds[k];
-  }
+  strandSteps(
+      *this, p0, rates, a0, stat, [&](Eigen::Index j, double h, const OrbitEvaluation& evj) {
+        Ta.col(j) = (evj.globe_torque_H_mNmm - tau0) / h;
+        for (std::size_t k = 0; k < n; ++k)  // ds_k/da_j = −(∂F_k/∂a_j) / (∂F_k/∂s_k)
+          Sa(static_cast<Eigen::Index>(k), j) =
+              -((evj.pulley_axial_force_mN[static_cast<std::size_t>(sprung_[k])] - F0[k]) / h) /
+              dFds[k];
+      });
   A = Ta + Ts * Sa;
   b = tau0 - A * Eigen::Map<const Eigen::VectorXd>(a0.data(), strand_count_);
 }
