@@ -44,12 +44,8 @@ int runComparePulleys(int argc, char** argv) {
   addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
   addOutputOption(app, "--plot", plot,
                   "PNG/SVG: effort and free torsion per gaze for each hypothesis", {"png", "svg"});
-  std::string map_from = "plant";
-  app.add_option("--neural-map", map_from,
-                 "plant: learn the generator's map on each hypothesis's plant | model: one map "
-                 "learnt on the model file's own pulleys for all three")
-      ->default_val("plant")
-      ->check(oneOf({"plant", "model"}));
+  std::string map_from;
+  addNeuralMapOption(app, map_from);
   bool no_listing = false;
   app.add_flag("--no-listing", no_listing,
                "skip the Listing's-law saccade experiment (the slow part)");

@@ -42,11 +42,7 @@ int runListing(int argc, char** argv) {
   double range = 20;
   std::string map_from = "plant";
   addModelArgs(app, margs);
-  app.add_option("--neural-map", map_from,
-                 "plant: learn the map on the plant it drives (each hypothesis its own, by the "
-                 "same procedure) | model: one map learnt on the model file's own pulleys")
-      ->default_val("plant")
-      ->check(oneOf({"plant", "model"}));
+  addNeuralMapOption(app, map_from);
   app.add_option("--grid", grid, "NxM targets (horizontal x vertical), 2..9 each")
       ->default_val("5x5");
   app.add_option("--range", range, "the grid spans +-range degrees (H and V)")->default_val(20);

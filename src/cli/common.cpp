@@ -381,6 +381,16 @@ CLI::Validator finiteIn(double lo, double hi, bool open_low) {
       desc.empty() ? std::string() : "in " + desc);
 }
 
+void addNeuralMapOption(CLI::App& app, std::string& from) {
+  from = "plant";
+  app.add_option("--neural-map", from,
+                 "plant: learn the generator's map on the plant it drives (each pulley "
+                 "hypothesis its own, by the same procedure) | model: one map learnt on the "
+                 "model file's own pulleys for every hypothesis")
+      ->default_val("plant")
+      ->check(oneOf({"plant", "model"}));
+}
+
 CLI::Validator oneOf(std::vector<std::string> choices) {
   std::string list;
   for (std::size_t k = 0; k < choices.size(); ++k) list += (k ? "|" : "") + choices[k];

@@ -91,6 +91,10 @@ CLI::Validator finiteIn(double lo, double hi, bool open_low = false);
 /// One of `choices` exactly.
 CLI::Validator oneOf(std::vector<std::string> choices);
 
+/// `--neural-map plant|model` of the Listing's-law commands (default plant): the saccade
+/// generator's map learnt on the plant it drives, or one map on the model file's own pulleys.
+void addNeuralMapOption(CLI::App& app, std::string& from);
+
 /// A warning when an orientation (unit quaternion with scalar part `qw`) lies more than 60 deg
 /// from primary position, else "". CHOSEN: 60 deg, beyond the human oculomotor range (about
 /// +-55 deg horizontally; Guitton & Volle 1987, J Neurophysiol 58:427): a resting or held eye

@@ -70,9 +70,8 @@ struct ListingResult {
   std::vector<ListingMovement> movements;
   ListingSummary dynamic;  ///< movement ends; max torsion also during the movements
   double max_transient_torsion_deg = 0;
-  double max_end_error_deg =
-      0;  ///< landing: end orientation vs Listing's orientation of the target
-  double mean_end_error_deg = 0;
+  /// Landing: end orientation vs Listing's orientation of the target, largest and mean.
+  double max_end_error_deg = 0, mean_end_error_deg = 0;
   /// Peak velocity over the main sequence's for the requested amplitude, lowest and highest.
   double min_peak_ratio = 0, max_peak_ratio = 0;
   int failed_movements = 0;  ///< excluded from the summaries (see ListingMovement::failure)

@@ -202,16 +202,18 @@ class OrbitMechanics {
   double pulleyAxialResidual(int muscle, int pulley, double s, const Eigen::Quaterniond& q,
                              OrbitPose& scratch_pose, MusclePathState& scratch_path) const;
   void equilibrateNodes(OrbitPose& pose, const std::vector<double>& a) const;
+  /// staticTorqueAffine for sprung rings: dτ/da with the rings re-balanced (implicit function
+  /// theorem at their axial balance).
+  void sprungRingTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A, Eigen::Vector3d& b,
+                              const std::vector<double>* a_ref) const;
   /// Places every sprung ring where the axial force on it (strand pull + suspension) vanishes,
   /// between its rest place and its free (shortest-path) place; each ring's balance involves
   /// only its own coordinate (a pulley carries one muscle), so the rings are solved together.
-  void sprungRingTorqueAffine(const OrbitPose& pose, Eigen::MatrixXd& A, Eigen::Vector3d& b,
-                              const std::vector<double>* a_ref) const;
   void balanceSprungRings(OrbitPose& pose, const std::vector<double>& free_s_mm,
                           const std::vector<double>& a) const;
   /// Forces on the physiological pulleys, stacked (phys_ order), and their finite-difference
-  /// Jacobian in the pulleys' displacements (static evaluation); with `tau0` (the globe torque
-  /// at `pose`) and `dtau`, also the globe torque's Jacobian from the same evaluations.
+  /// Jacobian in the pulleys' displacements (static evaluation); with `dtau`, also the globe
+  /// torque's Jacobian from the same evaluations.
   Eigen::VectorXd stackPulleyForces(const OrbitEvaluation& ev) const;
   Eigen::MatrixXd pulleyForceJacobian(const OrbitPose& pose, const std::vector<double>& a,
                                       Eigen::MatrixXd* dtau = nullptr) const;
