@@ -35,19 +35,22 @@ std::vector<double> abduction20() {
 namespace {
 /// Per-step QP solver configurations: 0 Ipopt as before (fresh problem, cold start, stock
 /// options, MUMPS), 1 + re-used problem, 2 + warm start, 3 + tuned options (MUMPS), 4 active
-/// set, 5 as 3 with the dense KKT solver instead of MUMPS (the default).
+/// set, 5 the default (perStepQpOptions: as 3 with the dense KKT solver instead of MUMPS and
+/// warm-start pushes of 1e-10), 6 as 5 with Ipopt's warm-start pushes (1e-3; the default before).
 QpSolverOptions qpConfig(int k) {
   QpSolverOptions o;
+  if (k == 5) return perStepQpOptions();
   o.method = k == 4 ? QpMethod::ActiveSet : QpMethod::Ipopt;
   o.reuse_problem = k >= 1;
   o.warm_start = k >= 2;
   o.tuned_options = k >= 3;
-  o.dense_kkt = k == 5;
+  o.dense_kkt = k == 6;
   return o;
 }
 const char* qpConfigName(int k) {
-  static const char* names[] = {"ipopt_fresh",       "ipopt_reuse", "ipopt_reuse_warm",
-                                "ipopt_tuned_mumps", "active_set",  "ipopt_default_dense"};
+  static const char* names[] = {"ipopt_fresh",         "ipopt_reuse", "ipopt_reuse_warm",
+                                "ipopt_tuned_mumps",   "active_set",  "ipopt_default_dense",
+                                "ipopt_dense_push1e-3"};
   return names[k];
 }
 /// QP solves per control step and Ipopt iterations per solve of a controlled run.
@@ -243,7 +246,7 @@ static void BM_DynamicQpStep(benchmark::State& state) {
   std::vector<double> a;
   for (auto _ : state) ctl(s, a);
 }
-BENCHMARK(BM_DynamicQpStep)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DynamicQpStep)->DenseRange(0, 6)->Unit(benchmark::kMillisecond);
 
 namespace {
 /// Times the 20° abducting saccade from primary position on `plant` under `opt`, labelled with
@@ -275,7 +278,7 @@ static void BM_Saccade20deg(benchmark::State& state) {
   opt.control.qp = qpConfig(static_cast<int>(state.range(0)));
   saccade20(state, plant, opt);
 }
-BENCHMARK(BM_Saccade20deg)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Saccade20deg)->DenseRange(0, 6)->Unit(benchmark::kMillisecond);
 
 /// The same 20° saccade (idealized) at integrator accuracy 10^-arg1 (RK-Merson; the commands'
 /// default is 1e-6, `strabo saccade --accuracy`). Arg 0: the QP configuration as above.
@@ -357,6 +360,7 @@ BENCHMARK(BM_PhysiologicalSaccade20deg)
     ->Arg(3)
     ->Arg(4)
     ->Arg(5)
+    ->Arg(6)
     ->Unit(benchmark::kMillisecond);
 
 /// The 9-gaze SO-palsy Hess chart with physiological pulleys. Arg as BM_Hess3x3.

@@ -148,6 +148,57 @@ TEST(ActiveSetQp, RandomisedSuiteAgreesWithIpopt) {
               worst_max);
 }
 
+TEST(ActiveSetQp, WarmStartedSequenceMatchesTheActiveSetWithEitherPush) {
+  // A sequence of problems each a small change of the last (as the controller's successive
+  // steps: the linear term and the inequalities' bounds drift), Ipopt warm-started from the
+  // previous solution with Ipopt's warm-start pushes (1e-3) and with the per-step controller's
+  // (perStepQpOptions, 1e-10): every solution the active set's to 1e-8 (max norm). The small
+  // pushes must also reach Ipopt: fewer iterations over the sequence than the stock ones (the
+  // counts are deterministic).
+  std::mt19937 rng(515);
+  std::normal_distribution<double> dN(0.0, 1.0);
+  QpSolverOptions stock = perStepQpOptions();
+  stock.warm_start_push = 0;
+  const QpSolverOptions small = perStepQpOptions();
+  ASSERT_EQ(small.warm_start_push, 1e-10);
+  for (const int n : {6, 10}) {
+    const QpProblem base = randomProblem(rng, n, 0, 4);
+    QpSolver ipopt_stock(stock), ipopt_small(small), active(QpMethod::ActiveSet);
+    int it_stock = 0, it_small = 0;
+    double worst = 0;
+    QpProblem p = base;
+    for (int step = 0; step < 60; ++step) {
+      for (Eigen::Index i = 0; i < p.c.size(); ++i) p.c[i] += 0.02 * dN(rng);
+      for (Eigen::Index j = 0; j < p.g_lb.size(); ++j) p.g_lb[j] += 0.005 * dN(rng);
+      const QpResult a = active.solve(p);
+      ASSERT_TRUE(a.converged) << "n=" << n << " step " << step << ": " << a.status;
+      const QpResult b = ipopt_stock.solve(p);  // from its own last solution
+      const QpResult c = ipopt_small.solve(p);
+      ASSERT_TRUE(b.converged) << "n=" << n << " step " << step << ": " << b.status;
+      ASSERT_TRUE(c.converged) << "n=" << n << " step " << step << ": " << c.status;
+      it_stock += b.iterations;
+      it_small += c.iterations;
+      const double d =
+          std::max((a.x - b.x).cwiseAbs().maxCoeff(), (a.x - c.x).cwiseAbs().maxCoeff());
+      worst = std::max(worst, d);
+      EXPECT_LT(d, kTol) << "n=" << n << " step " << step;
+    }
+    std::printf(
+        "warm-started sequence n=%d: Ipopt iterations %d (pushes 1e-3), %d (1e-10); "
+        "largest difference from the active set %.3g\n",
+        n, it_stock, it_small, worst);
+    EXPECT_LT(it_small, it_stock) << "n=" << n;
+  }
+}
+
+TEST(ActiveSetQp, RejectsABadWarmStartPush) {
+  QpSolverOptions o = perStepQpOptions();
+  for (const double bad : {-1e-10, 1.0, std::nan("")}) {
+    o.warm_start_push = bad;
+    EXPECT_THROW(QpSolver s(o), Error) << bad;
+  }
+}
+
 TEST(DenseKkt, InertiaAndSolutionOfRandomIndefiniteMatrices) {
   // Oracle: matrices built as V·diag(d)·Vᵀ with V orthogonal and d of known signs (Sylvester's
   // law of inertia: exactly the negative entries of d are negative eigenvalues), entered as

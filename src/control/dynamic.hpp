@@ -35,7 +35,8 @@ struct DynamicOptions {
                                   ///< 0.23° at 20°, vs 0.38° with 5 ms, which chatters)
   double control_interval_s = 1e-3;
   double layer_offset = 0.05;  ///< Eq 5.5's Δa (physiological pulleys); see FixationOptions
-  QpSolverOptions qp;          ///< per-step QP solver (Ipopt or the exact active set)
+  /// Per-step QP solver (Ipopt or the exact active set), perStepQpOptions().
+  QpSolverOptions qp = perStepQpOptions();
   /// Saccades: while the desired speed exceeds v_max_dps, the antagonists of the movement
   /// (muscles whose ON direction lies within 60° of the movement's opposite, CHOSEN) are held
   /// at zero — the inhibitory burst neurons silence them (Sylvestre & Cullen 1999: abducens-

@@ -220,8 +220,12 @@ QpResult QpSolver::Impl::ipopt(const QpProblem& p, const Eigen::VectorXd* warm) 
       o->SetNumericValue("bound_relax_factor", 0.0);
       // No early "acceptable" termination (Ipopt's default accepts 1e-6 after 15 iterations).
       o->SetNumericValue("acceptable_tol", 1e-11);
-      // (Warm-start pushes of 1e-9 instead of 1e-3 halve the time again, but leave the
-      // solution up to 4e-7 from the exact one in the Q-norm: not used.)
+    }
+    if (opt.warm_start_push > 0) {  // see QpSolverOptions::warm_start_push
+      const Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
+      o->SetNumericValue("warm_start_bound_push", opt.warm_start_push);
+      o->SetNumericValue("warm_start_slack_bound_push", opt.warm_start_push);
+      o->SetNumericValue("warm_start_mult_bound_push", opt.warm_start_push);
     }
     nlp = new QpNlp();
   }
@@ -274,9 +278,17 @@ QpResult QpSolver::Impl::activeSet(const QpProblem& p) const {
   return r;
 }
 
+QpSolverOptions perStepQpOptions() {
+  QpSolverOptions o;
+  o.warm_start_push = 1e-10;
+  return o;
+}
+
 QpSolver::QpSolver(QpMethod method) : QpSolver(QpSolverOptions{method}) {}
 
 QpSolver::QpSolver(const QpSolverOptions& options) : impl_(std::make_unique<Impl>()) {
+  if (!(options.warm_start_push >= 0 && options.warm_start_push < 1))
+    throw Error("QP solver: warm_start_push must lie in [0, 1)");
   impl_->opt = options;
   impl_->method = options.method;
   impl_->crosscheck = qpCrossCheckTolerance();

@@ -35,7 +35,22 @@ struct QpSolverOptions {
   bool tuned_options = true;  ///< Ipopt options for a small dense convex QP (see qp.cpp)
   /// Ipopt's KKT systems by a dense LDLᵀ instead of MUMPS (optim/dense_kkt.hpp).
   bool dense_kkt = true;
+  /// How far a warm start's point, slacks and bound multipliers are pushed inside their bounds
+  /// (Ipopt's warm_start_bound_push, warm_start_slack_bound_push, warm_start_mult_bound_push;
+  /// relative to max(1, |x|)). 0 keeps Ipopt's 1e-3, which moves a start that lies on its
+  /// active bounds back into the interior, so each re-solve re-converges its barrier there
+  /// (9.4 iterations a QP on the physiological saccade). The per-step QPs use
+  /// perStepQpOptions(); the static solves keep 0.
+  double warm_start_push = 0;
 };
+
+/// The per-step controller's Ipopt settings: the defaults above with warm_start_push 1e-10.
+/// CHOSEN: of the pushes measured on the 20° saccades (1e-3, 1e-6, 1e-9, 1e-10, 1e-12, 1e-14,
+/// bench/README.md) the one with the fewest Ipopt iterations (1.1–1.6 a QP instead of 6–9)
+/// whose trajectory is no further from the exact QP's (the active set's) than the 1e-3 pushes'
+/// was, on both pulley models. Ipopt's answer along the QPs' flat directions moves with its
+/// start whatever the pushes (see qpDistance).
+QpSolverOptions perStepQpOptions();
 
 struct QpResult {
   Eigen::VectorXd x;
