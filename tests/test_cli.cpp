@@ -621,10 +621,10 @@ TEST(Cli, SaccadeRecordsTheCommandModeAndTheRequestedAmplitude) {
 }
 
 TEST(Cli, ProgressIsReportedOnLongRunsWithoutATerminal) {
-  // Pursuit of 4 s simulated takes well over 2 s (4000 control steps, Ipopt's per-step QPs;
-  // 1 s took ~1.5 s once the QP's KKT systems left MUMPS — under the 2 s after which progress
-  // is shown): plain progress lines on a non-terminal stderr.
-  const FullRun r = runFull("pursuit " + kModel + " --period 1 --cycles 4 --out " +
+  // Pursuit of 8 s simulated takes well over 2 s (8000 control steps, Ipopt's per-step QPs;
+  // 4 s took 1.9 s of CPU once the warm starts stayed on their active bounds — under the 2 s
+  // after which progress is shown): plain progress lines on a non-terminal stderr.
+  const FullRun r = runFull("pursuit " + kModel + " --period 1 --cycles 8 --out " +
                             tmp("p.csv").string() + " --summary " + tmp("p.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("pursuit: "), std::string::npos) << r.err;
