@@ -365,7 +365,7 @@ std::vector<size_t> selectInSlice(const FitContext& ctx, int s, const std::vecto
 struct FitState {
   BSplineSurface surf;
   Eigen::MatrixXd K;
-  std::vector<int> accepted;
+  std::vector<Eigen::Vector3d> accepted;  // world mm: edge points and band-interface points
   std::vector<Eigen::Vector2d> accepted_uv;
   std::vector<Eigen::Vector3d> S;  // dense samples of the current surface
   std::vector<Eigen::Vector2d> SUV;
@@ -376,13 +376,11 @@ struct FitState {
 
 }  // namespace
 
-std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
-                                              const std::vector<BSplineSurface>& initial,
-                                              const std::vector<std::vector<double>>& priors,
-                                              const FitParams& prm,
-                                              const std::vector<std::string>& names,
-                                              const std::function<void(int, int)>& progress,
-                                              const std::vector<char>& wall_model) {
+std::vector<StructureFitResult> fitStructures(
+    const FitContext& ctx, const std::vector<BSplineSurface>& initial,
+    const std::vector<std::vector<double>>& priors, const FitParams& prm,
+    const std::vector<std::string>& names, const std::function<void(int, int)>& progress,
+    const std::vector<char>& wall_model, const BandSplit& band) {
   std::vector<FitState> st;
   for (size_t i = 0; i < initial.size(); ++i)
     st.push_back({initial[i],
@@ -396,6 +394,22 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
                   true,
                   0});
   const double d2max = prm.prune_distance_mm * prm.prune_distance_mm;
+  const bool band_on = band.lower >= 0 && band.upper >= 0 && band.lower != band.upper &&
+                       band.lower < static_cast<int>(st.size()) &&
+                       band.upper < static_cast<int>(st.size());
+  auto band_member = [&](size_t i) {
+    return band_on && (static_cast<int>(i) == band.lower || static_cast<int>(i) == band.upper);
+  };
+  // (u, v) of the nearest dense sample of a structure's current surface
+  auto nearestUV = [](const FitState& f, const Eigen::Vector3d& p) {
+    size_t b = 0;
+    double bd = 1e300;
+    for (size_t q = 0; q < f.S.size(); ++q) {
+      const double d = (f.S[q] - p).squaredNorm();
+      if (d < bd) bd = d, b = q;
+    }
+    return f.SUV.empty() ? Eigen::Vector2d(0, 0) : f.SUV[b];
+  };
   // Orbital-wall model (fat.hpp): edge points outside the orbit's fat envelope by more than the
   // margin lie on or beyond the wall; they are dropped when their nearest structure is one the
   // model applies to (wall_model).
@@ -499,10 +513,141 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
         st.size(), std::vector<std::vector<Candidate>>(ctx.stack.count));
     for (size_t e = 0; e < ctx.edges.size(); ++e)
       if (assigned[e] >= 0) by_slice[assigned[e]][ctx.edges[e].slice].push_back(assigned_c[e]);
+    // The two-layer band (BandSplit): in each slice where the two structures' current surfaces
+    // touch, their candidates are judged together as one region (one texture test of the band,
+    // so a layer whose own candidates lie along one edge is not judged by a sliver), and the
+    // accepted points are split at the interface the published thickness ratio puts across the
+    // band; points on that interface are added to both structures.
+    std::vector<char> band_slice(ctx.stack.count, 0);
+    std::vector<std::vector<Eigen::Vector3d>> band_lo(ctx.stack.count), band_up(ctx.stack.count);
+    std::vector<double> band_kl(ctx.stack.count, 1e300);
+    if (band_on && st[band.lower].active && st[band.upper].active) {
+      const Volume& vol = *ctx.volume;
+      const double pix =
+          (ctx.stack.world(vol, 1, 0, 0) - ctx.stack.world(vol, 0, 0, 0)).norm();  // mm
+      // each structure's dense samples by the slice they lie in (within half a slice)
+      auto bySlice = [&](const FitState& f) {
+        std::vector<std::vector<Eigen::Vector3d>> b(ctx.stack.count);
+        for (const auto& q : f.S) {
+          const int k = static_cast<int>(std::lround(ctx.stack.pixel(vol, q).z()));
+          if (k >= 0 && k < ctx.stack.count) b[k].push_back(q);
+        }
+        return b;
+      };
+      const auto s_lo = bySlice(st[band.lower]), s_up = bySlice(st[band.upper]);
+#pragma omp parallel for schedule(dynamic, 1)
+      for (int s = 0; s < ctx.stack.count; ++s) {
+        if (s_lo[s].empty() || s_up[s].empty()) continue;
+        const Eigen::Vector3d o = ctx.stack.world(vol, 0, 0, s);
+        const Eigen::Vector3d nrm = ctx.stack.normal(vol);
+        if (band.forward.squaredNorm() > 0 && std::abs(nrm.dot(band.forward)) > 1e-9) {
+          // the slice plane's point on the line through front_mm along forward
+          const double t = (o - band.front_mm).dot(nrm) / nrm.dot(band.forward);
+          if (t > 0) continue;
+        }
+        double dmin = 1e300;
+        for (const auto& a : s_lo[s])
+          for (const auto& b : s_up[s]) dmin = std::min(dmin, (a - b).squaredNorm());
+        if (std::sqrt(dmin) > prm.band_touch_mm) continue;
+        const auto& cl = by_slice[band.lower][s];
+        const auto& cu = by_slice[band.upper][s];
+        band_slice[s] = 1;
+        if (cl.size() + cu.size() < 3) continue;
+        // The upper layer's candidates must be the band's edge: darker inside (toward the
+        // lower layer's current centre) than outside, as muscle against the fat above it.
+        // Under the orbital roof, whose bone in T1 can be as dark as muscle, the roof's own
+        // edge (a fat layer inside, bone outside) fails this and is not offered to the band.
+        Eigen::Vector3d bc = Eigen::Vector3d::Zero();
+        for (const auto& q : s_lo[s]) bc += q;
+        bc /= double(s_lo[s].size());
+        const int W = ctx.stack.width, H = ctx.stack.height;
+        const auto& img = ctx.images[s];
+        auto sample = [&](const Eigen::Vector3d& pw) {
+          const Eigen::Vector3d q = ctx.stack.pixel(vol, pw);
+          const int x0 = std::clamp(static_cast<int>(std::floor(q.x())), 0, W - 2),
+                    y0 = std::clamp(static_cast<int>(std::floor(q.y())), 0, H - 2);
+          const double fx = std::clamp(q.x() - x0, 0.0, 1.0), fy = std::clamp(q.y() - y0, 0.0, 1.0);
+          const size_t k = static_cast<size_t>(y0) * W + x0;
+          return (1 - fy) * ((1 - fx) * img[k] + fx * img[k + 1]) +
+                 fy * ((1 - fx) * img[k + W] + fx * img[k + W + 1]);
+        };
+        std::vector<Candidate> u = cl;
+        for (const auto& c : cu) {
+          const Eigen::Vector3d& p = ctx.edges[c.edge].p_world;
+          Eigen::Vector3d d = p - bc;
+          d -= d.dot(nrm) * nrm;
+          if (d.norm() < 1e-6 || W < 2 || H < 2) continue;
+          d.normalize();
+          if (sample(p + prm.globe_probe_mm * d) > sample(p - prm.globe_probe_mm * d))
+            u.push_back(c);
+        }
+        if (u.size() < 3) continue;
+        const Eigen::Vector3d p0 = ctx.stack.world(vol, 0, 0, s);
+        uint64_t h = prm.seed * 1000003ull + 7919ull * band.lower + 104729ull * it;
+        for (int c = 0; c < 3; ++c)
+          h = h * 1469598103934665603ull ^
+              static_cast<uint64_t>(std::llround(p0(c) * 100.0) + (1ll << 40));
+        std::mt19937 rng(static_cast<uint32_t>(h ^ (h >> 32)));
+        const std::vector<size_t> sel =
+            selectInSlice(ctx, s, u, priors.at(band.lower), prm, rng, &band_kl[s]);
+        if (sel.size() < 6) continue;
+        // the band's axes in the slice: width (largest spread), thickness (the next)
+        Eigen::Vector3d m = Eigen::Vector3d::Zero();
+        for (size_t q : sel) m += ctx.edges[u[q].edge].p_world;
+        m /= double(sel.size());
+        Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+        for (size_t q : sel) {
+          const Eigen::Vector3d d = ctx.edges[u[q].edge].p_world - m;
+          C += d * d.transpose();
+        }
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+        const Eigen::Vector3d wdir = es.eigenvectors().col(2);
+        Eigen::Vector3d e = es.eigenvectors().col(1);
+        // thickness up: from the lower structure's current section toward the upper's
+        Eigen::Vector3d mu = Eigen::Vector3d::Zero(), ml = Eigen::Vector3d::Zero();
+        for (const auto& q : s_up[s]) mu += q;
+        for (const auto& q : s_lo[s]) ml += q;
+        if ((mu / double(s_up[s].size()) - ml / double(s_lo[s].size())).dot(e) < 0) e = -e;
+        std::vector<double> hs;
+        for (size_t q : sel) hs.push_back((ctx.edges[u[q].edge].p_world - m).dot(e));
+        std::vector<double> sorted = hs;
+        std::sort(sorted.begin(), sorted.end());
+        auto pct = [&](double f) {
+          return sorted[std::min(sorted.size() - 1,
+                                 static_cast<size_t>(f * (sorted.size() - 1) + 0.5))];
+        };
+        const double h_bot = pct(prm.band_percentile), h_top = pct(1.0 - prm.band_percentile);
+        if (!(h_top > h_bot)) continue;
+        const double h_s = h_top - band.upper_share * (h_top - h_bot);
+        // the band's width at the interface: the points near its height
+        double w_lo = 1e300, w_hi = -1e300;
+        for (size_t k = 0; k < sel.size(); ++k) {
+          const Eigen::Vector3d& p = ctx.edges[u[sel[k]].edge].p_world;
+          (hs[k] > h_s ? band_up[s] : band_lo[s]).push_back(p);
+          if (std::abs(hs[k] - h_s) <= std::max(pix, 0.25 * (h_top - h_bot))) {
+            const double w = (p - m).dot(wdir);
+            w_lo = std::min(w_lo, w), w_hi = std::max(w_hi, w);
+          }
+        }
+        if (logLevel() >= LogLevel::Debug)
+          logDebug("fit band iteration " + std::to_string(it + 1) + " slice " + std::to_string(s) +
+                   ": " + std::to_string(cl.size()) + " + " + std::to_string(u.size() - cl.size()) +
+                   " of " + std::to_string(cu.size()) + " candidates, " +
+                   std::to_string(sel.size()) + " accepted, thickness " +
+                   std::to_string(h_top - h_bot) + " mm, width " + std::to_string(w_hi - w_lo) +
+                   " mm");
+        if (!(w_hi > w_lo)) continue;
+        const int n = std::max(2, static_cast<int>(std::floor((w_hi - w_lo) / pix)));
+        for (int k = 1; k < n; ++k) {  // the interface between the band's two side edges
+          const Eigen::Vector3d p = m + (w_lo + (w_hi - w_lo) * k / n) * wdir + h_s * e;
+          band_lo[s].push_back(p), band_up[s].push_back(p);
+        }
+      }
+    }
     for (size_t i = 0; i < st.size(); ++i) {
       FitState& f = st[i];
       if (!f.active) continue;
-      std::vector<int> acc;
+      std::vector<Eigen::Vector3d> acc;
       std::vector<Eigen::Vector2d> acc_uv;
       int n_slices = 0, n_rejected = 0;
       double kl_sum = 0;
@@ -513,7 +658,7 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
 #pragma omp parallel for schedule(dynamic, 1)
       for (int s = 0; s < ctx.stack.count; ++s) {
         const auto& cand = by_slice[i][s];
-        if (cand.size() < 3) continue;
+        if (cand.size() < 3 || (band_member(i) && band_slice[s])) continue;
         // Random triplets are seeded by the slice's world position (not its index), so a
         // volume stored in the opposite slice order (DICOM vs NIfTI) gives the same result.
         const Eigen::Vector3d p0 = ctx.stack.world(*ctx.volume, 0, 0, s);
@@ -525,6 +670,18 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
         sel_of[s] = selectInSlice(ctx, s, cand, priors.at(i), prm, rng, &kl_of[s]);
       }
       for (int s = 0; s < ctx.stack.count; ++s) {
+        if (band_member(i) && band_slice[s]) {
+          ++n_slices;
+          const bool up = static_cast<int>(i) == band.upper;
+          const auto& pts = up ? band_up[s] : band_lo[s];
+          if (band_kl[s] > prm.kl_threshold) ++n_rejected;
+          if (band_kl[s] < 1e300) kl_sum += band_kl[s];
+          for (const auto& p : pts) {
+            acc.push_back(p);
+            acc_uv.push_back(nearestUV(f, p));
+          }
+          continue;
+        }
         const auto& cand = by_slice[i][s];
         if (cand.size() < 3) continue;
         ++n_slices;
@@ -533,7 +690,7 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
         if (best_kl > prm.kl_threshold) ++n_rejected;
         if (best_kl < 1e300) kl_sum += best_kl;
         for (size_t q : sel) {
-          acc.push_back(cand[q].edge);
+          acc.push_back(ctx.edges[cand[q].edge].p_world);
           acc_uv.emplace_back(cand[q].u, cand[q].v);
         }
       }
@@ -564,7 +721,7 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
       const Eigen::MatrixXd P0 = controlMatrix(f.surf);
 #pragma omp parallel for schedule(static)
       for (long r = 0; r < static_cast<long>(f.accepted.size()); ++r) {
-        const Eigen::Vector3d& c = ctx.edges[f.accepted[r]].p_world;
+        const Eigen::Vector3d& c = f.accepted[r];
         const Eigen::Vector2d uv =
             f.surf.refineClosestParameters(c, f.accepted_uv[r].x(), f.accepted_uv[r].y());
         f.accepted_uv[r] = uv;
@@ -588,7 +745,7 @@ std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
     StructureFitResult r{f.surf, {}, 0, f.iterations, f.iterations > 0};
     double ss = 0;
     for (size_t k = 0; k < f.accepted.size(); ++k) {
-      const Eigen::Vector3d& c = ctx.edges[f.accepted[k]].p_world;
+      const Eigen::Vector3d& c = f.accepted[k];
       const Eigen::Vector2d uv =
           f.surf.refineClosestParameters(c, f.accepted_uv[k].x(), f.accepted_uv[k].y());
       ss += (f.surf.evaluate(uv.x(), uv.y()) - c).squaredNorm();

@@ -64,6 +64,28 @@ struct FitParams {
   /// phantom (0.3125 mm pixels, Canny σ 0.8 px) and less than an atrophied rectus's thickness
   /// beside the globe (~1.5 mm), so the outer probe of an interface point lands in the muscle.
   double globe_probe_mm = 0.8;
+  /// Band slices: where the two structures' current surfaces come within this distance (mm)
+  /// of each other in the slice. CHOSEN 1.5 mm: the dense samples are ~0.5–0.8 mm apart, and a
+  /// fat gap wider than a voxel or two shows its own edges.
+  double band_touch_mm = 1.5;
+  /// The band's bottom and top: these percentiles of the accepted points' heights along the
+  /// band's thickness axis (CHOSEN 5 %: robust to a stray point).
+  double band_percentile = 0.05;
+};
+
+/// Two structures fitted as one band of two layers (the levator palpebrae superioris on the
+/// SR behind the globe, bound by a common sheath with no fat between them, so no edge marks
+/// their interface): indices into fitStructures' `initial` of the lower and the upper layer;
+/// -1: none.
+struct BandSplit {
+  int lower = -1, upper = -1;
+  /// The upper layer's share of the band's thickness (reconstruct: the template's, from the
+  /// two structures' sections, see bandUpperShare in reconstruct.cpp).
+  double upper_share = 0.5;
+  /// The band ends here (world mm): slices whose plane lies in front of this point along
+  /// `forward` (unit) are fitted as two structures (in front of the SR's pulley the levator
+  /// leaves the SR as the SR wraps the globe). A zero `forward`: no limit.
+  Eigen::Vector3d front_mm = Eigen::Vector3d::Zero(), forward = Eigen::Vector3d::Zero();
 };
 
 /// Kernel density of intensities (Eqs 3.4–3.5) on fixed bins over [lo, hi].
@@ -155,12 +177,10 @@ struct StructureFitResult {
 /// priors[i] is structure i's texture density. wall_model[i] (empty: none) says whether the
 /// orbital-wall model (FitParams::wall_margin_mm) applies to structure i: an edge point outside
 /// the fat envelope by more than the margin is dropped if its nearest structure is one of those.
-std::vector<StructureFitResult> fitStructures(const FitContext& ctx,
-                                              const std::vector<BSplineSurface>& initial,
-                                              const std::vector<std::vector<double>>& priors,
-                                              const FitParams& params,
-                                              const std::vector<std::string>& names = {},
-                                              const std::function<void(int, int)>& progress = {},
-                                              const std::vector<char>& wall_model = {});
+std::vector<StructureFitResult> fitStructures(
+    const FitContext& ctx, const std::vector<BSplineSurface>& initial,
+    const std::vector<std::vector<double>>& priors, const FitParams& params,
+    const std::vector<std::string>& names = {}, const std::function<void(int, int)>& progress = {},
+    const std::vector<char>& wall_model = {}, const BandSplit& band = {});
 
 }  // namespace strabo::recon

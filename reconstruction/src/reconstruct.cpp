@@ -475,12 +475,48 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
   // only, so the closing does not reach its outer side), the IO or the optic nerve.
   std::vector<char> wall_model;
   for (const auto& name : rec.initial.names) wall_model.push_back(isRectus(name));
+  // With the levator: the SR and the LPS behind the globe are one band of two layers (fit.hpp,
+  // BandSplit), the LPS the upper.
+  BandSplit band;
+  for (size_t i = 0; i < rec.initial.names.size(); ++i) {
+    if (rec.initial.names[i] == "SR") band.lower = static_cast<int>(i);
+    if (rec.initial.names[i] == "LPS") band.upper = static_cast<int>(i);
+  }
+  if (band.upper < 0) {
+    band = BandSplit{};
+  } else {
+    // the band is the SR's and the LPS's together: the wall model applies to its upper layer
+    // too (under the orbital roof, which in T1 can be as dark as muscle)
+    wall_model[band.upper] = 1;
+    // The split of the band's thickness: the template's own (anatomy.cpp: the SR takes 0.6 of
+    // Shen et al.'s superior muscle group, the LPS 0.4, sections of width / thickness 1.6 and
+    // 3.0, so thickness ∝ √(area / aspect) and the LPS takes √(0.4/3) / (√(0.4/3) + √(0.6/1.6))
+    // = 0.37 of the band, an LPS / SR thickness ratio of 0.60). CHOSEN over the one published
+    // ratio found, Hains, Rana, Almater, Patel & Selva 2026 (Int Ophthalmol, doi
+    // 10.1007/s10792-026-03967-2; 3 T MRI, 163 orbits without thyroid eye disease: LPS / SR
+    // size 0.947 ± 0.33, so 0.49 of the band), so that the split agrees with the area prior the
+    // SR and the LPS start from; 0.60 lies 1.05 SD below that mean. On the touching-levator
+    // phantom (truth ratio 0.73) 0.49 gives SR 0.80 / 0.79 and LPS 1.26 / 1.18 of the truth
+    // (reconstruction README).
+    const StructureAnatomy& sr = anatomy.structure("SR");
+    const StructureAnatomy& lps = anatomy.structure("LPS");
+    const double t_sr = std::sqrt(sr.area_posterior_globe_mm2 / sr.aspect),
+                 t_lps = std::sqrt(lps.area_posterior_globe_mm2 / lps.aspect);
+    band.upper_share = t_lps / (t_sr + t_lps);
+    // the band ends at the SR's pulley (levatorAnatomy: the LPS leaves the SR in front of it)
+    if (sr.path_mm.size() == 3) {
+      const double xs = opt.eye == EyeSide::Right ? 1.0 : -1.0;
+      const Eigen::Vector3d p(xs * sr.path_mm[1].x(), sr.path_mm[1].y(), sr.path_mm[1].z());
+      band.front_mm = place.globe_center_mm + place.scale * (place.R_world_head * p);
+      band.forward = place.R_world_head.col(1);
+    }
+  }
   rec.fits = fitStructures(
       ctx, rec.initial.surfaces, priors, opt.fit, rec.initial.names,
       [&](int it, int n) {
         if (progress) progress(done + (it * static_cast<int>(structureNames().size())) / n, total);
       },
-      wall_model);
+      wall_model, band);
   for (size_t i = 0; i < rec.fits.size(); ++i) {
     if (rec.initial.names[i] != "ON") {
       // the nerve enters the globe; every muscle lies on it in front of its centre (CHOSEN: behind

@@ -43,13 +43,15 @@ struct ReconstructOptions {
   /// Model the levator palpebrae superioris as its own structure ("LPS", anatomy.hpp
   /// levatorAnatomy) on top of the SR, so that the SR's contour stops at their interface
   /// instead of taking the whole superior muscle group. Added after the orbit's registration
-  /// (which is unchanged by it), fitted with the EOM texture prior, without the wall model (it
-  /// lies under the orbital roof), written as structures.LPS and meshes/LPS.obj. CHOSEN off by
-  /// default (figures in the reconstruction README): on an image without a levator (the
-  /// validation phantoms but the levator test's) it finds too few edge points and keeps its
-  /// template, with a warning; on Colin27 the roof above it is as dark as muscle, so the left
-  /// LPS finds no edge point and the right one lies against the roof, and the SR's neighbours
-  /// move too (right LR +10 %); `strabo reconstruct --levator` turns it on.
+  /// (which is unchanged by it); behind the SR's pulley the SR and the LPS are fitted as one
+  /// band of two layers (fit.hpp BandSplit: one texture test of the band, the LPS's
+  /// candidates kept only where they are darker inside than outside, the accepted points split
+  /// at the template's thickness ratio, interface points given to both), with the wall model;
+  /// written as structures.LPS and meshes/LPS.obj. CHOSEN off by default (figures in the
+  /// reconstruction README): on Colin27 SR + LPS stays above Shen et al.'s normative range
+  /// (right 53.5 / 43.2, left 46.8 / 32.4 mm² against ≤ 41.2 / 37.3), and on an image without
+  /// a levator the band's top is still given to the LPS; `strabo reconstruct --levator` turns
+  /// it on.
   bool levator = false;
   FitParams fit;
 };

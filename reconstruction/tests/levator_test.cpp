@@ -7,9 +7,10 @@
 // SR's areas at the published planes (posterior globe and 7 mm behind, PubMed 19643971) and its
 // per-slice Dice on the slices 0–22 mm behind the globe centre against the truth's SR, with and
 // without the option; the LPS fitted and read back from orbit.json; SR + LPS against the
-// truth's band; the other three recti unchanged by the option to within 1e-9 mm (on this
-// phantom the levator takes edges from the SR and the SO only; on Colin27 the change reaches
-// the others through the nearest-structure rule, see the README); no warning. Tolerances in the
+// truth's band; the four recti's min Dice and mean surface distance with the option; the
+// other three recti unchanged by the option to within 1e-9 mm (on this phantom the levator
+// takes edges from the SR and the SO only; on Colin27 the change reaches the others through
+// the nearest-structure rule, see the README); no warning. Tolerances in the
 // test body, with the measured values.
 #include <Eigen/Geometry>
 #include <cmath>
@@ -86,25 +87,28 @@ TEST(ReconLevator, SuperiorRectusStopsAtTheLevatorItTouches) {
   const double dice_a = srDice(a), dice_b = srDice(b);
   std::printf("SR min Dice 0-22 mm behind the centre: %.3f without, %.3f with the levator\n",
               dice_a, dice_b);
+  const ValidationReport rep_b =
+      validateAgainstTruth(ph.volume, b.stack, b.orbit, ph.truth, region);
+  std::printf("with the levator: min Dice of the four recti %.3f, mean surface distance %.3f mm\n",
+              rep_b.min_dice, rep_b.mean_surface_error_mm);
 
   // Measured (seed 3, right eye): truth SR 18.1 / 15.8, LPS 10.6 / 9.2 mm²; without the levator
-  // the SR is 26.1 / 22.6 (1.44 / 1.43×) and its min Dice 0.635; with it SR 22.1 / 21.8 (1.22 /
-  // 1.38×), LPS 5.5 / 4.6 (0.52 / 0.50×), SR + LPS 27.6 / 26.4 against 28.7 / 25.0, SR min Dice
-  // 0.804. So the SR stops nearer the interface at the posterior-globe plane but not 7 mm
-  // behind, and the LPS is fitted too thin: where the two touch no edge marks the interface,
-  // and the SR takes the band's side edges at the levator's height (a known miss, in the
-  // README). Tolerances: margins of ~0.05–0.1 on those figures, each failing without the
-  // option where the option matters.
+  // the SR is 26.1 / 22.6 (1.44 / 1.43×) and its min Dice 0.635; with it (the SR and the LPS
+  // fitted as one band of two layers, fit.hpp BandSplit) SR 18.0 / 15.3 (0.99 / 0.97×), LPS
+  // 10.0 / 8.3 (0.94 / 0.90×), SR min Dice 0.927. The targets: SR and LPS each within
+  // ±20 % of the truth at both planes, SR min Dice ≥ 0.85 and mean surface distance ≤ 0.4 mm.
+  // The lockstep fit without the band (each edge to its nearest structure) gave SR 1.22 / 1.38×,
+  // LPS 0.52 / 0.50×, min Dice 0.804: it fails every one of these.
   EXPECT_TRUE(b.fits.back().fitted);
-  EXPECT_LT(b_sr.pg / t_sr.pg, 1.3);  // without: 1.44
-  EXPECT_GT(b_sr.pg / t_sr.pg, 0.8);
-  EXPECT_LT(b_sr.b7 / t_sr.b7, 1.45);  // without: 1.43 (no gain there)
-  EXPECT_GE(dice_b, 0.75);             // without: 0.635
-  EXPECT_GT(dice_b, dice_a + 0.1);
+  EXPECT_NEAR(b_sr.pg / t_sr.pg, 1.0, 0.2);
+  EXPECT_NEAR(b_sr.b7 / t_sr.b7, 1.0, 0.2);
+  EXPECT_NEAR(b_lps.pg / t_lps.pg, 1.0, 0.2);
+  EXPECT_NEAR(b_lps.b7 / t_lps.b7, 1.0, 0.2);
+  EXPECT_GE(dice_b, 0.85);
+  EXPECT_GE(rep_b.min_dice, 0.85);
+  EXPECT_LE(rep_b.mean_surface_error_mm, 0.4);
   EXPECT_NEAR((b_sr.pg + b_lps.pg) / (t_sr.pg + t_lps.pg), 1.0, 0.15);  // the band as a whole
   EXPECT_NEAR((b_sr.b7 + b_lps.b7) / (t_sr.b7 + t_lps.b7), 1.0, 0.15);
-  EXPECT_GT(b_lps.pg / t_lps.pg, 0.4);
-  EXPECT_GT(b_lps.b7 / t_lps.b7, 0.4);
   EXPECT_GT(a_sr.pg / t_sr.pg, 1.35);  // the phantom is the hard case: the SR alone takes the band
   // orbit.json round trip: structures.LPS and meshes/LPS.obj written, and read back onto the
   // levator's knot structure (control points rounded to 1e-4 mm in the file)
