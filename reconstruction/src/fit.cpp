@@ -603,11 +603,15 @@ std::vector<StructureFitResult> fitStructures(
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
         const Eigen::Vector3d wdir = es.eigenvectors().col(2);
         Eigen::Vector3d e = es.eigenvectors().col(1);
-        // thickness up: from the lower structure's current section toward the upper's
+        // thickness up: band.up, or from the lower structure's current section toward the upper's
         Eigen::Vector3d mu = Eigen::Vector3d::Zero(), ml = Eigen::Vector3d::Zero();
         for (const auto& q : s_up[s]) mu += q;
         for (const auto& q : s_lo[s]) ml += q;
-        if ((mu / double(s_up[s].size()) - ml / double(s_lo[s].size())).dot(e) < 0) e = -e;
+        const Eigen::Vector3d updir =
+            band.up.squaredNorm() > 0
+                ? band.up
+                : Eigen::Vector3d(mu / double(s_up[s].size()) - ml / double(s_lo[s].size()));
+        if (updir.dot(e) < 0) e = -e;
         std::vector<double> hs;
         for (size_t q : sel) hs.push_back((ctx.edges[u[q].edge].p_world - m).dot(e));
         std::vector<double> sorted = hs;

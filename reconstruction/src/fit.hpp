@@ -86,6 +86,10 @@ struct BandSplit {
   /// `forward` (unit) are fitted as two structures (in front of the SR's pulley the levator
   /// leaves the SR as the SR wraps the globe). A zero `forward`: no limit.
   Eigen::Vector3d front_mm = Eigen::Vector3d::Zero(), forward = Eigen::Vector3d::Zero();
+  /// From the lower layer toward the upper (world, unit): orients the band's thickness axis in
+  /// each slice. Zero: from the lower structure's current section toward the upper's (which
+  /// can invert once the two surfaces cross).
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
 };
 
 /// Kernel density of intensities (Eqs 3.4–3.5) on fixed bins over [lo, hi].

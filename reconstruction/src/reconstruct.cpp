@@ -496,7 +496,7 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
     // 10.1007/s10792-026-03967-2; 3 T MRI, 163 orbits without thyroid eye disease: LPS / SR
     // size 0.947 ± 0.33, so 0.49 of the band), so that the split agrees with the area prior the
     // SR and the LPS start from; 0.60 lies 1.05 SD below that mean. On the touching-levator
-    // phantom (truth ratio 0.73) 0.49 gives SR 0.80 / 0.79 and LPS 1.26 / 1.18 of the truth
+    // phantom (truth ratio 0.73) 0.49 gives SR 0.84 / 0.79 and LPS 1.20 / 1.19 of the truth
     // (reconstruction README).
     const StructureAnatomy& sr = anatomy.structure("SR");
     const StructureAnatomy& lps = anatomy.structure("LPS");
@@ -509,6 +509,11 @@ Reconstruction reconstruct(const Volume& volume, const ReconstructOptions& opt,
       const Eigen::Vector3d p(xs * sr.path_mm[1].x(), sr.path_mm[1].y(), sr.path_mm[1].z());
       band.front_mm = place.globe_center_mm + place.scale * (place.R_world_head * p);
       band.forward = place.R_world_head.col(1);
+      // up: the template SR's thickness direction at its pulley, radial from the head's y axis
+      // (levatorAnatomy's e), mirrored for the left eye
+      const Eigen::Vector3d e =
+          Eigen::Vector3d(sr.path_mm[1].x(), 0.0, sr.path_mm[1].z()).normalized();
+      band.up = place.R_world_head * Eigen::Vector3d(xs * e.x(), e.y(), e.z());
     }
   }
   rec.fits = fitStructures(

@@ -46,10 +46,11 @@ struct ReconstructOptions {
   /// (which is unchanged by it); behind the SR's pulley the SR and the LPS are fitted as one
   /// band of two layers (fit.hpp BandSplit: one texture test of the band, the LPS's
   /// candidates kept only where they are darker inside than outside, the accepted points split
-  /// at the template's thickness ratio, interface points given to both), with the wall model;
+  /// at the template's thickness ratio, interface points given to both), the LPS with the
+  /// wall model;
   /// written as structures.LPS and meshes/LPS.obj. CHOSEN off by default (figures in the
   /// reconstruction README): on Colin27 SR + LPS stays above Shen et al.'s normative range
-  /// (right 53.5 / 43.2, left 46.8 / 32.4 mm² against ≤ 41.2 / 37.3), and on an image without
+  /// (right 48.5 / 31.9, left 60.4 / 38.4 mm² against ≤ 41.2 / 37.3), and on an image without
   /// a levator the band's top is still given to the LPS; `strabo reconstruct --levator` turns
   /// it on.
   bool levator = false;
