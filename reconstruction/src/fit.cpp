@@ -552,54 +552,66 @@ std::vector<StructureFitResult> fitStructures(
         const auto& cl = by_slice[band.lower][s];
         const auto& cu = by_slice[band.upper][s];
         band_slice[s] = 1;
-        if (cl.size() + cu.size() < 3) continue;
-        // The upper layer's candidates must be the band's edge: darker inside (toward the
-        // lower layer's current centre) than outside, as muscle against the fat above it.
-        // Under the orbital roof, whose bone in T1 can be as dark as muscle, the roof's own
-        // edge (a fat layer inside, bone outside) fails this and is not offered to the band.
-        Eigen::Vector3d bc = Eigen::Vector3d::Zero();
-        for (const auto& q : s_lo[s]) bc += q;
-        bc /= double(s_lo[s].size());
-        const int W = ctx.stack.width, H = ctx.stack.height;
-        const auto& img = ctx.images[s];
-        auto sample = [&](const Eigen::Vector3d& pw) {
-          const Eigen::Vector3d q = ctx.stack.pixel(vol, pw);
-          const int x0 = std::clamp(static_cast<int>(std::floor(q.x())), 0, W - 2),
-                    y0 = std::clamp(static_cast<int>(std::floor(q.y())), 0, H - 2);
-          const double fx = std::clamp(q.x() - x0, 0.0, 1.0), fy = std::clamp(q.y() - y0, 0.0, 1.0);
-          const size_t k = static_cast<size_t>(y0) * W + x0;
-          return (1 - fy) * ((1 - fx) * img[k] + fx * img[k + 1]) +
-                 fy * ((1 - fx) * img[k + W] + fx * img[k + W + 1]);
-        };
-        std::vector<Candidate> u = cl;
-        for (const auto& c : cu) {
-          const Eigen::Vector3d& p = ctx.edges[c.edge].p_world;
-          Eigen::Vector3d d = p - bc;
-          d -= d.dot(nrm) * nrm;
-          if (d.norm() < 1e-6 || W < 2 || H < 2) continue;
-          d.normalize();
-          if (sample(p + prm.globe_probe_mm * d) > sample(p - prm.globe_probe_mm * d))
-            u.push_back(c);
+        // Without enough accepted edge points, the interface is still placed across the
+        // union of the two current sections (the shape prior alone), so the two layers stay
+        // stacked where the image gives no data: interface points only.
+        std::vector<Eigen::Vector3d> pts;
+        bool from_data = false;
+        std::vector<Candidate> u;
+        std::vector<size_t> sel;
+        if (cl.size() + cu.size() >= 3) {
+          // The upper layer's candidates must be the band's edge: darker inside (toward the
+          // lower layer's current centre) than outside, as muscle against the fat above it.
+          // Under the orbital roof, whose bone in T1 can be as dark as muscle, the roof's own
+          // edge (a fat layer inside, bone outside) fails this and is not offered to the band.
+          Eigen::Vector3d bc = Eigen::Vector3d::Zero();
+          for (const auto& q : s_lo[s]) bc += q;
+          bc /= double(s_lo[s].size());
+          const int W = ctx.stack.width, H = ctx.stack.height;
+          const auto& img = ctx.images[s];
+          auto sample = [&](const Eigen::Vector3d& pw) {
+            const Eigen::Vector3d q = ctx.stack.pixel(vol, pw);
+            const int x0 = std::clamp(static_cast<int>(std::floor(q.x())), 0, W - 2),
+                      y0 = std::clamp(static_cast<int>(std::floor(q.y())), 0, H - 2);
+            const double fx = std::clamp(q.x() - x0, 0.0, 1.0),
+                         fy = std::clamp(q.y() - y0, 0.0, 1.0);
+            const size_t k = static_cast<size_t>(y0) * W + x0;
+            return (1 - fy) * ((1 - fx) * img[k] + fx * img[k + 1]) +
+                   fy * ((1 - fx) * img[k + W] + fx * img[k + W + 1]);
+          };
+          u = cl;
+          for (const auto& c : cu) {
+            const Eigen::Vector3d& p = ctx.edges[c.edge].p_world;
+            Eigen::Vector3d d = p - bc;
+            d -= d.dot(nrm) * nrm;
+            if (d.norm() < 1e-6 || W < 2 || H < 2) continue;
+            d.normalize();
+            if (sample(p + prm.globe_probe_mm * d) > sample(p - prm.globe_probe_mm * d))
+              u.push_back(c);
+          }
+          const Eigen::Vector3d p0 = ctx.stack.world(vol, 0, 0, s);
+          uint64_t h = prm.seed * 1000003ull + 7919ull * band.lower + 104729ull * it;
+          for (int c = 0; c < 3; ++c)
+            h = h * 1469598103934665603ull ^
+                static_cast<uint64_t>(std::llround(p0(c) * 100.0) + (1ll << 40));
+          std::mt19937 rng(static_cast<uint32_t>(h ^ (h >> 32)));
+          if (u.size() >= 3) {
+            sel = selectInSlice(ctx, s, u, priors.at(band.lower), prm, rng, &band_kl[s]);
+          }
         }
-        if (u.size() < 3) continue;
-        const Eigen::Vector3d p0 = ctx.stack.world(vol, 0, 0, s);
-        uint64_t h = prm.seed * 1000003ull + 7919ull * band.lower + 104729ull * it;
-        for (int c = 0; c < 3; ++c)
-          h = h * 1469598103934665603ull ^
-              static_cast<uint64_t>(std::llround(p0(c) * 100.0) + (1ll << 40));
-        std::mt19937 rng(static_cast<uint32_t>(h ^ (h >> 32)));
-        const std::vector<size_t> sel =
-            selectInSlice(ctx, s, u, priors.at(band.lower), prm, rng, &band_kl[s]);
-        if (sel.size() < 6) continue;
+        if (sel.size() >= 6) {
+          from_data = true;
+          for (size_t q : sel) pts.push_back(ctx.edges[u[q].edge].p_world);
+        } else {
+          pts = s_lo[s];
+          pts.insert(pts.end(), s_up[s].begin(), s_up[s].end());
+        }
         // the band's axes in the slice: width (largest spread), thickness (the next)
         Eigen::Vector3d m = Eigen::Vector3d::Zero();
-        for (size_t q : sel) m += ctx.edges[u[q].edge].p_world;
-        m /= double(sel.size());
+        for (const auto& p : pts) m += p;
+        m /= double(pts.size());
         Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-        for (size_t q : sel) {
-          const Eigen::Vector3d d = ctx.edges[u[q].edge].p_world - m;
-          C += d * d.transpose();
-        }
+        for (const auto& p : pts) C += (p - m) * (p - m).transpose();
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
         const Eigen::Vector3d wdir = es.eigenvectors().col(2);
         Eigen::Vector3d e = es.eigenvectors().col(1);
@@ -613,7 +625,7 @@ std::vector<StructureFitResult> fitStructures(
                 : Eigen::Vector3d(mu / double(s_up[s].size()) - ml / double(s_lo[s].size()));
         if (updir.dot(e) < 0) e = -e;
         std::vector<double> hs;
-        for (size_t q : sel) hs.push_back((ctx.edges[u[q].edge].p_world - m).dot(e));
+        for (const auto& p : pts) hs.push_back((p - m).dot(e));
         std::vector<double> sorted = hs;
         std::sort(sorted.begin(), sorted.end());
         auto pct = [&](double f) {
@@ -625,9 +637,9 @@ std::vector<StructureFitResult> fitStructures(
         const double h_s = h_top - band.upper_share * (h_top - h_bot);
         // the band's width at the interface: the points near its height
         double w_lo = 1e300, w_hi = -1e300;
-        for (size_t k = 0; k < sel.size(); ++k) {
-          const Eigen::Vector3d& p = ctx.edges[u[sel[k]].edge].p_world;
-          (hs[k] > h_s ? band_up[s] : band_lo[s]).push_back(p);
+        for (size_t k = 0; k < pts.size(); ++k) {
+          const Eigen::Vector3d& p = pts[k];
+          if (from_data) (hs[k] > h_s ? band_up[s] : band_lo[s]).push_back(p);
           if (std::abs(hs[k] - h_s) <= std::max(pix, 0.25 * (h_top - h_bot))) {
             const double w = (p - m).dot(wdir);
             w_lo = std::min(w_lo, w), w_hi = std::max(w_hi, w);
@@ -635,9 +647,10 @@ std::vector<StructureFitResult> fitStructures(
         }
         if (logLevel() >= LogLevel::Debug)
           logDebug("fit band iteration " + std::to_string(it + 1) + " slice " + std::to_string(s) +
-                   ": " + std::to_string(cl.size()) + " + " + std::to_string(u.size() - cl.size()) +
-                   " of " + std::to_string(cu.size()) + " candidates, " +
-                   std::to_string(sel.size()) + " accepted, thickness " +
+                   ": " + std::to_string(cl.size()) + " + " +
+                   std::to_string(u.size() - std::min(u.size(), cl.size())) + " of " +
+                   std::to_string(cu.size()) + " candidates, " + std::to_string(sel.size()) +
+                   " accepted" + (from_data ? "" : " (the prior alone)") + ", thickness " +
                    std::to_string(h_top - h_bot) + " mm, width " + std::to_string(w_hi - w_lo) +
                    " mm");
         if (!(w_hi > w_lo)) continue;

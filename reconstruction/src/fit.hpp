@@ -76,7 +76,12 @@ struct FitParams {
 /// Two structures fitted as one band of two layers (the levator palpebrae superioris on the
 /// SR behind the globe, bound by a common sheath with no fat between them, so no edge marks
 /// their interface): indices into fitStructures' `initial` of the lower and the upper layer;
-/// -1: none.
+/// -1: none. In each band slice (behind front_mm, the two current surfaces within
+/// FitParams::band_touch_mm) the two structures' candidates are judged together by one texture
+/// test (the upper's kept only where darker inside than outside), the accepted points split at
+/// upper_share of the band's thickness below its top, and points on that interface given to
+/// both; with fewer than 6 accepted points the interface is placed across the union of the two
+/// current sections instead (the shape prior alone, interface points only).
 struct BandSplit {
   int lower = -1, upper = -1;
   /// The upper layer's share of the band's thickness (reconstruct: the template's, from the

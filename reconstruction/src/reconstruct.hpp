@@ -50,9 +50,9 @@ struct ReconstructOptions {
   /// wall model;
   /// written as structures.LPS and meshes/LPS.obj. CHOSEN off by default (figures in the
   /// reconstruction README): on Colin27 SR + LPS stays above Shen et al.'s normative range
-  /// (right 48.5 / 31.9, left 60.4 / 38.4 mm² against ≤ 41.2 / 37.3), and on an image without
-  /// a levator the band's top is still given to the LPS; `strabo reconstruct --levator` turns
-  /// it on.
+  /// at the posterior-globe plane (right 49.3, left 47.5 mm² against ≤ 41.2; inside 7 mm behind),
+  /// and on an image without a levator the band's top is still given to the LPS; `strabo
+  /// reconstruct --levator` turns it on.
   bool levator = false;
   FitParams fit;
 };

@@ -95,7 +95,7 @@ TEST(ReconLevator, SuperiorRectusStopsAtTheLevatorItTouches) {
   // Measured (seed 3, right eye): truth SR 18.1 / 15.8, LPS 10.6 / 9.2 mm²; without the levator
   // the SR is 26.1 / 22.6 (1.44 / 1.43×) and its min Dice 0.635; with it (the SR and the LPS
   // fitted as one band of two layers, fit.hpp BandSplit) SR 17.9 / 15.4 (0.99 / 0.98×), LPS
-  // 10.1 / 8.2 (0.95 / 0.89×), SR min Dice 0.922, four recti min Dice 0.907, mean surface
+  // 10.1 / 8.2 (0.95 / 0.90×), SR min Dice 0.922, four recti min Dice 0.907, mean surface
   // distance 0.105 mm. The targets: SR and LPS each within
   // ±20 % of the truth at both planes, SR min Dice ≥ 0.85 and mean surface distance ≤ 0.4 mm.
   // The lockstep fit without the band (each edge to its nearest structure) gave SR 1.22 / 1.38×,
