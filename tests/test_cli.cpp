@@ -97,6 +97,14 @@ TEST(Cli, MissingFilesAndBadOptions) {
   r = run("equilibrium " + kModel + " --out /no/such/dir/eq.json");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("cannot write"), std::string::npos) << r.err;
+  // A flag takes no value: "--strict=3" is a usage error, not the flag set silently.
+  r = run("equilibrium " + kModel + " --strict=3 --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--strict is a flag and takes no value"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  r = run("equilibrium " + kModel + " --strict=true --out " + out.string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  fs::remove(out);
 }
 
 TEST(Cli, UnreachableGazeIsAnError) {

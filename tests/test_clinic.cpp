@@ -377,6 +377,33 @@ TEST(Clinic, HessFieldsAreContinuousOverThirtyDegrees) {
   }
 }
 
+TEST(Clinic, ANormalNonFixingEyeRestsWhereHeringsCommandPutsIt) {
+  // Oracle (by construction): the non-fixing eye gets the innervation its normal counterpart
+  // needs to hold the version the command encodes, so a normal non-fixing eye rests exactly
+  // there (to the solvers' tolerances; 1e-4° CHOSEN, far below a chart's 0.1°) — including
+  // where a paretic fixing eye needs a large command. Before the equilibrium was restarted
+  // from that orientation, a third-nerve palsy at 0.2 fixing at 20° left gaze (command
+  // 59.1° left) sent the left eye's Newton past its balance to 112.6° (2224 Δ reported).
+  for (const std::string nerve : {"CN3", "CN6"}) {
+    const BinocularSetup s = setup([&](Model m) { return applyPalsy(m, Palsy{nerve, 0.2}); });
+    const ChartField f = hessField(s, EyeSide::Right, 3, 20);
+    int reachable = 0;
+    for (const auto& p : f.points) {
+      if (!p.reachable) continue;
+      ++reachable;
+      EXPECT_LT(angleBetweenDeg(p.deviation.non_fixing_q, p.deviation.command_q), 1e-4)
+          << nerve << " (" << p.deviation.right_deg << ", " << p.deviation.up_deg << ")";
+    }
+    EXPECT_GE(reachable, 3) << nerve;
+    // Into the paretic field — (−20, 0) for the MR of CN3, (20, 0) for the LR of CN6 — the
+    // paretic fixing eye needs a command well beyond the target.
+    const bool mr = nerve == "CN3";
+    const auto& p = f.points[mr ? 3 : 5];
+    ASSERT_TRUE(p.reachable) << nerve << ": " << p.reason;
+    EXPECT_GT((mr ? -1 : 1) * p.deviation.command_horizontal_deg, 25.0) << nerve;
+  }
+}
+
 TEST(Clinic, VergenceTonusIsAComitantDeviation) {
   // A vergence tonus added to Hering's command (DeviationOptions::vergence_deg): two normal
   // eyes deviate by exactly the tonus, horizontally only, at every gaze and with either eye

@@ -20,6 +20,7 @@
 #include "core/io.hpp"
 #include "core/log.hpp"
 #include "core/number.hpp"
+#include "core/rotation.hpp"
 
 #ifndef STRABO_VERSION
 #define STRABO_VERSION "unknown"
@@ -241,6 +242,10 @@ int runApp(CLI::App& app, int argc, char** argv, const std::function<int()>& bod
   // passes CLI::Range). The type name carries the option's checks ("FLOAT:FLOAT in [..]").
   for (CLI::Option* o : app.get_options())
     if (o->get_type_name().rfind("FLOAT", 0) == 0) o->check(finiteIn(-HUGE_VAL, HUGE_VAL));
+  // A flag takes no value: CLI11 otherwise reads "--flag=3" as the flag set (any number but 0
+  // counts as true), silently. "--flag=true" stays accepted.
+  for (CLI::Option* o : app.get_options())
+    if (o->get_expected_max() == 0) o->disable_flag_override();
   std::vector<std::string> args = joinNegativeValues(argc, argv);
   std::vector<std::string> rev(args.rbegin(), args.rend() - 1);  // CLI11 wants reversed, no argv[0]
   const auto usage = [&](const std::string& msg) {
@@ -258,6 +263,12 @@ int runApp(CLI::App& app, int argc, char** argv, const std::function<int()>& bod
   } catch (const CLI::CallForVersion&) {
     std::cout << name << " " << version() << "\n";
     return stdoutOk() ? 0 : kExitError;
+  } catch (const CLI::ArgumentMismatch& e) {
+    // CLI11 says "NAME was given a disallowed flag override" for "--NAME=VALUE" on a flag.
+    const std::string m = e.what(), tail = " was given a disallowed flag override";
+    if (m.size() > tail.size() && m.compare(m.size() - tail.size(), tail.size(), tail) == 0)
+      return usage("--" + m.substr(0, m.size() - tail.size()) + " is a flag and takes no value");
+    return usage(m);
   } catch (const CLI::ParseError& e) {
     return usage(e.what());
   } catch (const UsageError& e) {
@@ -306,12 +317,12 @@ CLI::Option* addOutputOption(CLI::App& app, const std::string& flag, std::string
 
 std::string outsideOculomotorRange(double qw, const std::string& what) {
   const double angle_deg = 2 * std::acos(std::min(1.0, std::abs(qw))) * 180 / M_PI;
-  if (!(angle_deg > 60)) return "";
+  if (!(angle_deg > kOculomotorRangeLimitDeg)) return "";
   std::ostringstream os;
   os.precision(4);
   os << what << " is " << angle_deg
-     << " deg from primary position, outside the physiological range (60 deg): not a state a human "
-        "eye reaches";
+     << " deg from primary position, outside the physiological range (" << kOculomotorRangeLimitDeg
+     << " deg): not a state a human eye reaches";
   return os.str();
 }
 

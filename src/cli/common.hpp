@@ -95,10 +95,8 @@ CLI::Validator oneOf(std::vector<std::string> choices);
 /// generator's map learnt on the plant it drives, or one map on the model file's own pulleys.
 void addNeuralMapOption(CLI::App& app, std::string& from);
 
-/// A warning when an orientation (unit quaternion with scalar part `qw`) lies more than 60 deg
-/// from primary position, else "". CHOSEN: 60 deg, beyond the human oculomotor range (about
-/// +-55 deg horizontally; Guitton & Volle 1987, J Neurophysiol 58:427): a resting or held eye
-/// there is not a physiological state, whatever the solver's residual says.
+/// A warning when an orientation (unit quaternion with scalar part `qw`) lies further from
+/// primary position than kOculomotorRangeLimitDeg (60 deg, core/rotation.hpp), else "".
 std::string outsideOculomotorRange(double qw, const std::string& what);
 
 // ---- outputs -----------------------------------------------------------------------------

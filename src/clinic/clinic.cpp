@@ -518,19 +518,22 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
   const FixationResult& fix = cmd.normal;
   std::vector<double> a_nonfixing;
   Eigen::Quaterniond q_cmd = q_target;
+  const Eigen::Quaterniond* q_commanded = nullptr;  // what the command holds in a normal eye
+  Eigen::Quaterniond q_hold;
   if (s.hering == HeringMode::Command) {
     // The orientation this command gives a normal fixing eye is the version the brain sends.
     EquilibriumOptions eo;
     eo.initial = o.warm_start ? o.warm_start->command_q : q_target;
     try {
       q_cmd = solveEquilibrium(F0, fix.strand_innervation, eo).pose.q_HG;
-      Eigen::Quaterniond q_hold = q_cmd;
+      q_hold = q_cmd;
       if (o.vergence_deg != 0) {  // Fick's horizontal angle is about the head-fixed vertical
         FickAngles f = quaternionToFick(q_cmd, N0.model().eye);
         f.horizontal_deg -= o.vergence_deg;  // eye-relative: + abduction, convergence adducts
         q_hold = fickToQuaternion(f, N0.model().eye);
       }
       a_nonfixing = holdOrientation(N0, q_hold, o.qp, o.innervation).strand_innervation;
+      q_commanded = &q_hold;
     } catch (const Error& e) {
       throw Error(
           std::string(
@@ -567,9 +570,26 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
   Eigen::Quaterniond q_n;
   try {
     q_n = solveEquilibrium(N, a_nonfixing, eo).pose.q_HG;
+    // Newton from a start far from the balance (a paretic fixing eye's large command sends
+    // the other eye far from the target and from its neighbour's balance) can pass the
+    // balance and settle on a root beyond the oculomotor range (e.g. 112.6 deg for a 59 deg
+    // command). Such a root is not the eye's state: start again from the orientation the
+    // command holds in the normal counterpart (the exact balance of a normal non-fixing eye).
+    const double out_deg = angleBetweenDeg(Eigen::Quaterniond::Identity(), q_n);
+    if (out_deg > kOculomotorRangeLimitDeg && q_commanded) {
+      EquilibriumOptions again;
+      again.initial = *q_commanded;
+      q_n = solveEquilibrium(N, a_nonfixing, again).pose.q_HG;
+    }
   } catch (const Error& e) {
     throw Error(std::string("the non-fixing eye under Hering's command: ") + e.what());
   }
+  if (const double out_deg = angleBetweenDeg(Eigen::Quaterniond::Identity(), q_n);
+      out_deg > kOculomotorRangeLimitDeg)
+    throw Error("the non-fixing eye under Hering's command rests " +
+                num(std::round(out_deg * 10) / 10) +
+                " deg from primary position, beyond the oculomotor range (" +
+                num(kOculomotorRangeLimitDeg) + " deg): no physiological deviation");
   const EyeSide ne = N.model().eye;
   const FickAngles fa = quaternionToFick(q_n, ne), ft = quaternionToFick(q_target, ne);
   Deviation d;

@@ -55,6 +55,12 @@ double listingTorsionDeg(const Eigen::Quaterniond& q, EyeSide side);
 /// Angle (deg) of the rotation taking a to b.
 double angleBetweenDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 
+/// The largest rotation from primary position (deg) taken as a state a human eye can be in.
+/// CHOSEN: 60 deg, beyond the human oculomotor range (about +-55 deg horizontally; Guitton &
+/// Volle 1987, J Neurophysiol 58:427): a resting or held eye further out is not a
+/// physiological state, whatever a solver's residual says.
+constexpr double kOculomotorRangeLimitDeg = 60;
+
 /// [v]×: the matrix of v × · (crossMatrix(v)·w = v × w).
 Eigen::Matrix3d crossMatrix(const Eigen::Vector3d& v);
 
