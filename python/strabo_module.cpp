@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "api/api.hpp"
+#include "api/limits.hpp"
 #include "cli/model_args.hpp"
 #include "control/qp.hpp"
 #include "core/csv.hpp"
@@ -285,8 +286,7 @@ PYBIND11_MODULE(_strabo, m) {
             opt.settle_s = settle_s;
             opt.drive = api::parseSaccadeDrive(drive);
             opt.control.qp.method = parseQpMethod(qp);
-            if (!(accuracy >= 1e-12 && accuracy <= 1e-2))
-              throw Error("accuracy must be in [1e-12, 1e-2]");
+            api::requireIn(api::limits::integrator_accuracy, accuracy, "accuracy");
             opt.accuracy = accuracy;
             // As `--abducens-params plant|wei` and `--abducens-k K --abducens-r R`.
             if (abducens_k.is_none() != abducens_r.is_none())
@@ -294,9 +294,8 @@ PYBIND11_MODULE(_strabo, m) {
             if (!abducens_k.is_none()) {
               opt.abducens_k = abducens_k.cast<double>();
               opt.abducens_r = abducens_r.cast<double>();
-              if (!(opt.abducens_k > 0 && opt.abducens_k <= 100) ||
-                  !(opt.abducens_r >= 0 && opt.abducens_r <= 100))
-                throw Error("abducens_k must be in (0, 100] and abducens_r in [0, 100]");
+              api::requireIn(api::limits::abducens_k, opt.abducens_k, "abducens_k");
+              api::requireIn(api::limits::abducens_r, opt.abducens_r, "abducens_r");
             } else if (abducens_params == "plant") {
               opt.abducens_rk_from_plant = true;
             } else if (abducens_params != "wei") {
@@ -512,10 +511,10 @@ PYBIND11_MODULE(_strabo, m) {
          const py::object& reference, const std::string& fixing, const std::string& hering,
          const std::string& innervation_rule, double gaze_deg, double tilt_deg,
          double resolution_pd) {
-        if (!(gaze_deg > 0 && gaze_deg <= 40)) throw Error("gaze_deg must be in (0, 40] degrees");
-        if (!(tilt_deg > 0 && tilt_deg <= 60)) throw Error("tilt_deg must be in (0, 60] degrees");
-        if (!(resolution_pd >= 0 && resolution_pd <= 10))
-          throw Error("resolution_pd must be in [0, 10] prism dioptres");
+        api::requireIn(api::limits::three_step_gaze_deg, gaze_deg, "gaze_deg", "degrees");
+        api::requireIn(api::limits::three_step_tilt_deg, tilt_deg, "tilt_deg", "degrees");
+        api::requireIn(api::limits::three_step_resolution_pd, resolution_pd, "resolution_pd",
+                       "prism dioptres");
         BinocularInputs in(p, eye, fellow, reference, fixing, hering, innervation_rule);
         const cli::ModelArgs args = p.args;
         Json j;

@@ -1,4 +1,5 @@
 #include "api/api.hpp"
+#include "api/limits.hpp"
 
 #include <cmath>
 #include <iomanip>
@@ -16,6 +17,19 @@
 #include "results/results.hpp"
 
 namespace strabo::api {
+
+std::string Range::text() const {
+  std::ostringstream os;
+  os << (open_low ? "(" : "[") << lo << ", " << hi << "]";
+  return os.str();
+}
+
+void requireIn(const Range& range, double x, const std::string& name, const std::string& unit) {
+  if (range.contains(x)) return;
+  std::ostringstream os;
+  os << name << " must be in " << range.text() << (unit.empty() ? "" : " " + unit) << ", got " << x;
+  throw Error(os.str());
+}
 
 Json infoJson(const Model& model, const std::string& file) {
   const OrbitMechanics mech(model);

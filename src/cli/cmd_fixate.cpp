@@ -31,13 +31,8 @@ int runFixate(int argc, char** argv) {
       ->default_val(30)
       ->check(finiteIn(0, 90, true));
   addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
-  std::string innervation = "least-effort";
-  app.add_option("--innervation", innervation,
-                 "least-effort (min sum a^2, Wei 2011 Eq 5.3) | reciprocal (Sherrington: each "
-                 "antagonist pair's sum MR+LR, SR+IR, SO+IO fixed at its primary-position value, "
-                 "as Orbit and SEE++) | reciprocal-hyperbola (each pair's product fixed)")
-      ->default_val("least-effort")
-      ->check(oneOf(innervationRuleNames()));
+  std::string innervation;
+  addInnervationRuleOption(app, innervation);
   std::string qp = "ipopt";
   app.add_option("--qp", qp, "QP solver: ipopt (interior point) | active-set (exact, Eigen)")
       ->default_val("ipopt")

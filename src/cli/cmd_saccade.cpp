@@ -54,11 +54,11 @@ int runSaccadeCmd(int argc, char** argv) {
   auto* ok =
       app.add_option("--abducens-k", abd_k,
                      "position sensitivity k (spikes/s per deg), in (0, 100]; with --abducens-r")
-          ->check(finiteIn(0, 100, true));
+          ->check(finiteIn(api::limits::abducens_k));
   auto* orr =
       app.add_option("--abducens-r", abd_r,
                      "velocity sensitivity r (spikes/s per deg/s), in [0, 100]; with --abducens-k")
-          ->check(finiteIn(0, 100));
+          ->check(finiteIn(api::limits::abducens_r));
   app.add_option("--onset", opt.onset_s, "fixation before the saccade (s), in [0, 10]")
       ->default_val(0.02)
       ->check(finiteIn(0, 10));
@@ -81,7 +81,7 @@ int runSaccadeCmd(int argc, char** argv) {
   app.add_option("--accuracy", opt.accuracy,
                  "integrator accuracy (Simbody RK-Merson), in [1e-12, 1e-2]")
       ->default_val(1e-6)
-      ->check(finiteIn(1e-12, 1e-2));
+      ->check(finiteIn(api::limits::integrator_accuracy));
   std::string command = "self";
   app.add_option(
          "--command", command,

@@ -26,21 +26,23 @@ int runThreeStep(int argc, char** argv) {
   addHessArgs(app, h, false);
   std::string out;
   double gaze = 25, tilt = 30, resolution = 1.0;
-  app.add_option("--gaze", gaze, "side gaze for step 2, degrees")->default_val(25);
-  app.add_option("--tilt", tilt, "head tilt for step 3, degrees")->default_val(30);
+  app.add_option("--gaze", gaze, "side gaze for step 2, degrees")
+      ->default_val(25)
+      ->check(finiteIn(api::limits::three_step_gaze_deg));
+  app.add_option("--tilt", tilt, "head tilt for step 3, degrees")
+      ->default_val(30)
+      ->check(finiteIn(api::limits::three_step_tilt_deg));
   app.add_option("--resolution-pd", resolution,
                  "a step whose two measurements differ by less than this (prism dioptres) is "
                  "equivocal, and the muscles its other reading names stay candidates (default: "
                  "1, a prism bar's smallest step)")
       ->default_val(1.0)
-      ->check(CLI::Range(0.0, 10.0));
+      ->check(finiteIn(api::limits::three_step_resolution_pd));
   addOutputOption(app, "--out", out, "result JSON (default: standard output)", {"json"});
   app.footer(
       "Example (right SO palsy: RHT, worse in left gaze and on right tilt -> RSO):\n"
       "  strabo three-step models/normal_idealized.urdf --eye right --palsy SO=0 --out 3step.json");
   return runApp(app, argc, argv, [&] {
-    if (!(gaze > 0 && gaze <= 40)) throw Error("--gaze must be in (0, 40] degrees");
-    if (!(tilt > 0 && tilt <= 60)) throw Error("--tilt must be in (0, 60] degrees");
     const HessInputs in = readHessInputs(h);
     const api::HessSetup hs =
         api::hessSetup(in.base, in.fellow_base, in.options,

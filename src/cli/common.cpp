@@ -419,6 +419,10 @@ CLI::Validator finiteIn(double lo, double hi, bool open_low) {
       desc.empty() ? std::string() : "in " + desc);
 }
 
+CLI::Validator finiteIn(const api::Range& range) {
+  return finiteIn(range.lo, range.hi, range.open_low);
+}
+
 void addNeuralMapOption(CLI::App& app, std::string& from) {
   from = "plant";
   app.add_option("--neural-map", from,
@@ -427,6 +431,17 @@ void addNeuralMapOption(CLI::App& app, std::string& from) {
                  "model file's own pulleys for every hypothesis")
       ->default_val("plant")
       ->check(oneOf({"plant", "model"}));
+}
+
+void addInnervationRuleOption(CLI::App& app, std::string& rule) {
+  rule = "least-effort";
+  app.add_option("--innervation", rule,
+                 "how the normal eye shares a gaze among its muscles: least-effort (min sum a^2, "
+                 "Wei 2011 Eq 5.3) | reciprocal (Sherrington: each antagonist pair's sum MR+LR, "
+                 "SR+IR, SO+IO fixed at its primary-position value, as Orbit and SEE++) | "
+                 "reciprocal-hyperbola (each pair's product fixed)")
+      ->default_val("least-effort")
+      ->check(oneOf(innervationRuleNames()));
 }
 
 CLI::Validator oneOf(std::vector<std::string> choices) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "api/limits.hpp"
 #include "core/error.hpp"
 
 namespace strabo {
@@ -88,12 +89,18 @@ std::array<double, 2> parseGaze(const std::string& text, const std::string& opti
 /// Validators: finite numbers in [lo, hi] (closed), or (lo, hi] with `open_low`. NaN and inf
 /// always fail. The message names the range.
 CLI::Validator finiteIn(double lo, double hi, bool open_low = false);
+/// The same for one of the ranges the CLI and the Python module share (api/limits.hpp).
+CLI::Validator finiteIn(const api::Range& range);
 /// One of `choices` exactly.
 CLI::Validator oneOf(std::vector<std::string> choices);
 
 /// `--neural-map plant|model` of the Listing's-law commands (default plant): the saccade
 /// generator's map learnt on the plant it drives, or one map on the model file's own pulleys.
 void addNeuralMapOption(CLI::App& app, std::string& from);
+
+/// `--innervation least-effort|reciprocal|reciprocal-hyperbola` (default least-effort): how a
+/// normal eye shares a gaze among its muscles (fixate, and the clinic's normal counterpart).
+void addInnervationRuleOption(CLI::App& app, std::string& rule);
 
 /// A warning when an orientation (unit quaternion with scalar part `qw`) lies further from
 /// primary position than kOculomotorRangeLimitDeg (60 deg, core/rotation.hpp), else "".

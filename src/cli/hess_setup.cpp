@@ -20,14 +20,7 @@ void addHessArgs(CLI::App& app, HessArgs& h, bool chart) {
       "each side): give it when MODEL itself is pathological (default: --fellow, else MODEL)");
   app.add_option("--fixing", h.fixing, "right | left | healthy | affected")->default_val("healthy");
   app.add_option("--hering", h.hering, "command | literal")->default_val("command");
-  app.add_option(
-         "--innervation", h.innervation,
-         "how the normal eye shares a command among its muscles: least-effort (min "
-         "sum a^2, Wei 2011) | reciprocal (Sherrington: each antagonist pair's sum "
-         "fixed at primary position, as Orbit and SEE++) | reciprocal-hyperbola (each pair's "
-         "product fixed)")
-      ->default_val("least-effort")
-      ->check(oneOf(innervationRuleNames()));
+  addInnervationRuleOption(app, h.innervation);
   if (!chart) return;
   app.add_option("--qp", h.qp,
                  "the fixations' QP solver: active-set (exact, Eigen) | ipopt (interior point); "
