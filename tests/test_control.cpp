@@ -347,6 +347,9 @@ TEST(Saccade, DISABLED_CentripetalObliqueSaccadesFollowTheMainSequence) {
   // 13 ms here; Robinson 1964's dominant time constant is ~0.2 s). Horizontal and vertical
   // returns (one antagonist released) follow the command (15° → 0: 368, 373 °/s).
   // Targets: peak within ±30 % of the main sequence, tracking within 1° during the movement.
+  // With the restraint as Sklavos et al. 2005's Kelvin chain (a model-file option the shipped
+  // models do not use; README, "Restraint chain"): 463–472 °/s, tracking 3.4–3.5° (idealized),
+  // 775–841 °/s, 6.3–8.9° (physiological): still a miss.
   const Plant phys(applyPulleyHypothesis(model(), PulleyHypothesis::Physiological));
   for (const Plant* p : {&plant(), &phys})
     for (const double fh : {-10.0, 10.0})
@@ -368,7 +371,9 @@ TEST(Saccade, DISABLED_ParalyticLateralRectusSaccadesAreSlowerThanNormal) {
   // --command normal`): measured 661 °/s against the normal eye's 413 °/s, because the MR's pause
   // releases the esotropic eye (−9.9°) and the plant's 13 ms passive return carries it; LR at 0.5:
   // 440 °/s. With the orbital restraint's time constant at 0.05 / 0.1 s (measured, not adopted;
-  // README, antagonist pause): 304 / 277 °/s (LR 0.5: 372 / 361), the normal eye 413 °/s.
+  // README, antagonist pause): 304 / 277 °/s (LR 0.5: 372 / 361), the normal eye 413 °/s. With
+  // the restraint as Sklavos et al. 2005's Kelvin chain (a model-file option the shipped models
+  // do not use): 390 against 413 °/s, passing (the test after the next one).
   Model paretic = model();
   paretic.updMuscle("LR").innervation_gain *= 0.2;
   const Plant p(paretic);
@@ -379,6 +384,29 @@ TEST(Saccade, DISABLED_ParalyticLateralRectusSaccadesAreSlowerThanNormal) {
   EXPECT_LT(r.metrics.peak_velocity_dps, normal.metrics.peak_velocity_dps)
       << "paretic " << r.metrics.peak_velocity_dps << " °/s, normal "
       << normal.metrics.peak_velocity_dps << " °/s";
+}
+
+TEST(Saccade, ParalyticLateralRectusSaccadesAreSlowerWithTheRestraintChain) {
+  // The criterion of the disabled test above (Metz 1983: paretic saccades are slowed), both
+  // eyes' plants with the restraint as Sklavos et al. 2005's Kelvin chain
+  // (test::withSklavos2005RestraintChain, a model-file option): the chain's slow elements hold
+  // a quarter of the esotropic eye's restraint torque through the MR's pause. Measured: 390 °/s
+  // against the normal eye's 413 °/s (LR 0.5: 360 °/s); the single 13 ms element: 661 °/s.
+  const Model normal_model = test::withSklavos2005RestraintChain(model());
+  Model paretic = normal_model;
+  paretic.updMuscle("LR").innervation_gain *= 0.2;
+  const Plant normal_plant(normal_model);
+  const Plant p(paretic);
+  SaccadeOptions o;
+  o.normal_reference = &normal_plant;
+  const SaccadeRun normal = runSaccade(normal_plant, 0, 0, 20, 0);
+  const SaccadeRun r = runSaccade(p, 0, 0, 20, 0, o);
+  EXPECT_LT(r.metrics.peak_velocity_dps, normal.metrics.peak_velocity_dps)
+      << "paretic " << r.metrics.peak_velocity_dps << " °/s, normal "
+      << normal.metrics.peak_velocity_dps << " °/s";
+  // The normal eye's saccade stays on the main sequence (Saccade.MainSequenceWithinHumanNorms).
+  const double v = MainSequence::peakVelocityDps(20.0);
+  EXPECT_TRUE(near(normal.metrics.peak_velocity_dps, v, 0.3 * v));
 }
 
 TEST(Generator, NeuralMapAgreesWithTheStaticInverse) {

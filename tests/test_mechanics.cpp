@@ -1,6 +1,7 @@
 // Mechanics: restraint, Simbody wiring, energy, dynamics vs statics, muscle actions, mirror.
 #include <cmath>
 #include <thread>
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "control/fixation.hpp"
 #include "core/error.hpp"
@@ -329,4 +330,113 @@ TEST(Mechanics, ConcurrentSimulationsOnOnePlantEqualSerialOnes) {
     PlantData foreign(other);
     EXPECT_THROW(plant.simulate(ConstantInnervation(tonic), s0, T, opt, foreign), Error);
   }
+}
+
+namespace {
+/// The linear globe + Kelvin chain about one axis, from the elements' own laws: states (θ, ω,
+/// x_1..x_n); x_0 = θ - Σ x_i; every element j carries the same torque, T = k_j·x_j +
+/// b_j·ẋ_j, the rates add up to the globe's, Σ ẋ_j = ω, and I·ω̇ = -T. Each column of the
+/// system matrix is that (n+2)-unknown linear solve for (ẋ_0..ẋ_n, T) at a unit state.
+Eigen::MatrixXd kelvinChainSystem(double I, const std::vector<double>& k,
+                                  const std::vector<double>& b) {
+  const int n = static_cast<int>(k.size()) - 1, N = n + 2;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
+  for (int c = 0; c < N; ++c) {
+    Eigen::VectorXd y = Eigen::VectorXd::Unit(N, c);
+    Eigen::VectorXd x(n + 1);  // element displacements
+    x[0] = y[0] - y.tail(n).sum();
+    x.tail(n) = y.tail(n);
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 2, n + 2);  // unknowns ẋ_0..ẋ_n, T
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(n + 2);
+    for (int j = 0; j <= n; ++j) {  // b_j ẋ_j - T = -k_j x_j
+      M(j, j) = b[static_cast<std::size_t>(j)];
+      M(j, n + 1) = -1;
+      r[j] = -k[static_cast<std::size_t>(j)] * x[j];
+    }
+    M.row(n + 1).head(n + 1).setOnes();  // Σ ẋ_j = ω
+    r[n + 1] = y[1];
+    const Eigen::VectorXd u = M.fullPivLu().solve(r);
+    A(0, c) = y[1];           // θ̇ = ω
+    A(1, c) = -u[n + 1] / I;  // ω̇ = -T/I
+    A.col(c).tail(n) = u.segment(1, n);
+  }
+  return A;
+}
+}  // namespace
+
+TEST(Mechanics, RestraintKelvinChainReturnIsItsClosedForm) {
+  // The restraint as a Kelvin chain (Voigt elements in series) released from equilibrium at
+  // 10° abduction with the muscles' forces made negligible (strength 0.1 gf, passive factor
+  // 1e-9, no innervation): a linear system about the vertical axis, whose exact solution
+  // y(t) = exp(A·t)·y(0) is built above from the elements' laws alone. Simbody integrates
+  // the chain's displacements as auxiliary states with the globe; the simulated angle must
+  // follow the closed form to 1e-6 of the displacement (measured 4e-8). And the closed form itself,
+  // as the globe's inertia vanishes, is the chain's textbook recovery, θ(t)/θ0 = Σ f_j·e^(-t/τ_j)
+  // (each element relaxes alone once the torque it carries is 0).
+  Model m = defaultModel();
+  m.globe.restraint.relaxation = {{0.3, 0.099}, {0.125, 0.46}, {0.125, 7.8}};
+  for (auto& mu : m.muscles) {
+    mu.max_force_mN = units::gfToMilliNewton(0.1);
+    mu.passive_factor = 1e-9;
+  }
+  const Plant plant(m);
+  const auto& chain = plant.mechanics().restraintChain();
+  ASSERT_EQ(chain.size(), 3u);
+  std::vector<double> k, b;
+  for (std::size_t j = 0; j < chain.f.size(); ++j) {
+    k.push_back(chain.k / chain.f[j]);
+    b.push_back(k.back() * chain.tau[j]);
+  }
+  EXPECT_TRUE(near(chain.f[0], 0.45, 1e-12));
+  EXPECT_TRUE(near(chain.tau[0], 0.013, 1e-12));
+  const double th0 = units::degToRad(10.0);
+  PlantState s0;
+  s0.pose.q_HG = rotationVectorToQuaternion(th0 * Eigen::Vector3d::UnitZ());
+  s0.pose.pulley_s_mm.assign(m.pulleys.size(), 0.0);
+  s0.rates.pulley_v_mm_s.assign(m.pulleys.size(), 0.0);
+  SimulationOptions so;
+  so.sample_interval_s = 0.005;
+  so.accuracy = 1e-8;
+  const auto r = plant.simulate(
+      ConstantInnervation(std::vector<double>(m.strandNames().size(), 0.0)), s0, 0.3, so);
+  const Eigen::MatrixXd A = kelvinChainSystem(m.globe.inertia_kgmm2, k, b);
+  Eigen::VectorXd y0(5);
+  y0 << th0, 0, 0.3 * th0, 0.125 * th0, 0.125 * th0;
+  double worst = 0;
+  for (const auto& smp : r.samples) {
+    const Eigen::VectorXd y = (A * smp.t_s).exp() * y0;
+    const double sim = quaternionToRotationVector(smp.q_HG).z();
+    worst = std::max(worst, std::abs(sim - y[0]) / th0);
+    ASSERT_EQ(smp.restraint_chain_rad.size(), 3u);
+    worst = std::max(worst, std::abs(smp.restraint_chain_rad[2].z() - y[4]) / th0);
+  }
+  EXPECT_LT(worst, 1e-6) << "simulated vs closed-form chain return";
+  const double frac100 = quaternionToRotationVector(r.samples[20].q_HG).z() / th0;
+  EXPECT_TRUE(near(r.samples[20].t_s, 0.1, 1e-12));
+  EXPECT_GT(frac100, 0.2) << "still to go at 100 ms: " << frac100;
+  // The inertia-free limit: the Kelvin chain's recovery.
+  const Eigen::MatrixXd A0 = kelvinChainSystem(1e-9, k, b);
+  for (double t : {0.005, 0.05, 0.2, 1.0, 10.0}) {
+    const double y = ((A0 * t).exp() * y0)[0] / th0;
+    double textbook = 0;
+    for (std::size_t j = 0; j < chain.f.size(); ++j)
+      textbook += chain.f[j] * std::exp(-t / chain.tau[j]);
+    EXPECT_TRUE(near(y, textbook, 1e-4)) << "t = " << t << " s";
+  }
+  // The controller's damping matrix is the chain's ∂torque/∂ω: its dashpots in series.
+  OrbitPose p = s0.pose;
+  p.restraint_chain_rad = {Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Vector3d(0, 0.01, 0),
+                           Eigen::Vector3d(0.02, 0, 0.01)};
+  OrbitRates w0 = s0.rates, w1 = s0.rates;
+  w1.w_HG_H = Eigen::Vector3d(0, 0, 1e-3);
+  const auto a0 = std::vector<double>(m.strandNames().size(), 0.0);
+  const double dT = (plant.mechanics().evaluate(p, w1, a0).restraint_torque_H_mNmm -
+                     plant.mechanics().evaluate(p, w0, a0).restraint_torque_H_mNmm)
+                        .z() /
+                    1e-3;
+  double inv = 0;
+  for (double bj : b) inv += 1 / bj;
+  EXPECT_TRUE(near(dT, -1 / inv, 0, 1e-7));
+  EXPECT_TRUE(near(plant.mechanics().torqueRateJacobian(p, w0, EvaluationOptions{}, a0)(2, 2),
+                   -1 / inv, 0, 1e-9));
 }

@@ -102,3 +102,16 @@ TEST(Mjcf, PhysiologicalPulleysAreRefusedWithAReason) {
     EXPECT_NE(std::string(e.what()).find("physiological"), std::string::npos) << e.what();
   }
 }
+
+TEST(Mjcf, RestraintRelaxationChainIsRefusedWithAReason) {
+  // The chain's further elements are states of their own (model.hpp RestraintSpec): a ball
+  // joint's stiffness and damping would silently drop them.
+  Model model = readModel(test::sourcePath("models/normal_idealized.urdf"));
+  model.globe.restraint.relaxation = {{0.375, 0.099}};
+  try {
+    (void)modelToMjcf(model);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("<relaxation>"), std::string::npos) << e.what();
+  }
+}

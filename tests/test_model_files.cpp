@@ -348,3 +348,63 @@ TEST(ModelFiles, LeftEyeIsTheMirrorImage) {
   // The left model written to a file reads back as a left eye.
   EXPECT_EQ(readModelFromString(writeModelToString(l), "left").eye, EyeSide::Left);
 }
+
+namespace {
+/// The default model's text with its restraint element replaced by `restraint_xml`.
+std::string withRestraint(const std::string& restraint_xml) {
+  std::string text = readFile(sourcePath(kDefault));
+  const std::string old = "<restraint stiffness_gf_per_deg=\"0.5\" time_constant_s=\"0.013\"/>";
+  const std::size_t at = text.find(old);
+  EXPECT_NE(at, std::string::npos);
+  text.replace(at, old.size(), restraint_xml);
+  return text;
+}
+const char* kChainOpen = "<restraint stiffness_gf_per_deg=\"0.5\" time_constant_s=\"0.013\">";
+}  // namespace
+
+TEST(ModelFiles, RestraintRelaxationChainRoundTripsAndIsValidated) {
+  // A Kelvin chain (model.hpp RestraintSpec): further Voigt elements as <relaxation> children
+  // of <restraint>, read, validated and written back.
+  const std::string xml = withRestraint(
+      std::string(kChainOpen) +
+      "<relaxation compliance_fraction=\"0.2\" time_constant_s=\"0.099\"/>"
+      "<relaxation compliance_fraction=\"0.125\" time_constant_s=\"7.8\"/></restraint>");
+  const Model a = readModelFromString(xml, "chain.urdf");
+  ASSERT_EQ(a.globe.restraint.relaxation.size(), 2u);
+  EXPECT_EQ(a.globe.restraint.relaxation[0].compliance_fraction, 0.2);
+  EXPECT_EQ(a.globe.restraint.relaxation[1].time_constant_s, 7.8);
+  const std::string text = writeModelToString(a);
+  const Model b = readModelFromString(text, "round-trip");
+  EXPECT_EQ(writeModelToString(b), text);
+  ASSERT_EQ(b.globe.restraint.relaxation.size(), 2u);
+  EXPECT_EQ(b.globe.restraint.relaxation[1].compliance_fraction, 0.125);
+  EXPECT_EQ(b.globe.restraint.relaxation[0].time_constant_s, 0.099);
+  // Without <relaxation> the writer keeps the single element's empty tag.
+  EXPECT_NE(writeModelToString(readModel(sourcePath(kDefault))).find("time_constant_s=\"0.013\"/>"),
+            std::string::npos);
+  // Bad values name the problem.
+  const auto bad = [&](const std::string& children) {
+    return errorOfXml(withRestraint(std::string(kChainOpen) + children + "</restraint>"));
+  };
+  EXPECT_NE(bad("<relaxation compliance_fraction=\"0.6\" time_constant_s=\"0.1\"/>"
+                "<relaxation compliance_fraction=\"0.5\" time_constant_s=\"1\"/>")
+                .find("sum to 1.1"),
+            std::string::npos);
+  EXPECT_NE(bad("<relaxation compliance_fraction=\"0.2\" time_constant_s=\"0\"/>")
+                .find("time_constant_s be > 0"),
+            std::string::npos);
+  EXPECT_NE(bad("<relaxation compliance_fraction=\"1.5\" time_constant_s=\"0.1\"/>")
+                .find("compliance_fraction must lie in (0, 1)"),
+            std::string::npos);
+  EXPECT_NE(bad("<relaxation compliance_fraction=\"0.2\"/>").find("time_constant_s"),
+            std::string::npos);
+  EXPECT_NE(bad("<relaxation compliance_fraction=\"0.2\" time_constant_s=\"500\"/>")
+                .find("outside its physical range"),
+            std::string::npos);
+  EXPECT_NE(
+      errorOfXml(withRestraint("<restraint stiffness_gf_per_deg=\"0.5\" "
+                               "time_constant_s=\"0\"><relaxation compliance_fraction=\"0.2\" "
+                               "time_constant_s=\"0.1\"/></restraint>"))
+          .find("needs a positive stiffness and time constant"),
+      std::string::npos);
+}

@@ -157,7 +157,8 @@ TEST(Physiology, DISABLED_Sklavos2005PassiveReturnKeepsItsSlowComponents) {
   // abduction by the static inverse, every strand then set to 0 (no active force, hence no
   // force–velocity damping; the 13 ms orbital restraint is the only viscous element). Measured:
   // 63 % of the return in 13.2 ms, 0.7 % still to go after 100 ms (physiological pulleys 8.8 ms,
-  // 0.2 %). Target: ≥ 20 %.
+  // 0.2 %). Target: ≥ 20 %. With the restraint as Sklavos et al.'s Kelvin chain (a model-file
+  // option the shipped models do not use; the test after this one): 27.9 %.
   const Model m = defaultModel();
   const Plant plant(m);
   const auto& mech = plant.mechanics();
@@ -178,4 +179,42 @@ TEST(Physiology, DISABLED_Sklavos2005PassiveReturnKeepsItsSlowComponents) {
   ASSERT_GT(total, 15.0);
   const double to_go = angleBetweenDeg(r.samples.back().q_HG, rest) / total;
   EXPECT_GE(to_go, 0.20) << "still to go after 100 ms: " << to_go;
+}
+
+namespace {
+/// The fraction of the passive return still to go 100 ms after release from 20° abduction
+/// held by the static inverse, every strand then at 0 (the test below).
+double passiveReturnToGoAt100ms(const Model& m) {
+  const Plant plant(m);
+  const auto& mech = plant.mechanics();
+  FixationTarget t;
+  t.horizontal_deg = 20;
+  const FixationResult held = solveFixation(mech, t);
+  const std::vector<double> zero(held.strand_innervation.size(), 0.0);
+  EquilibriumOptions eo;
+  eo.initial = held.achieved.pose.q_HG;
+  const Eigen::Quaterniond rest = solveEquilibrium(mech, zero, eo).pose.q_HG;
+  PlantState s0;
+  s0.pose = held.achieved.pose;  // the restraint's chain (if any) in equilibrium: long fixation
+  s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
+  SimulationOptions so;
+  so.sample_interval_s = 0.01;
+  const auto r = plant.simulate(ConstantInnervation(zero), s0, 0.1, so);
+  const double total = angleBetweenDeg(held.achieved.pose.q_HG, rest);
+  EXPECT_GT(total, 15.0);
+  return angleBetweenDeg(r.samples.back().q_HG, rest) / total;
+}
+}  // namespace
+
+TEST(Physiology, Sklavos2005PassiveReturnKeepsItsSlowComponentsWithTheRestraintChain) {
+  // The criterion of the disabled test above (Sklavos et al. 2005: at least 0.25·e^(−0.1/0.46)
+  // = 20 % of the return still to go 100 ms after release) on the shipped model with the
+  // restraint as Sklavos et al.'s Kelvin chain (test::withSklavos2005RestraintChain, a model
+  // file option: <relaxation> elements). Measured: 27.9 % (the single 13 ms element: 0.7 %).
+  const double to_go =
+      passiveReturnToGoAt100ms(test::withSklavos2005RestraintChain(defaultModel()));
+  EXPECT_GE(to_go, 0.20) << "still to go after 100 ms: " << to_go;
+  // And at most what Sklavos et al.'s fit allows: all of the fast 75 % in the 0.099 s
+  // component and the long 25 % in the 7.8 s one, 0.75·e^(−0.1/0.099) + 0.25·e^(−0.1/7.8) = 0.52.
+  EXPECT_LE(to_go, 0.52) << "still to go after 100 ms: " << to_go;
 }

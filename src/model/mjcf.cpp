@@ -37,6 +37,12 @@ std::string modelToMjcf(const Model& m) {
         throw Error("MJCF export: muscle " + mu.name +
                     " has a strand with its own relaxed length or "
                     "pulley insertion (physiological layers), which the export does not represent");
+  if (!m.globe.restraint.relaxation.empty())
+    throw Error(
+        "MJCF export: the orbital restraint has " +
+        std::to_string(m.globe.restraint.relaxation.size()) +
+        " <relaxation> element(s) (a Kelvin chain with its own states), which a ball joint's "
+        "stiffness and damping cannot represent; export a model with a single restraint element");
   const double R = m.globe.radius_mm;
   std::ostringstream x;
   x << std::setprecision(17);

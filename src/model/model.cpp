@@ -88,6 +88,13 @@ constexpr Range kRestraintGfPerDeg{
     0, 20, false, "Robinson 1981: 0.5 gf/deg; CHOSEN up to 20 gf/deg for restrictions"};
 constexpr Range kRestraintTau{
     0, 1, false, "the plant's time constants are 0.01-0.3 s (Robinson 1981); CHOSEN <= 1 s"};
+// The restraint's further Voigt elements: Sklavos et al. 2005 (Vision Res 45:1525) fit the
+// passive return with time constants up to 7.8 s; CHOSEN <= 100 s, and a share of the
+// compliance in (0, 1).
+constexpr Range kRelaxationTau{
+    0, 100, true, "Sklavos et al. 2005: plant time constants 0.012-7.8 s; CHOSEN (0, 100] s"};
+constexpr Range kRelaxationFraction{0, 1, true,
+                                    "a share of the restraint's static compliance, in (0, 1)"};
 // Muscle law (dimensionless strains e = l/L0 - 1, forces in units of Fmax).
 constexpr Range kPeakStrain{
     -0.5, 1, false, "CHOSEN: the active peak lies within -50 %..+100 % of the relaxed length"};
@@ -231,6 +238,26 @@ void validateModel(const Model& m) {
     if (k > 0)
       requireRange(m, "restraint", "time_constant_s", m.globe.restraint.damping_mNmms_per_rad / k,
                    kRestraintTau);
+    const auto& rel = m.globe.restraint.relaxation;
+    double f_sum = 0;
+    for (std::size_t i = 0; i < rel.size(); ++i) {
+      const std::string el = "restraint relaxation " + std::to_string(i + 1);
+      requireRange(m, el, "compliance_fraction", rel[i].compliance_fraction, kRelaxationFraction);
+      requireRange(m, el, "time_constant_s", rel[i].time_constant_s, kRelaxationTau);
+      f_sum += rel[i].compliance_fraction;
+    }
+    if (!rel.empty()) {
+      if (!(k > 0) || !(m.globe.restraint.damping_mNmms_per_rad > 0))
+        throw Error(where(m, "restraint") +
+                    ": a relaxation chain needs a positive stiffness and time constant (the "
+                    "first element's)");
+      if (!(f_sum < 1.0)) {
+        std::ostringstream os;
+        os << where(m, "restraint") << ": the relaxation elements' compliance fractions sum to "
+           << f_sum << "; they must leave the first element a share (sum < 1)";
+        throw Error(os.str());
+      }
+    }
   }
 
   const auto& L = m.law;

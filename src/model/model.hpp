@@ -18,11 +18,23 @@ constexpr int kModelFormatVersion = 1;
 const std::vector<std::string>& muscleNames();
 bool isMuscleName(const std::string& name);
 
-/// Passive orbital restraint of the globe: a linear viscoelastic (Voigt) element about the
-/// globe centre acting on the rotation vector: torque = -k·θ - b·ω.
+/// One further Voigt element of the restraint's chain: its share of the chain's static
+/// compliance and its time constant (stiffness k_i = k/f_i, damping b_i = k_i·τ_i).
+struct RelaxationSpec {
+  double compliance_fraction = 0;  ///< f_i in (0, 1)
+  double time_constant_s = 0;      ///< τ_i > 0
+};
+
+/// Passive orbital restraint of the globe: a linear viscoelastic element about the globe
+/// centre acting on the rotation vector. Without `relaxation` one Voigt element: torque =
+/// -k·θ - b·ω. With it, a Kelvin chain (Voigt elements in series): the first element has
+/// compliance fraction f_0 = 1 - Σ f_i and time constant b/k, each further one is a
+/// RelaxationSpec; the series' static stiffness is k, so every static result is the single
+/// element's (plant/mechanics.hpp, OrbitMechanics::restraintTorque).
 struct RestraintSpec {
-  double stiffness_mNmm_per_rad = 0;  ///< k (mN·mm/rad)
-  double damping_mNmms_per_rad = 0;   ///< b (mN·mm·s/rad)
+  double stiffness_mNmm_per_rad = 0;       ///< k (mN·mm/rad), the chain's static stiffness
+  double damping_mNmms_per_rad = 0;        ///< b = k·τ_0 (mN·mm·s/rad)
+  std::vector<RelaxationSpec> relaxation;  ///< further elements in series (empty: Voigt)
 };
 
 struct GlobeSpec {

@@ -497,6 +497,20 @@ Model readModelFromString(const std::string& xml, const std::string& source,
       m.globe.restraint.stiffness_mNmm_per_rad =
           restraintStiffnessFromGfPerDeg(gfdeg, m.globe.radius_mm);
       m.globe.restraint.damping_mNmms_per_rad = m.globe.restraint.stiffness_mNmm_per_rad * tau;
+      // Optional further Voigt elements in series (a Kelvin chain; model.hpp RestraintSpec).
+      for (const TiXmlElement* c = rs->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        if (std::string(c->Value()) != "relaxation") {
+          r.unknown("element <" + std::string(c->Value()) + "> in <restraint>");
+          continue;
+        }
+        r.checkAttributes(c, {"compliance_fraction", "time_constant_s"});
+        RelaxationSpec e;
+        e.compliance_fraction = r.num(c, "compliance_fraction");
+        e.time_constant_s = r.num(c, "time_constant_s");
+        if (!(e.compliance_fraction > 0 && e.compliance_fraction < 1) || !(e.time_constant_s > 0))
+          r.fail("relaxation", "compliance_fraction must lie in (0, 1) and time_constant_s be > 0");
+        m.globe.restraint.relaxation.push_back(e);
+      }
     } else if (tag == "muscle_law") {
       if (have_law) r.fail("muscle_law", "appears more than once");
       have_law = true;
@@ -753,7 +767,17 @@ std::string writeModelToString(const Model& m) {
     << fmt(m.globe.restraint.stiffness_mNmm_per_rad > 0
                ? m.globe.restraint.damping_mNmms_per_rad / m.globe.restraint.stiffness_mNmm_per_rad
                : 0.0)
-    << "\"/>\n    </globe>\n"
+    << "\"";
+  if (m.globe.restraint.relaxation.empty()) {
+    o << "/>\n";
+  } else {
+    o << ">\n";
+    for (const auto& e : m.globe.restraint.relaxation)
+      o << "        <relaxation compliance_fraction=\"" << fmt(e.compliance_fraction)
+        << "\" time_constant_s=\"" << fmt(e.time_constant_s) << "\"/>\n";
+    o << "      </restraint>\n";
+  }
+  o << "    </globe>\n"
     << "    <muscle_law active_peak_strain=\"" << fmt(L.active_peak_strain) << "\" active_width=\""
     << fmt(L.active_width) << "\" passive_slack_strain=\"" << fmt(L.passive_slack_strain)
     << "\" passive_slope=\"" << fmt(L.passive_slope) << "\" passive_toe_strain=\""

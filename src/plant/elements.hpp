@@ -288,7 +288,9 @@ class RingSuspension final : public ForceElement {
   double k_mN_per_mm_ = 0, rest_mm_ = 0;
 };
 
-/// The passive orbital restraint of the globe: torque = -k·θ - b·ω (θ the rotation vector).
+/// The passive orbital restraint of the globe: torque = -k·θ - b·ω (θ the rotation vector),
+/// or, with relaxation elements, the Kelvin chain's (mechanics.hpp RestraintChain), which also
+/// puts the chain's rates in `ev.restraint_chain_rate_rad_s`.
 class OrbitalRestraint final : public ForceElement {
  public:
   explicit OrbitalRestraint(const Model& model);
@@ -299,6 +301,7 @@ class OrbitalRestraint final : public ForceElement {
 
  private:
   double k_mNmm_per_rad_ = 0, b_mNmms_per_rad_ = 0;
+  RestraintChain chain_;
 };
 
 }  // namespace strabo

@@ -31,6 +31,72 @@ OrbitMechanics::OrbitMechanics(Model model) : model_(std::move(model)) {
   buildElements();
 }
 
+RestraintChain::RestraintChain(const RestraintSpec& spec)
+    : k(spec.stiffness_mNmm_per_rad), b(spec.damping_mNmms_per_rad), series_damping(b) {
+  double f_rest = 1.0;
+  for (const auto& e : spec.relaxation) f_rest -= e.compliance_fraction;
+  f.push_back(f_rest);
+  tau.push_back(k > 0 ? b / k : 0.0);
+  for (const auto& e : spec.relaxation) {
+    f.push_back(e.compliance_fraction);
+    tau.push_back(e.time_constant_s);
+  }
+  if (spec.relaxation.empty()) return;
+  // b_j = k_j·τ_j = (k/f_j)·τ_j (validateModel: k, τ_j > 0 and 0 < f_j < 1 for a chain).
+  double sum = 0;
+  for (std::size_t j = 0; j < f.size(); ++j) {
+    inv_b.push_back(f[j] / (k * tau[j]));
+    sum += inv_b.back();
+  }
+  series_damping = 1.0 / sum;
+}
+
+std::vector<Eigen::Vector3d> RestraintChain::atRest(const Eigen::Vector3d& theta) const {
+  std::vector<Eigen::Vector3d> x(size());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = f[i + 1] * theta;
+  return x;
+}
+
+void RestraintChain::torque(const Eigen::Vector3d& theta, const Eigen::Vector3d& w,
+                            const std::vector<Eigen::Vector3d>& x, bool damping,
+                            Eigen::Vector3d& out, std::vector<Eigen::Vector3d>* rate) const {
+  const std::size_t n = size();
+  if (rate) rate->assign(n, Eigen::Vector3d::Zero());
+  if (!damping) {  // elastic only: the chain's static stiffness
+    out = -k * theta;
+    return;
+  }
+  if (x.size() != n) {  // in equilibrium with the globe: T = k·θ + B·ω, ẋ_i = B·ω/b_i
+    out = -k * theta - series_damping * w;
+    if (rate)
+      for (std::size_t i = 0; i < n; ++i) (*rate)[i] = series_damping * inv_b[i + 1] * w;
+    return;
+  }
+  Eigen::Vector3d x0 = theta;
+  Eigen::Vector3d s = w;
+  for (std::size_t i = 0; i < n; ++i) {
+    x0 -= x[i];
+    s += x[i] / tau[i + 1];
+  }
+  s += x0 / tau[0];
+  const Eigen::Vector3d T = series_damping * s;
+  out = -T;
+  if (rate)
+    for (std::size_t i = 0; i < n; ++i) (*rate)[i] = inv_b[i + 1] * T - x[i] / tau[i + 1];
+}
+
+double RestraintChain::energy(const Eigen::Vector3d& theta,
+                              const std::vector<Eigen::Vector3d>& x) const {
+  if (x.size() != size() || x.empty()) return 0.5 * k * theta.squaredNorm();
+  Eigen::Vector3d x0 = theta;
+  double e = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    x0 -= x[i];
+    e += 0.5 * (k / f[i + 1]) * x[i].squaredNorm();
+  }
+  return e + 0.5 * (k / f[0]) * x0.squaredNorm();
+}
+
 OrbitMechanics::~OrbitMechanics() = default;
 OrbitMechanics::OrbitMechanics(const OrbitMechanics&) = default;
 OrbitMechanics& OrbitMechanics::operator=(const OrbitMechanics&) = default;
@@ -304,6 +370,7 @@ void OrbitMechanics::evaluateImpl(const OrbitPose& pose, const OrbitRates& rates
   ev.elastic_tension_mN.assign(model_.elastics.size(), 0.0);
   ev.muscle_torque_H_mNmm.setZero();
   ev.restraint_torque_H_mNmm.setZero();
+  ev.restraint_chain_rate_rad_s.assign(chain_.size(), Eigen::Vector3d::Zero());
   ev.potential_energy_uJ = 0;
 
   const ElementInput in{pose, rates, a, opt, R_HG, ev.pulley_position_H_mm, ev.muscles};
@@ -404,6 +471,13 @@ void OrbitMechanics::torqueAffine(const OrbitPose& pose, const OrbitRates& rates
     b += offset * arm;
   }
   const auto& rs = model_.globe.restraint;
+  if (!rs.relaxation.empty()) {
+    Eigen::Vector3d t;
+    chain_.torque(quaternionToRotationVector(pose.q_HG), rates.w_HG_H, pose.restraint_chain_rad,
+                  opt.restraint_damping, t, nullptr);
+    b += t;
+    return;
+  }
   b += -rs.stiffness_mNmm_per_rad * quaternionToRotationVector(pose.q_HG);
   if (opt.restraint_damping) b -= rs.damping_mNmms_per_rad * rates.w_HG_H;
 }
@@ -427,8 +501,7 @@ Eigen::Matrix3d OrbitMechanics::torqueRateJacobian(const OrbitPose& pose, const 
     const Eigen::Vector3d arm = p.wrap.tangent_point.cross(p.wrap.pull_direction);
     D.noalias() -= k * arm * arm.transpose();  // δrate = −arm·δω; δτ = arm·δT
   }
-  if (opt.restraint_damping)
-    D -= model_.globe.restraint.damping_mNmms_per_rad * Eigen::Matrix3d::Identity();
+  if (opt.restraint_damping) D -= chain_.series_damping * Eigen::Matrix3d::Identity();
   return D;
 }
 

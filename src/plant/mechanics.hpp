@@ -29,6 +29,11 @@ struct OrbitPose {
   /// Physiological pulleys only (Model::pulleys order; empty = all zero): displacement from
   /// the primary-position place, head frame (mm).
   std::vector<Eigen::Vector3d> pulley_d_mm;
+  /// The orbital restraint's further Voigt elements (a Kelvin chain, RestraintSpec::relaxation
+  /// order): each element's displacement as a rotation vector (rad, head frame). Empty: the
+  /// chain in equilibrium with the globe (x_i = f_i·θ), as after a long fixation; the static
+  /// solvers leave it so.
+  std::vector<Eigen::Vector3d> restraint_chain_rad;
 };
 
 /// Rates: globe angular velocity (rad/s, head frame) and pulley speeds (mm/s).
@@ -70,6 +75,8 @@ struct OrbitEvaluation {
   std::vector<double> elastic_length_mm;           ///< Model::elastics order
   std::vector<double> elastic_tension_mN;
   std::vector<Eigen::Vector3d> pulley_position_H_mm;  ///< every pulley's position (head frame)
+  /// d/dt of OrbitPose::restraint_chain_rad (rad/s; empty without a relaxation chain).
+  std::vector<Eigen::Vector3d> restraint_chain_rate_rad_s;
   /// Potential energy (mN·mm = µJ) of restraint and strands, valid for conservative settings
   /// (fixed innervation, force-velocity off).
   double potential_energy_uJ = 0;
@@ -80,6 +87,36 @@ struct EvaluationOptions {
   bool restraint_damping = true;  ///< false: restraint is purely elastic
   bool pulley_damping = true;     ///< false: pulleys slide without viscous drag
   bool potential_energy = true;   ///< false: skip OrbitEvaluation::potential_energy_uJ (dynamics)
+};
+
+/// The orbital restraint (RestraintSpec) as a Kelvin chain: Voigt elements j = 0..n in series,
+/// element 0 the restraint's own (compliance fraction f_0 = 1 - Σ f_i, time constant τ_0 =
+/// b/k), elements 1..n its relaxation elements; element j has stiffness k_j = k/f_j and
+/// damping b_j = k_j·τ_j, so the series' static stiffness is k. The further elements'
+/// displacements x_1..x_n are states (OrbitPose::restraint_chain_rad); the first element's is
+/// x_0 = θ - Σ x_i. Every element carries the same torque T, T = k_j·x_j + b_j·ẋ_j, and the
+/// rates add to the globe's, Σ ẋ_j = ω; eliminating ẋ_0:
+///   T = B·(ω + Σ_j x_j/τ_j),  B = 1/Σ_j (1/b_j)  (the dashpots in series),
+///   ẋ_i = T/b_i - x_i/τ_i,     torque on the globe = -T.
+/// A chain in equilibrium (x_j = f_j·θ) gives T = k·θ + B·ω: statics are the single
+/// element's. Without relaxation elements, T = k·θ + b·ω (the Voigt element).
+struct RestraintChain {
+  explicit RestraintChain(const RestraintSpec& spec);
+  std::size_t size() const { return tau.size() - 1; }  ///< further elements n
+  double k = 0;                                        ///< static stiffness (mN·mm/rad)
+  double b = 0;                                        ///< RestraintSpec damping (k·τ_0)
+  double series_damping = 0;                           ///< B (= b without relaxation elements)
+  std::vector<double> f, tau;  ///< per element j = 0..n: compliance fraction, time constant
+  std::vector<double> inv_b;   ///< 1/b_j
+  /// The chain in equilibrium with the globe at rotation vector θ: x_i = f_i·θ (i = 1..n).
+  std::vector<Eigen::Vector3d> atRest(const Eigen::Vector3d& theta) const;
+  /// The torque on the globe (-T) and, if `rate`, ẋ_1..ẋ_n, for the chain state `x` (n
+  /// vectors; empty: in equilibrium with the globe). `damping` false: elastic only, -k·θ.
+  void torque(const Eigen::Vector3d& theta, const Eigen::Vector3d& w,
+              const std::vector<Eigen::Vector3d>& x, bool damping, Eigen::Vector3d& torque,
+              std::vector<Eigen::Vector3d>* rate) const;
+  /// Elastic energy (µJ): Σ_j k_j·|x_j|²/2 (k·|θ|²/2 for a chain in equilibrium or none).
+  double energy(const Eigen::Vector3d& theta, const std::vector<Eigen::Vector3d>& x) const;
 };
 
 class ForceElement;
@@ -96,6 +133,8 @@ class OrbitMechanics {
   OrbitMechanics& operator=(const OrbitMechanics&);
 
   const Model& model() const { return model_; }
+  /// The orbital restraint's chain (RestraintChain; size() 0 for a single Voigt element).
+  const RestraintChain& restraintChain() const { return chain_; }
   int strandCount() const { return strand_count_; }
   int pulleyCount() const { return static_cast<int>(model_.pulleys.size()); }
 
@@ -191,7 +230,8 @@ class OrbitMechanics {
   /// ∂torque/∂ω (3×3, mN·mm·s/rad) at a fixed pose, pulley rates and strand innervation `a`,
   /// in closed form: each strand on a path to the globe changes its path rate by −arm·δω
   /// (arm = tangent point × pull direction), so it contributes −(∂T/∂rate)·arm·armᵀ (the
-  /// force–velocity slope), and the orbital restraint −b·I (if its damping is switched on).
+  /// force–velocity slope), and the orbital restraint −b·I (if its damping is switched on;
+  /// for a relaxation chain −B·I, its dashpots in series, RestraintChain).
   /// Nothing else in the orbit depends on the globe's angular velocity.
   Eigen::Matrix3d torqueRateJacobian(const OrbitPose& pose, const OrbitRates& rates,
                                      const EvaluationOptions& options,
@@ -274,6 +314,7 @@ class OrbitMechanics {
   void buildElements();
 
   Model model_;
+  RestraintChain chain_{model_.globe.restraint};
   int strand_count_ = 0;
   std::vector<int> strand_muscle_;
   std::vector<int> phys_;             ///< indices of physiological pulleys

@@ -90,6 +90,15 @@ struct RunContext {
   } memo;
   bool quasi_static_rings = false;  // sprung idealized rings: likewise (massless, no body)
   std::vector<double> ring_cache;   // their last places along the rod (warm start)
+  // The orbital restraint's relaxation chain (RestraintChain): its n further elements'
+  // displacements are 3·n auxiliary z states of the force subsystem, integrated with the
+  // globe. They hold the displacement from the run's initial chain, chain_x0, so that the
+  // state's z is only read here (it starts at the default state's 0; see the write note
+  // above) and its derivative written (State::updZDot, a cache write that touches no cache
+  // entry's bookkeeping).
+  const GeneralForceSubsystem* forces = nullptr;
+  std::size_t chain_n = 0;
+  std::vector<Eigen::Vector3d> chain_x0;
   const InnervationSource* source = nullptr;
   EvaluationOptions options;
   // Workspace of the force element (reused: the dynamics' hot path does not allocate).
@@ -160,6 +169,16 @@ void readBodies(const SimbodyMatterSubsystem& matter, const RunContext& c, const
     rates->pulley_v_mm_s.assign(c.pulleys.size(), 0.0);
     rates->pulley_vel_mm_s.clear();
   }
+  if (c.chain_n > 0) {
+    const Vector& z = c.forces->getZ(s);
+    pose.restraint_chain_rad.resize(c.chain_n);
+    for (std::size_t i = 0; i < c.chain_n; ++i) {
+      const int j = static_cast<int>(3 * i);
+      pose.restraint_chain_rad[i] = c.chain_x0[i] + Eigen::Vector3d(z[j], z[j + 1], z[j + 2]);
+    }
+  } else {
+    pose.restraint_chain_rad.clear();
+  }
   if (c.pulleys.empty()) return;
   const Vector& qs = matter.getQ(s);  // the matter subsystem's q and u, as the Slider reads them
   const Vector& us = matter.getU(s);
@@ -173,6 +192,11 @@ void readBodies(const SimbodyMatterSubsystem& matter, const RunContext& c, const
 class OrbitForce : public Force::Custom::Implementation {
  public:
   OrbitForce(const SimbodyMatterSubsystem& matter, RunContext& ctx) : matter_(matter), ctx_(ctx) {}
+
+  void realizeTopology(State& s) const override {
+    if (ctx_.chain_n > 0)
+      ctx_.forces->allocateZ(s, Vector(static_cast<int>(3 * ctx_.chain_n), 0.0));
+  }
 
   void calcForce(const State& s, Vector_<SpatialVec>& bodyForces, Vector_<Vec3>&,
                  Vector&) const override {
@@ -189,6 +213,12 @@ class OrbitForce : public Force::Custom::Implementation {
     for (std::size_t i = 0; i < c.pulleys.size(); ++i) {
       if (!c.pulleys[i].isValid()) continue;
       bodyForces[c.pulleys[i]][1] += toSimTK(c.ev.pulley_force_H_mN[i]);
+    }
+    if (c.chain_n > 0) {
+      Vector& zdot = c.forces->updZDot(s);
+      for (std::size_t i = 0; i < c.chain_n; ++i)
+        for (int k = 0; k < 3; ++k)
+          zdot[static_cast<int>(3 * i) + k] = c.ev.restraint_chain_rate_rad_s[i][k];
     }
   }
 
@@ -232,6 +262,8 @@ struct PlantData::Impl {
     MobilizedBody::Ball globe(matter.Ground(), Transform(), globeBody, Transform());
     ctx.mech = &plant.mech;
     ctx.globe = globe.getMobilizedBodyIndex();
+    ctx.forces = &forces;
+    ctx.chain_n = plant.mech.restraintChain().size();
     for (const auto& p : m.pulleys) {
       if (p.kind == PulleyKind::Physiological) {
         // Massless, in force balance at every instant (see readPose): the pulley's own
@@ -278,6 +310,11 @@ struct PlantData::Impl {
     ctx.ring_cache = ps.pose.pulley_s_mm;
     ctx.node_jacobian.resize(0, 0);
     ctx.memo.valid = false;
+    if (ctx.chain_n > 0)
+      ctx.chain_x0 =
+          ps.pose.restraint_chain_rad.size() == ctx.chain_n
+              ? ps.pose.restraint_chain_rad
+              : ctx.mech->restraintChain().atRest(quaternionToRotationVector(ps.pose.q_HG));
     State s = system.getDefaultState();
     s.setTime(ps.t_s);
     const MobilizedBody& g = matter.getMobilizedBody(ctx.globe);
@@ -337,6 +374,7 @@ struct PlantData::Impl {
     out.pulley_s_mm = pose.pulley_s_mm;
     out.pulley_v_mm_s = rates.pulley_v_mm_s;
     out.pulley_d_mm = pose.pulley_d_mm;
+    out.restraint_chain_rad = pose.restraint_chain_rad;
     ctx.source->innervationAt(out.t_s, out.innervation);
     return out;
   }

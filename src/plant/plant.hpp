@@ -91,6 +91,8 @@ struct TrajectorySample {
   std::vector<double> pulley_s_mm;
   std::vector<double> pulley_v_mm_s;
   std::vector<Eigen::Vector3d> pulley_d_mm;  ///< physiological pulleys (empty if none)
+  /// The restraint's relaxation chain (OrbitPose::restraint_chain_rad; empty if none).
+  std::vector<Eigen::Vector3d> restraint_chain_rad;
   std::vector<double> innervation;
 };
 

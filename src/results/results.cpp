@@ -272,6 +272,16 @@ Json modelInfoJson(const OrbitMechanics& mech) {
   g["restraint_time_constant_s"] = roundTo(
       model.globe.restraint.damping_mNmms_per_rad / model.globe.restraint.stiffness_mNmm_per_rad,
       6);
+  if (!model.globe.restraint.relaxation.empty()) {  // a Kelvin chain (model.hpp RestraintSpec)
+    Json rel = Json::array();
+    for (const auto& e : model.globe.restraint.relaxation) {
+      Json r;
+      r["compliance_fraction"] = e.compliance_fraction;
+      r["time_constant_s"] = e.time_constant_s;
+      rel.push_back(r);
+    }
+    g["restraint_relaxation"] = rel;
+  }
   j["globe"] = g;
   Json ms = Json::object();
   for (std::size_t m = 0; m < model.muscles.size(); ++m) {
