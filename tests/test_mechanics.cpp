@@ -439,4 +439,58 @@ TEST(Mechanics, RestraintKelvinChainReturnIsItsClosedForm) {
   EXPECT_TRUE(near(dT, -1 / inv, 0, 1e-7));
   EXPECT_TRUE(near(plant.mechanics().torqueRateJacobian(p, w0, EvaluationOptions{}, a0)(2, 2),
                    -1 / inv, 0, 1e-9));
+  // A closed-loop run hands the controller the chain's state: the same as the open-loop run's.
+  std::vector<std::vector<Eigen::Vector3d>> seen;
+  const auto rc = plant.simulateControlled(
+      [&](const PlantState& st, std::vector<double>& a) {
+        seen.push_back(st.pose.restraint_chain_rad);
+        a = a0;
+      },
+      s0, 0.3, 0.005, so);
+  ASSERT_EQ(seen.size(), r.samples.size() - 1);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    ASSERT_EQ(seen[i].size(), 3u);
+    for (std::size_t e = 0; e < 3; ++e)
+      EXPECT_LT((seen[i][e] - r.samples[i].restraint_chain_rad[e]).norm(), 1e-6 * th0);
+  }
+}
+
+TEST(Mechanics, ControllerTorqueMapSeesTheRestraintChain) {
+  // The per-step controller predicts the torque as A·a + b (torqueAffine) and its change with
+  // ω by the damping matrix: with the restraint as a Kelvin chain displaced from equilibrium
+  // and the globe moving, both must be the plant's own (evaluate) to rounding.
+  const Model m = test::withSklavos2005RestraintChain(defaultModel());
+  const OrbitMechanics mech(m);
+  OrbitPose pose;
+  pose.q_HG =
+      rotationVectorToQuaternion(units::degToRad(15.0) * Eigen::Vector3d(0.3, 0.1, 1).normalized());
+  pose.pulley_s_mm = mech.equilibratePulleys(pose.q_HG);
+  pose.restraint_chain_rad = {units::degToRad(2.0) * Eigen::Vector3d(0, 0, 1),
+                              units::degToRad(1.0) * Eigen::Vector3d(0.2, 0, 1),
+                              units::degToRad(3.0) * Eigen::Vector3d(0, 0.1, 1)};
+  OrbitRates rates;
+  rates.w_HG_H = units::degToRad(300.0) * Eigen::Vector3d(0.1, 0, 1).normalized();
+  rates.pulley_v_mm_s.assign(pose.pulley_s_mm.size(), 0.0);
+  const auto a = withOffset(m, "LR", 0.2);
+  Eigen::MatrixXd A;
+  Eigen::Vector3d b;
+  mech.torqueAffine(pose, rates, EvaluationOptions{}, A, b, &a);
+  const Eigen::VectorXd av =
+      Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size()));
+  const auto ev = mech.evaluate(pose, rates, a);
+  EXPECT_LT((A * av + b - ev.globe_torque_H_mNmm).norm(), 1e-9 * ev.globe_torque_H_mNmm.norm());
+  // The chain away from equilibrium is not the single element: the restraint's torque differs
+  // from −k·θ − B·ω by the chain's stored displacement.
+  const auto& chain = mech.restraintChain();
+  const Eigen::Vector3d voigt =
+      -chain.k * quaternionToRotationVector(pose.q_HG) - chain.series_damping * rates.w_HG_H;
+  EXPECT_GT((ev.restraint_torque_H_mNmm - voigt).norm(), 0.01 * voigt.norm());
+  // In equilibrium (no chain state given) it is.
+  OrbitPose rest = pose;
+  rest.restraint_chain_rad.clear();
+  EXPECT_LT((mech.evaluate(rest, rates, a).restraint_torque_H_mNmm - voigt).norm(),
+            1e-12 * voigt.norm());
+  rest.restraint_chain_rad = chain.atRest(quaternionToRotationVector(pose.q_HG));
+  EXPECT_LT((mech.evaluate(rest, rates, a).restraint_torque_H_mNmm - voigt).norm(),
+            1e-9 * voigt.norm());
 }
