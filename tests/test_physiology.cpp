@@ -211,6 +211,9 @@ TEST(Physiology, Sklavos2005PassiveReturnKeepsItsSlowComponentsWithTheRestraintC
   // = 20 % of the return still to go 100 ms after release) on the shipped model with the
   // restraint as Sklavos et al.'s Kelvin chain (test::withSklavos2005RestraintChain, a model
   // file option: <relaxation> elements). Measured: 27.9 % (the single 13 ms element: 0.7 %).
+  // Idealized pulleys only: normal_physiological with the same chain keeps 11.9 % (0.2 %
+  // without), a miss — its pulley suspensions and bands add passive stiffness in parallel
+  // with the restraint, which the whole plant's fractions put on the restraint alone ignore.
   const double to_go =
       passiveReturnToGoAt100ms(test::withSklavos2005RestraintChain(defaultModel()));
   EXPECT_GE(to_go, 0.20) << "still to go after 100 ms: " << to_go;
