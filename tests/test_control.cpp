@@ -11,6 +11,7 @@
 #include "model/urdf.hpp"
 #include "plant/equilibrium.hpp"
 #include "pulleys/pulley_hypothesis.hpp"
+#include "restraint_chain.hpp"
 #include "strabo_test.hpp"
 
 using namespace strabo;

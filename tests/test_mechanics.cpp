@@ -10,6 +10,7 @@
 #include "model/urdf.hpp"
 #include "plant/equilibrium.hpp"
 #include "plant/plant.hpp"
+#include "restraint_chain.hpp"
 #include "strabo_test.hpp"
 
 using namespace strabo;

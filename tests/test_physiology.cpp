@@ -8,6 +8,7 @@
 #include "plant/equilibrium.hpp"
 #include "plant/muscle_law.hpp"
 #include "plant/plant.hpp"
+#include "restraint_chain.hpp"
 #include "strabo_test.hpp"
 
 using namespace strabo;
