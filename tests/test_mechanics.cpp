@@ -412,6 +412,19 @@ TEST(Mechanics, RestraintKelvinChainReturnIsItsClosedForm) {
     worst = std::max(worst, std::abs(smp.restraint_chain_rad[2].z() - y[4]) / th0);
   }
   EXPECT_LT(worst, 1e-6) << "simulated vs closed-form chain return";
+  // Every integrator carries the chain's states (CPodes' BDF, Simbody's RK3).
+  for (IntegratorKind kind : {IntegratorKind::CPodes, IntegratorKind::RungeKutta3}) {
+    SimulationOptions ko = so;
+    ko.integrator = kind;
+    const auto rk = plant.simulate(
+        ConstantInnervation(std::vector<double>(m.strandNames().size(), 0.0)), s0, 0.3, ko);
+    double w = 0;
+    for (const auto& smp : rk.samples)
+      w = std::max(
+          w,
+          std::abs(quaternionToRotationVector(smp.q_HG).z() - ((A * smp.t_s).exp() * y0)[0]) / th0);
+    EXPECT_LT(w, 1e-6) << integratorName(kind);  // measured 9e-8 (CPodes), 2e-9 (RK3)
+  }
   const double frac100 = quaternionToRotationVector(r.samples[20].q_HG).z() / th0;
   EXPECT_TRUE(near(r.samples[20].t_s, 0.1, 1e-12));
   EXPECT_GT(frac100, 0.2) << "still to go at 100 ms: " << frac100;
