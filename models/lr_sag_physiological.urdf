@@ -54,6 +54,7 @@
   </joint>
   <link name="pulley_IO"><inertial><mass value="1e-06"/><inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/></inertial></link>
   <strabo format_version="1" eye="right">
+    <derivation pathology="LR sag=0.065"/>
     <globe link="globe" mobilizer="ball">
       <restraint stiffness_gf_per_deg="0.5" time_constant_s="0.013"/>
     </globe>

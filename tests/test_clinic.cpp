@@ -377,6 +377,20 @@ TEST(Clinic, HessFieldsAreContinuousOverThirtyDegrees) {
   }
 }
 
+TEST(Clinic, DerivedModelsRecordWhatWasDoneToTheirAnatomy) {
+  // Model::pathology, written into derived and fitted model files: each clinical change adds
+  // its own words, an identity change (residual or factor 1, 0 mm) none.
+  const Model& m = base();
+  EXPECT_TRUE(m.pathology.empty());
+  EXPECT_TRUE(applyPalsy(m, Palsy{"SO", 1.0}).pathology.empty());
+  EXPECT_TRUE(applyWeakness(m, Weakness{"LR", 1.0}).pathology.empty());
+  EXPECT_TRUE(applySurgery(m, op("MR", Operation::Recess, 0)).pathology.empty());
+  const Model a = applySurgery(applyPalsy(m, Palsy{"CN6", 0.3}), op("MR", Operation::Recess, 5));
+  EXPECT_EQ(a.pathology, "palsy CN6=0.3; surgery MR:recess:5");
+  EXPECT_EQ(applyStiffness(m, Stiffness{"IR", 3}).pathology, "stiff IR=3");
+  EXPECT_EQ(mirrorModel(a).pathology, a.pathology);
+}
+
 TEST(Clinic, ANormalNonFixingEyeRestsWhereHeringsCommandPutsIt) {
   // Oracle (by construction): the non-fixing eye gets the innervation its normal counterpart
   // needs to hold the version the command encodes, so a normal non-fixing eye rests exactly

@@ -206,3 +206,34 @@ TEST(HessCli, InnervationRuleIsAnOptionOfFixateHessAndThreeStep) {
   fs::remove(f);
   fs::remove(h);
 }
+
+TEST(HessCli, ADerivedModelFileIsNotItsOwnNormalReference) {
+  // A model file derived with a pathology records it (<derivation pathology=...>), and the
+  // chart refuses it as Hering's normal eye: compared with itself a pathological eye reads as
+  // no deviation (a right SO palsy's derived file charted alone read "ortho" everywhere).
+  // Oracle: with the normal fellow named, the derived file's chart is the flag run's.
+  const fs::path derived = tmp("so.urdf"), out = tmp("so.json");
+  fs::remove(derived);
+  fs::remove(out);
+  CliRun r = run("derive-model " + kIdeal + " --palsy SO=0.2 --out " + derived.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(derived);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("<derivation pathology=\"palsy SO=0.2\"/>"), std::string::npos);
+  r = run("hess " + derived.string() + " --eye right --out " + out.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("records a pathology (palsy SO=0.2)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  r = run("hess " + kSag + " --eye right --out " + out.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("records a pathology (LR sag=0.065)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  const auto from_file = hess(derived.string(), "--eye right --fellow " + kIdeal);
+  const auto from_flags = hess(kIdeal, "--eye right --palsy SO=0.2");
+  ASSERT_FALSE(from_file.is_null() || from_flags.is_null());
+  for (std::size_t k = 0; k < 9; ++k)
+    for (const char* c : {"horizontal_deg", "vertical_deg", "torsion_deg"})
+      EXPECT_EQ(from_file["points"][k]["deviation"][c], from_flags["points"][k]["deviation"][c])
+          << k << " " << c;
+  fs::remove(derived);
+}

@@ -113,6 +113,30 @@ TEST(ModelFiles, NamesWithMarkupAndControlCharactersRoundTrip) {
   EXPECT_EQ(writeModelToString(b), text);
 }
 
+TEST(ModelFiles, DerivationRoundTripsAndIsValidated) {
+  // A derived model's pathology (Model::pathology) is written as <derivation> and read back;
+  // a shipped normal model has none; an empty or repeated derivation is an error.
+  const Model normal = readModel(sourcePath(kDefault));
+  EXPECT_TRUE(normal.pathology.empty());
+  Model a = normal;
+  a.pathology = "palsy SO=0.2; surgery MR:recess:5 & \"more\"";
+  const std::string text = writeModelToString(a);
+  EXPECT_NE(text.find("<derivation pathology="), std::string::npos);
+  const Model b = readModelFromString(text, "derived.urdf");
+  EXPECT_EQ(b.pathology, a.pathology);
+  EXPECT_EQ(writeModelToString(b), text);
+  EXPECT_EQ(writeModelToString(normal).find("<derivation"), std::string::npos);
+  const std::string ext = "<strabo format_version=\"1\" eye=\"right\">";
+  for (const std::string bad : {"<derivation pathology=\"\"/>",
+                                "<derivation pathology=\"x\"/><derivation pathology=\"y\"/>"}) {
+    std::string t = readFile(sourcePath(kDefault));
+    const std::size_t at = t.find(ext);
+    ASSERT_NE(at, std::string::npos);
+    t.insert(at + ext.size(), bad);
+    EXPECT_THROW(readModelFromString(t, "bad.urdf"), Error) << bad;
+  }
+}
+
 TEST(ModelFiles, TextThatIsNotUtf8IsRefusedWithItsPosition) {
   // A lone lead byte: TinyXML would step over the byte after it as part of one character.
   const std::string bad = withRobotName("ab\xC3x");

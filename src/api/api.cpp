@@ -354,6 +354,20 @@ HessSetup hessSetup(const Model& base, const Model& fellow_base, const HessOptio
     }
     return applyPulleyHypothesis(m, h);
   };
+  // Hering's normal reference must be a normal anatomy: a model file that records a pathology
+  // (a derived or fitted model, Model::pathology) compared with itself reads as no deviation.
+  {
+    const Model& ref = o.reference ? *o.reference : o.fellow_is_reference ? fellow_base : base;
+    if (!ref.pathology.empty()) {
+      const std::string which = o.reference             ? "the --reference model"
+                                : o.fellow_is_reference ? "the --fellow model"
+                                                        : "MODEL";
+      throw Error(which + " '" + ref.name + "' records a pathology (" + ref.pathology +
+                  ") and would be Hering's normal eye, against which its own pathology reads as "
+                  "no deviation: give --reference a normal model (and --fellow the other eye's, "
+                  "by default MODEL mirrored)");
+    }
+  }
   const Model aff0 = pulleys(modelForEye(base, affected)),
               fel0 = pulleys(modelForEye(fellow_base, other));
   Model ref_aff = aff0, ref_fel = fel0;

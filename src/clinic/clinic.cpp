@@ -28,6 +28,11 @@ std::string num(double v) {
   return os.str();
 }
 
+/// Records in the model what was done to its anatomy (Model::pathology).
+void addPathology(Model& m, const std::string& what) {
+  m.pathology += (m.pathology.empty() ? "" : "; ") + what;
+}
+
 }  // namespace
 
 Model applyPalsy(const Model& in, const Palsy& p) {
@@ -37,6 +42,7 @@ Model applyPalsy(const Model& in, const Palsy& p) {
   Model m = in;
   for (const auto& mu : musclesOf(p.muscle_or_nerve))
     m.updMuscle(mu).innervation_gain *= p.residual;
+  if (p.residual != 1) addPathology(m, "palsy " + p.muscle_or_nerve + "=" + num(p.residual));
   return m;
 }
 
@@ -46,6 +52,7 @@ Model applyStiffness(const Model& in, const Stiffness& s) {
                 " must be positive");
   Model m = in;
   for (const auto& mu : musclesOf(s.muscle_or_nerve)) m.updMuscle(mu).passive_factor *= s.factor;
+  if (s.factor != 1) addPathology(m, "stiff " + s.muscle_or_nerve + "=" + num(s.factor));
   return m;
 }
 
@@ -55,6 +62,7 @@ Model applyWeakness(const Model& in, const Weakness& w) {
                 " must be in (0, 1]");
   Model m = in;
   for (const auto& mu : musclesOf(w.muscle_or_nerve)) m.updMuscle(mu).max_force_mN *= w.factor;
+  if (w.factor != 1) addPathology(m, "weak " + w.muscle_or_nerve + "=" + num(w.factor));
   return m;
 }
 
@@ -106,6 +114,7 @@ Model applyLrSag(const Model& in, const LrSag& sag) {
         << "  LR relaxed lengths +10 % (Wei). Tonic innervation kept: the patient's drive is the "
            "normal one.";
   m.notes = notes.str();
+  addPathology(m, "LR sag=" + num(degeneration));
   return m;
 }
 
@@ -315,6 +324,9 @@ Model applySurgery(const Model& in, const Surgery& op) {
     }
   }
   validateModel(m);
+  if (mm > 0)
+    addPathology(m, "surgery " + muscle + ":" + operationName(op.operation) + ":" + num(mm) +
+                        (op.towards.empty() ? std::string() : ":" + op.towards));
   return m;
 }
 

@@ -155,6 +155,12 @@ struct Model {
   std::string name;
   std::string source;  ///< file it was read from (for messages)
   std::string notes;   ///< written as a comment by writeModel (how a derived model was made)
+  /// What this anatomy carries beyond the normal one it was derived from, in the clinic's
+  /// words ("palsy SO=0.2; surgery MR:recess:5"), set by the clinic's palsy, stiffness,
+  /// weakness, LR-sag and surgery functions; empty for a normal anatomy. Written as
+  /// `<derivation pathology="..."/>` in the strabo extension and read back, so a derived or
+  /// fitted model file says what it is: the clinic refuses it as Hering's normal reference.
+  std::string pathology;
   EyeSide eye = EyeSide::Right;
   GlobeSpec globe;
   MuscleLawSpec law;

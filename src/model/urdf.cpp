@@ -658,6 +658,11 @@ Model readModelFromString(const std::string& xml, const std::string& source,
       e.scale_mN = units::gfToMilliNewton(r.num(el, "scale_gf"));
       e.exponent = r.num(el, "exponent", false, 0.0);
       m.elastics.push_back(e);
+    } else if (tag == "derivation") {
+      if (!m.pathology.empty()) r.fail("derivation", "appears more than once");
+      r.checkAttributes(el, {"pathology"});
+      m.pathology = r.str(el, "pathology");
+      if (m.pathology.empty()) r.fail("derivation", "pathology must not be empty");
     } else {
       r.unknown("element <" + tag + "> in <strabo>");
     }
@@ -745,8 +750,9 @@ std::string writeModelToString(const Model& m) {
   }
   const auto& L = m.law;
   o << "  <strabo format_version=\"" << m.format_version << "\" eye=\"" << eyeSideName(m.eye)
-    << "\">\n"
-    << "    <globe link=\"globe\" mobilizer=\"ball\">\n"
+    << "\">\n";
+  if (!m.pathology.empty()) o << "    <derivation pathology=\"" << xmlAttr(m.pathology) << "\"/>\n";
+  o << "    <globe link=\"globe\" mobilizer=\"ball\">\n"
     << "      <restraint stiffness_gf_per_deg=\""
     << fmt(restraintGfPerDeg(m.globe.restraint.stiffness_mNmm_per_rad, m.globe.radius_mm))
     << "\" time_constant_s=\""
