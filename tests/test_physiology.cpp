@@ -149,42 +149,9 @@ TEST(Physiology, Collins1981ForcedDuctionRestraint) {
   EXPECT_LE(temporal, 1.2);
 }
 
-TEST(Physiology, DISABLED_Sklavos2005PassiveReturnKeepsItsSlowComponents) {
-  // DISABLED, a known miss of the plant: Sklavos, Porrill, Kaneko & Dean 2005 (Vision Res
-  // 45:1525) fitted the globe's return from a held horizontal displacement (lightly
-  // anaesthetised rhesus monkeys) by four exponentials, time constants 0.012, 0.099, 0.46 and
-  // 7.8 s, the two long ones holding 25 % of the plant's compliance: at least 0.25·e^(−0.1/0.46)
-  // = 20 % of the return is still to go 100 ms after release. Here: the eye held at 20°
-  // abduction by the static inverse, every strand then set to 0 (no active force, hence no
-  // force–velocity damping; the 13 ms orbital restraint is the only viscous element). Measured:
-  // 63 % of the return in 13.2 ms, 0.7 % still to go after 100 ms (physiological pulleys 8.8 ms,
-  // 0.2 %). Target: ≥ 20 %. With the restraint as Sklavos et al.'s Kelvin chain (a model-file
-  // option the shipped models do not use; the test after this one): 27.9 %.
-  const Model m = defaultModel();
-  const Plant plant(m);
-  const auto& mech = plant.mechanics();
-  FixationTarget t;
-  t.horizontal_deg = 20;
-  const FixationResult held = solveFixation(mech, t);
-  const std::vector<double> zero(held.strand_innervation.size(), 0.0);
-  EquilibriumOptions eo;
-  eo.initial = held.achieved.pose.q_HG;
-  const Eigen::Quaterniond rest = solveEquilibrium(mech, zero, eo).pose.q_HG;
-  PlantState s0;
-  s0.pose = held.achieved.pose;
-  s0.rates.pulley_v_mm_s.assign(s0.pose.pulley_s_mm.size(), 0.0);
-  SimulationOptions so;
-  so.sample_interval_s = 0.01;
-  const auto r = plant.simulate(ConstantInnervation(zero), s0, 0.1, so);
-  const double total = angleBetweenDeg(held.achieved.pose.q_HG, rest);
-  ASSERT_GT(total, 15.0);
-  const double to_go = angleBetweenDeg(r.samples.back().q_HG, rest) / total;
-  EXPECT_GE(to_go, 0.20) << "still to go after 100 ms: " << to_go;
-}
-
 namespace {
 /// The fraction of the passive return still to go 100 ms after release from 20° abduction
-/// held by the static inverse, every strand then at 0 (the test below).
+/// held by the static inverse, every strand then at 0 (the two tests below).
 double passiveReturnToGoAt100ms(const Model& m) {
   const Plant plant(m);
   const auto& mech = plant.mechanics();
@@ -206,6 +173,21 @@ double passiveReturnToGoAt100ms(const Model& m) {
   return angleBetweenDeg(r.samples.back().q_HG, rest) / total;
 }
 }  // namespace
+
+TEST(Physiology, DISABLED_Sklavos2005PassiveReturnKeepsItsSlowComponents) {
+  // DISABLED, a known miss of the plant: Sklavos, Porrill, Kaneko & Dean 2005 (Vision Res
+  // 45:1525) fitted the globe's return from a held horizontal displacement (lightly
+  // anaesthetised rhesus monkeys) by four exponentials, time constants 0.012, 0.099, 0.46 and
+  // 7.8 s, the two long ones holding 25 % of the plant's compliance: at least 0.25·e^(−0.1/0.46)
+  // = 20 % of the return is still to go 100 ms after release. Here: the eye held at 20°
+  // abduction by the static inverse, every strand then set to 0 (no active force, hence no
+  // force–velocity damping; the 13 ms orbital restraint is the only viscous element). Measured:
+  // 63 % of the return in 13.2 ms, 0.7 % still to go after 100 ms (physiological pulleys 8.8 ms,
+  // 0.2 %). Target: ≥ 20 %. With the restraint as Sklavos et al.'s Kelvin chain (a model-file
+  // option the shipped models do not use; the test after this one): 27.9 %.
+  const double to_go = passiveReturnToGoAt100ms(defaultModel());
+  EXPECT_GE(to_go, 0.20) << "still to go after 100 ms: " << to_go;
+}
 
 TEST(Physiology, Sklavos2005PassiveReturnKeepsItsSlowComponentsWithTheRestraintChain) {
   // The criterion of the disabled test above (Sklavos et al. 2005: at least 0.25·e^(−0.1/0.46)
