@@ -224,6 +224,15 @@ TEST(HessCli, ADerivedModelFileIsNotItsOwnNormalReference) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("records a pathology (palsy SO=0.2)"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
+  // fit and plan say so before any chart evaluation (not "no candidate could be evaluated").
+  r = run("plan " + derived.string() + " --eye right --operations right:SO:tuck:0-10 --out " +
+          out.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("records a pathology (palsy SO=0.2)"), std::string::npos) << r.err;
+  r = run("three-step " + derived.string() + " --eye right --out " + out.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("records a pathology (palsy SO=0.2)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
   r = run("hess " + kSag + " --eye right --out " + out.string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("records a pathology (LR sag=0.065)"), std::string::npos) << r.err;

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/dispatch_args.hpp"
@@ -118,6 +119,10 @@ int runFit(int argc, char** argv) {
     p.free = params;
     const ModelArgs margs = h.margs;
     p.known = [margs](const Model& m, EyeSide aff) { return applyClinical(m, margs, aff); };
+    // The two eyes and Hering's normal reference once, before any worker starts: a bad setup (a
+    // model that records a pathology as its own reference) is then one clear error, not every
+    // chart evaluation failing.
+    (void)api::hessSetup(p.base, p.fellow_base, p.options, p.known);
     fit::FitOptions o;
     o.starts = starts;
     o.max_iterations = iterations;

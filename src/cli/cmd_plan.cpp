@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "api/api.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/dispatch_args.hpp"
@@ -94,6 +95,10 @@ int runPlan(int argc, char** argv) {
     base.options = in.options;
     const ModelArgs margs = h.margs;
     base.known = [margs](const Model& m, EyeSide aff) { return applyClinical(m, margs, aff); };
+    // The two eyes and Hering's normal reference once, before any worker starts: a bad setup (a
+    // model that records a pathology as its own reference) is then one clear error, not every
+    // chart evaluation failing.
+    (void)api::hessSetup(base.base, base.fellow_base, base.options, base.known);
     const double range = in.options.range_deg;
     const fit::PlanObjective obj =
         fit::buildObjective(objective, items, in.options.n, range, torsion_weight > 0);
