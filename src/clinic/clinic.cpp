@@ -580,24 +580,25 @@ Deviation deviationAt(const BinocularSetup& s, EyeSide fixing, double right_deg,
   EquilibriumOptions eo;
   eo.initial = o.warm_start ? o.warm_start->non_fixing_q : q_target;
   Eigen::Quaterniond q_n;
+  double out_deg = 0;  // q_n's rotation from primary position
   try {
     q_n = solveEquilibrium(N, a_nonfixing, eo).pose.q_HG;
+    out_deg = angleBetweenDeg(Eigen::Quaterniond::Identity(), q_n);
     // Newton from a start far from the balance (a paretic fixing eye's large command sends
     // the other eye far from the target and from its neighbour's balance) can pass the
     // balance and settle on a root beyond the oculomotor range (e.g. 112.6 deg for a 59 deg
     // command). Such a root is not the eye's state: start again from the orientation the
     // command holds in the normal counterpart (the exact balance of a normal non-fixing eye).
-    const double out_deg = angleBetweenDeg(Eigen::Quaterniond::Identity(), q_n);
     if (out_deg > kOculomotorRangeLimitDeg && q_commanded) {
       EquilibriumOptions again;
       again.initial = *q_commanded;
       q_n = solveEquilibrium(N, a_nonfixing, again).pose.q_HG;
+      out_deg = angleBetweenDeg(Eigen::Quaterniond::Identity(), q_n);
     }
   } catch (const Error& e) {
     throw Error(std::string("the non-fixing eye under Hering's command: ") + e.what());
   }
-  if (const double out_deg = angleBetweenDeg(Eigen::Quaterniond::Identity(), q_n);
-      out_deg > kOculomotorRangeLimitDeg)
+  if (out_deg > kOculomotorRangeLimitDeg)
     throw Error("the non-fixing eye under Hering's command rests " +
                 num(std::round(out_deg * 10) / 10) +
                 " deg from primary position, beyond the oculomotor range (" +

@@ -412,32 +412,20 @@ double RingSuspension::calcPotentialEnergy(const ElementInput& in) const {
 
 // ---- OrbitalRestraint -------------------------------------------------------------------
 
-OrbitalRestraint::OrbitalRestraint(const Model& model)
-    : k_mNmm_per_rad_(model.globe.restraint.stiffness_mNmm_per_rad),
-      b_mNmms_per_rad_(model.globe.restraint.damping_mNmms_per_rad),
-      chain_(model.globe.restraint) {}
+OrbitalRestraint::OrbitalRestraint(const Model& model) : chain_(model.globe.restraint) {}
 
 void OrbitalRestraint::calcForce(const ElementInput& in, ElementForces& out) const {
-  const Eigen::Vector3d theta = quaternionToRotationVector(in.pose.q_HG);
-  if (chain_.size() > 0) {
-    Eigen::Vector3d t;
-    chain_.torque(theta, in.rates.w_HG_H, in.pose.restraint_chain_rad, in.options.restraint_damping,
-                  t, &out.ev.restraint_chain_rate_rad_s);
-    out.ev.restraint_torque_H_mNmm += t;
-    return;
-  }
-  out.ev.restraint_torque_H_mNmm += -k_mNmm_per_rad_ * theta;
-  if (in.options.restraint_damping)
-    out.ev.restraint_torque_H_mNmm -= b_mNmms_per_rad_ * in.rates.w_HG_H;
+  chain_.addTorque(quaternionToRotationVector(in.pose.q_HG), in.rates.w_HG_H,
+                   in.pose.restraint_chain_rad, in.options.restraint_damping,
+                   out.ev.restraint_torque_H_mNmm,
+                   chain_.size() > 0 ? &out.ev.restraint_chain_rate_rad_s : nullptr);
 }
 
 double OrbitalRestraint::calcPotentialEnergy(const ElementInput& in) const {
-  if (chain_.size() > 0) {  // elastic only (damping off): the static stiffness's energy
-    static const std::vector<Eigen::Vector3d> kAtRest;
-    return chain_.energy(quaternionToRotationVector(in.pose.q_HG),
-                         in.options.restraint_damping ? in.pose.restraint_chain_rad : kAtRest);
-  }
-  return 0.5 * k_mNmm_per_rad_ * quaternionToRotationVector(in.pose.q_HG).squaredNorm();
+  // Elastic only (damping off): a chain's energy is its static stiffness's.
+  static const std::vector<Eigen::Vector3d> kAtRest;
+  return chain_.energy(quaternionToRotationVector(in.pose.q_HG),
+                       in.options.restraint_damping ? in.pose.restraint_chain_rad : kAtRest);
 }
 
 }  // namespace strabo

@@ -300,8 +300,7 @@ class OrbitalRestraint final : public ForceElement {
   double calcPotentialEnergy(const ElementInput& in) const override;
 
  private:
-  double k_mNmm_per_rad_ = 0, b_mNmms_per_rad_ = 0;
-  RestraintChain chain_;
+  RestraintChain chain_;  ///< the single Voigt element when it has no relaxation elements
 };
 
 }  // namespace strabo

@@ -57,17 +57,18 @@ std::vector<Eigen::Vector3d> RestraintChain::atRest(const Eigen::Vector3d& theta
   return x;
 }
 
-void RestraintChain::torque(const Eigen::Vector3d& theta, const Eigen::Vector3d& w,
-                            const std::vector<Eigen::Vector3d>& x, bool damping,
-                            Eigen::Vector3d& out, std::vector<Eigen::Vector3d>* rate) const {
+void RestraintChain::addTorque(const Eigen::Vector3d& theta, const Eigen::Vector3d& w,
+                               const std::vector<Eigen::Vector3d>& x, bool damping,
+                               Eigen::Vector3d& out, std::vector<Eigen::Vector3d>* rate) const {
   const std::size_t n = size();
   if (rate) rate->assign(n, Eigen::Vector3d::Zero());
-  if (!damping) {  // elastic only: the chain's static stiffness
-    out = -k * theta;
+  if (n == 0 || !damping) {  // the single Voigt element, or elastic only: static stiffness
+    out += -k * theta;
+    if (n == 0 && damping) out -= b * w;
     return;
   }
   if (x.size() != n) {  // in equilibrium with the globe: T = k·θ + B·ω, ẋ_i = B·ω/b_i
-    out = -k * theta - series_damping * w;
+    out += Eigen::Vector3d(-k * theta - series_damping * w);
     if (rate)
       for (std::size_t i = 0; i < n; ++i) (*rate)[i] = series_damping * inv_b[i + 1] * w;
     return;
@@ -80,7 +81,7 @@ void RestraintChain::torque(const Eigen::Vector3d& theta, const Eigen::Vector3d&
   }
   s += x0 / tau[0];
   const Eigen::Vector3d T = series_damping * s;
-  out = -T;
+  out -= T;
   if (rate)
     for (std::size_t i = 0; i < n; ++i) (*rate)[i] = inv_b[i + 1] * T - x[i] / tau[i + 1];
 }
@@ -470,16 +471,8 @@ void OrbitMechanics::torqueAffine(const OrbitPose& pose, const OrbitRates& rates
     A.col(static_cast<Eigen::Index>(j)) = slope * arm;
     b += offset * arm;
   }
-  const auto& rs = model_.globe.restraint;
-  if (!rs.relaxation.empty()) {
-    Eigen::Vector3d t;
-    chain_.torque(quaternionToRotationVector(pose.q_HG), rates.w_HG_H, pose.restraint_chain_rad,
-                  opt.restraint_damping, t, nullptr);
-    b += t;
-    return;
-  }
-  b += -rs.stiffness_mNmm_per_rad * quaternionToRotationVector(pose.q_HG);
-  if (opt.restraint_damping) b -= rs.damping_mNmms_per_rad * rates.w_HG_H;
+  chain_.addTorque(quaternionToRotationVector(pose.q_HG), rates.w_HG_H, pose.restraint_chain_rad,
+                   opt.restraint_damping, b, nullptr);
 }
 
 Eigen::Matrix3d OrbitMechanics::torqueRateJacobian(const OrbitPose& pose, const OrbitRates& rates,

@@ -110,11 +110,13 @@ struct RestraintChain {
   std::vector<double> inv_b;   ///< 1/b_j
   /// The chain in equilibrium with the globe at rotation vector θ: x_i = f_i·θ (i = 1..n).
   std::vector<Eigen::Vector3d> atRest(const Eigen::Vector3d& theta) const;
-  /// The torque on the globe (-T) and, if `rate`, ẋ_1..ẋ_n, for the chain state `x` (n
-  /// vectors; empty: in equilibrium with the globe). `damping` false: elastic only, -k·θ.
-  void torque(const Eigen::Vector3d& theta, const Eigen::Vector3d& w,
-              const std::vector<Eigen::Vector3d>& x, bool damping, Eigen::Vector3d& torque,
-              std::vector<Eigen::Vector3d>* rate) const;
+  /// Adds the torque on the globe (-T; without relaxation elements -k·θ - b·ω) to `torque`
+  /// and, if `rate`, sets ẋ_1..ẋ_n, for the chain state `x` (n vectors; empty: in equilibrium
+  /// with the globe). `damping` false: elastic only, -k·θ. The one restraint law that the
+  /// force element and the controller's torque map both use.
+  void addTorque(const Eigen::Vector3d& theta, const Eigen::Vector3d& w,
+                 const std::vector<Eigen::Vector3d>& x, bool damping, Eigen::Vector3d& torque,
+                 std::vector<Eigen::Vector3d>* rate) const;
   /// Elastic energy (µJ): Σ_j k_j·|x_j|²/2 (k·|θ|²/2 for a chain in equilibrium or none).
   double energy(const Eigen::Vector3d& theta, const std::vector<Eigen::Vector3d>& x) const;
 };
